@@ -1,0 +1,34 @@
+//! # hauv-transport
+//!
+//! Simulator and centralized controller for cooperative underwater transportation: several
+//! hovering AUVs (HAUVs) rigidly connected through manipulators to one payload, moved along a
+//! planned trajectory.
+//!
+//! ## Conventions (stated once, used everywhere)
+//! - SI units throughout: m, s, kg, N, N m, rad (degrees only where a key name says `_deg`).
+//! - Earth frame: North-East-Down (NED), z positive **down**.
+//! - Body frame: x forward, y starboard, z down; origin `O` at the combined body's reference
+//!   point (the payload centre for a composed body).
+//! - Euler angles: zyx convention, `eta = [x, y, z, phi, theta, psi]`,
+//!   `R = Rz(psi) Ry(theta) Rx(phi)` maps body vectors to NED.
+//! - Velocities `nu = [u, v, w, p, q, r]` and forces `tau = [X, Y, Z, K, M, N]` in body axes.
+//! - Hydrodynamic derivatives in SNAME notation (`X_udot`, `Y_v`, `N_r|r|`, ...) and SNAME signs:
+//!   added-mass and damping derivatives of a passive body are **negative** numbers. Inside the
+//!   model the matrices `M_A`, `D_L`, `D_Q` carry the opposite (positive-definite) sign, so that
+//!   `M nu_dot + C(nu) nu + D(nu) nu + g(eta) = tau` (Fossen 2021, eq. 7.190).
+//!
+//! ## Layout (GNC split)
+//! - [`model`]: kinematics, rigid body, hydrodynamics, hydrostatics, shapes, composition.
+//! - [`sim`]: integrator and run loops.
+//! - [`scenario`]: TOML scenario and parameter files.
+//! - [`output`]: CSV / JSON writers.
+//! - [`cli`]: the command-line front end used by the `hauv` binary.
+
+pub mod cli;
+pub mod error;
+pub mod guidance;
+pub mod math;
+pub mod model;
+pub mod output;
+pub mod scenario;
+pub mod sim;

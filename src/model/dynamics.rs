@@ -1,0 +1,227 @@
+//! The 6-DOF equations of motion of one rigid body (the combined system):
+//!
+//! `M nu_dot + C(nu) nu + D(nu) nu + g(eta) = tau` (paper eq. 1.2; Fossen 2021, eq. 7.190) with
+//! `M = M_RB + M_A`, `C = C_RB + C_A`, `D = D_L + D_Q(|nu|)`.
+//!
+//! The paper's six scalar equations (eq. 1.1) are the special case of this matrix form with
+//! diagonal `M_RB`, `M_A`, `D_L`, `D_Q`, `r_g = 0`, `x_b = y_b = 0`; the test
+//! `paper_scalar_equations_match_matrix_form` in `tests/model_validation.rs` evaluates them
+//! term by term. Eq. 1.1 as printed writes `N_r` in two places where the yaw added mass
+//! `N_rdot` is meant (roll equation `(M_qdot - N_rdot) q r`, yaw inertia `I_z - N_rdot`), drops the
+//! factor `|u|` from `X_u|u| |u| u` (it prints `X_u|u| |u|`), and omits `Z_wdot`/`K_pdot` in places;
+//! the matrix form is what the code evaluates.
+//!
+//! Ocean current: with a constant, irrotational current `v_c` (NED, m/s) the hydrodynamic terms
+//! act on the relative velocity `nu_r = nu - [R^T v_c; 0]` (Fossen 2021, eq. 10.138):
+//! `M_RB nu_dot + C_RB(nu) nu + M_A nu_r_dot + C_A(nu_r) nu_r + D(nu_r) nu_r + g = tau`.
+
+use nalgebra::Cholesky;
+
+use crate::math::{Matrix6, Vector3, Vector6, Vector12, all_finite};
+use crate::model::hydrodynamics::Hydrodynamics;
+use crate::model::hydrostatics::restoring_force;
+use crate::model::kinematics::{eta_dot, rzyx};
+use crate::model::rigid_body::{coriolis, coriolis_force};
+
+/// A complete rigid-body model about its origin `O` (body axes).
+#[derive(Debug, Clone)]
+pub struct BodyModel {
+    /// Total mass, kg.
+    pub mass: f64,
+    /// Rigid-body mass matrix `M_RB` about `O`.
+    pub m_rb: Matrix6,
+    /// Hydrodynamic coefficients about `O` (positive sign convention).
+    pub hydro: Hydrodynamics,
+    /// Weight `W`, N (acts at `r_g`, down in NED).
+    pub weight: f64,
+    /// Buoyancy `B`, N (acts at `r_b`, up in NED).
+    pub buoyancy: f64,
+    /// Centre of gravity from `O`, body axes, m.
+    pub r_g: Vector3,
+    /// Centre of buoyancy from `O`, body axes, m.
+    pub r_b: Vector3,
+    /// `M = M_RB + M_A`.
+    m_total: Matrix6,
+    /// `M^-1`, precomputed once (the model is fixed during a run).
+    m_inv: Matrix6,
+}
+
+/// Why a [`BodyModel`] was refused.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ModelError {
+    /// Mass zero, negative or not finite.
+    #[error("total mass must be positive and finite, got {0} kg")]
+    NonPositiveMass(f64),
+    /// A matrix entry is NaN or infinite.
+    #[error("matrix {0} has a non-finite entry")]
+    NonFinite(&'static str),
+    /// A mass matrix that must be symmetric is not.
+    #[error("matrix {name} is not symmetric (largest asymmetry {asym:.3e})")]
+    NotSymmetric {
+        /// Which matrix.
+        name: &'static str,
+        /// max |A - A^T| entry.
+        asym: f64,
+    },
+    /// `M = M_RB + M_A` is not positive definite: the body could accelerate with no force.
+    #[error("the total mass matrix M = M_RB + M_A is not positive definite (check signs: SNAME added-mass derivatives are negative numbers)")]
+    MassNotPositiveDefinite,
+    /// `M_RB` is not positive definite (e.g. inertia violating the triangle inequality).
+    #[error("the rigid-body mass matrix M_RB is not positive definite")]
+    RigidBodyNotPositiveDefinite,
+    /// Weight or buoyancy negative or not finite.
+    #[error("{name} must be non-negative and finite, got {value} N")]
+    BadForce {
+        /// `weight` or `buoyancy`.
+        name: &'static str,
+        /// The value.
+        value: f64,
+    },
+}
+
+impl BodyModel {
+    /// Build and check a model. `m_rb` and `hydro.added_mass` must be symmetric, `M_RB` and
+    /// `M_RB + M_A` positive definite.
+    pub fn new(
+        mass: f64,
+        m_rb: Matrix6,
+        hydro: Hydrodynamics,
+        weight: f64,
+        buoyancy: f64,
+        r_g: Vector3,
+        r_b: Vector3,
+    ) -> Result<Self, ModelError> {
+        if !(mass.is_finite() && mass > 0.0) {
+            return Err(ModelError::NonPositiveMass(mass));
+        }
+        for (name, m) in [
+            ("M_RB", &m_rb),
+            ("M_A", &hydro.added_mass),
+            ("D_L", &hydro.linear_damping),
+            ("D_Q", &hydro.quadratic_damping),
+        ] {
+            if !all_finite(m) {
+                return Err(ModelError::NonFinite(name));
+            }
+        }
+        if !(r_g.iter().chain(r_b.iter()).all(|x| x.is_finite())) {
+            return Err(ModelError::NonFinite("r_g/r_b"));
+        }
+        for (name, value) in [("weight", weight), ("buoyancy", buoyancy)] {
+            if !(value.is_finite() && value >= 0.0) {
+                return Err(ModelError::BadForce { name, value });
+            }
+        }
+        for (name, m) in [("M_RB", &m_rb), ("M_A", &hydro.added_mass)] {
+            let asym = (m - m.transpose()).abs().max();
+            let scale = m.abs().max().max(1.0);
+            if asym > 1e-9 * scale {
+                return Err(ModelError::NotSymmetric { name, asym });
+            }
+        }
+        if Cholesky::new(m_rb).is_none() {
+            return Err(ModelError::RigidBodyNotPositiveDefinite);
+        }
+        let m_total = m_rb + hydro.added_mass;
+        let chol = Cholesky::new(m_total).ok_or(ModelError::MassNotPositiveDefinite)?;
+        let m_inv = chol.inverse();
+        Ok(Self { mass, m_rb, hydro, weight, buoyancy, r_g, r_b, m_total, m_inv })
+    }
+
+    /// `M = M_RB + M_A`.
+    pub fn mass_matrix(&self) -> &Matrix6 {
+        &self.m_total
+    }
+
+    /// `M^-1`.
+    pub fn mass_matrix_inverse(&self) -> &Matrix6 {
+        &self.m_inv
+    }
+
+    /// `C_RB(nu)`.
+    pub fn c_rb(&self, nu: &Vector6) -> Matrix6 {
+        coriolis(&self.m_rb, nu)
+    }
+
+    /// `C_A(nu)`.
+    pub fn c_a(&self, nu: &Vector6) -> Matrix6 {
+        coriolis(&self.hydro.added_mass, nu)
+    }
+
+    /// `C(nu) = C_RB(nu) + C_A(nu)`.
+    pub fn coriolis(&self, nu: &Vector6) -> Matrix6 {
+        coriolis(&self.m_total, nu)
+    }
+
+    /// `C(nu) nu`.
+    pub fn coriolis_force(&self, nu: &Vector6) -> Vector6 {
+        coriolis_force(&self.m_total, nu)
+    }
+
+    /// `D(nu)`.
+    pub fn damping(&self, nu: &Vector6) -> Matrix6 {
+        self.hydro.damping_matrix(nu)
+    }
+
+    /// `D(nu) nu`.
+    pub fn damping_force(&self, nu: &Vector6) -> Vector6 {
+        self.hydro.damping_force(nu)
+    }
+
+    /// `g(eta)`.
+    pub fn restoring(&self, eta: &Vector6) -> Vector6 {
+        restoring_force(self.weight, self.buoyancy, &self.r_g, &self.r_b, eta[3], eta[4])
+    }
+
+    /// All forces except inertia, `C(nu) nu + D(nu) nu + g(eta)`, with current `v_c` (NED, m/s).
+    #[inline]
+    pub fn passive_forces(&self, eta: &Vector6, nu: &Vector6, current_ned: &Vector3) -> Vector6 {
+        let g = self.restoring(eta);
+        if current_ned.iter().all(|c| *c == 0.0) {
+            return self.coriolis_force(nu) + self.damping_force(nu) + g;
+        }
+        let (nu_r, omega_x_vc) = relative_velocity(eta, nu, current_ned);
+        coriolis_force(&self.m_rb, nu)
+            + coriolis_force(&self.hydro.added_mass, &nu_r)
+            + self.hydro.damping_force(&nu_r)
+            + g
+            + self.hydro.added_mass * omega_x_vc
+    }
+
+    /// `nu_dot = M^-1 (tau - C(nu) nu - D(nu) nu - g(eta))`, with an optional constant NED current.
+    #[inline]
+    pub fn nu_dot(&self, eta: &Vector6, nu: &Vector6, tau: &Vector6, current_ned: &Vector3) -> Vector6 {
+        self.m_inv * (tau - self.passive_forces(eta, nu, current_ned))
+    }
+
+    /// State derivative `x_dot = [J(eta) nu; nu_dot]` for `x = [eta; nu]`.
+    #[inline]
+    pub fn state_derivative(&self, x: &Vector12, tau: &Vector6, current_ned: &Vector3) -> Vector12 {
+        let eta = x.fixed_rows::<6>(0).into_owned();
+        let nu = x.fixed_rows::<6>(6).into_owned();
+        let ed = eta_dot(&eta, &nu);
+        let nd = self.nu_dot(&eta, &nu, tau, current_ned);
+        let mut out = Vector12::zeros();
+        out.fixed_rows_mut::<6>(0).copy_from(&ed);
+        out.fixed_rows_mut::<6>(6).copy_from(&nd);
+        out
+    }
+
+    /// Kinetic energy `0.5 nu^T M nu`, J (rigid body plus fluid).
+    pub fn kinetic_energy(&self, nu: &Vector6) -> f64 {
+        0.5 * nu.dot(&(self.m_total * nu))
+    }
+}
+
+/// `nu_r = nu - [R^T v_c; 0]` and the term `[omega x v_c,body; 0]` from `d/dt (R^T v_c)`.
+#[inline]
+fn relative_velocity(eta: &Vector6, nu: &Vector6, current_ned: &Vector3) -> (Vector6, Vector6) {
+    let r = rzyx(eta[3], eta[4], eta[5]);
+    let vc = r.transpose() * current_ned;
+    let omega = Vector3::new(nu[3], nu[4], nu[5]);
+    let wx = omega.cross(&vc);
+    (
+        Vector6::new(nu[0] - vc.x, nu[1] - vc.y, nu[2] - vc.z, nu[3], nu[4], nu[5]),
+        Vector6::new(wx.x, wx.y, wx.z, 0.0, 0.0, 0.0),
+    )
+}

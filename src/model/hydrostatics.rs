@@ -1,0 +1,42 @@
+//! Restoring forces `g(eta)` from weight and buoyancy (Fossen 2021, eq. 4.6; MSS `gvect`).
+
+use crate::math::{Vector3, Vector6};
+
+/// Restoring generalized force `g(eta)` for weight `w` (N), buoyancy `b` (N), centre of gravity
+/// `r_g` and centre of buoyancy `r_b` (m, body axes, relative to the body origin, z down), at roll
+/// `phi` and pitch `theta` (rad). It appears on the left-hand side: `... + g(eta) = tau`.
+///
+/// `g = [(W-B) s_th, -(W-B) c_th s_ph, -(W-B) c_th c_ph,
+///       -(y_g W - y_b B) c_th c_ph + (z_g W - z_b B) c_th s_ph,
+///        (z_g W - z_b B) s_th + (x_g W - x_b B) c_th c_ph,
+///       -(x_g W - x_b B) c_th s_ph - (y_g W - y_b B) s_th]`.
+#[inline]
+pub fn restoring_force(w: f64, b: f64, r_g: &Vector3, r_b: &Vector3, phi: f64, theta: f64) -> Vector6 {
+    let (sph, cph) = phi.sin_cos();
+    let (sth, cth) = theta.sin_cos();
+    let wb = w - b;
+    let mx = r_g.x * w - r_b.x * b;
+    let my = r_g.y * w - r_b.y * b;
+    let mz = r_g.z * w - r_b.z * b;
+    Vector6::new(
+        wb * sth,
+        -wb * cth * sph,
+        -wb * cth * cph,
+        -my * cth * cph + mz * cth * sph,
+        mz * sth + mx * cth * cph,
+        -mx * cth * sph - my * sth,
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn heavy_body_sinks_and_upright_has_no_moment() {
+        let g = restoring_force(110.0, 100.0, &Vector3::zeros(), &Vector3::new(0.0, 0.0, -0.1), 0.0, 0.0);
+        // W > B: g_z = -(W-B) on the left-hand side, i.e. a net +10 N downward force.
+        assert!((g[2] + 10.0).abs() < 1e-14);
+        assert!(g.fixed_rows::<3>(3).norm() < 1e-14);
+    }
+}

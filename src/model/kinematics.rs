@@ -1,0 +1,139 @@
+//! Kinematics: zyx Euler angles, `R_zyx`, `T_zyx` and `J(eta)` (Fossen 2021, sec. 2.2).
+//!
+//! `eta = [x, y, z, phi, theta, psi]` (NED position of the body origin and zyx Euler angles),
+//! `nu = [u, v, w, p, q, r]` (body-frame velocity). `eta_dot = J(eta) nu` with
+//! `J = blockdiag(R_zyx, T_zyx)`.
+
+use crate::math::{Matrix3, Matrix6, Vector3, Vector6};
+
+/// Closest |theta| to +-90 deg that the Euler-angle kinematics accept, rad.
+///
+/// `T_zyx` contains `1/cos(theta)`; at `|theta| = 90 deg` it is singular. Runs that come within
+/// `EULER_SINGULARITY_MARGIN` of it stop with an error instead of producing huge numbers or NaN.
+pub const EULER_SINGULARITY_MARGIN: f64 = 1e-3;
+
+/// Rotation matrix body -> NED, `R = Rz(psi) Ry(theta) Rx(phi)` (Fossen 2021, eq. 2.18).
+#[inline]
+pub fn rzyx(phi: f64, theta: f64, psi: f64) -> Matrix3 {
+    let (sphi, cphi) = phi.sin_cos();
+    let (sth, cth) = theta.sin_cos();
+    let (spsi, cpsi) = psi.sin_cos();
+    Matrix3::new(
+        cpsi * cth,
+        -spsi * cphi + cpsi * sth * sphi,
+        spsi * sphi + cpsi * cphi * sth,
+        spsi * cth,
+        cpsi * cphi + sphi * sth * spsi,
+        -cpsi * sphi + sth * spsi * cphi,
+        -sth,
+        cth * sphi,
+        cth * cphi,
+    )
+}
+
+/// Angular-velocity transformation `T_zyx(phi, theta)`: `[phi_dot, theta_dot, psi_dot] = T omega`
+/// (Fossen 2021, eq. 2.41). Singular at `theta = +-90 deg`; see [`euler_singular`].
+#[inline]
+pub fn tzyx(phi: f64, theta: f64) -> Matrix3 {
+    let (sphi, cphi) = phi.sin_cos();
+    let (sth, cth) = theta.sin_cos();
+    Matrix3::new(
+        1.0,
+        sphi * sth / cth,
+        cphi * sth / cth,
+        0.0,
+        cphi,
+        -sphi,
+        0.0,
+        sphi / cth,
+        cphi / cth,
+    )
+}
+
+/// `true` when `theta` is within [`EULER_SINGULARITY_MARGIN`] of +-90 deg (or not finite).
+#[inline]
+pub fn euler_singular(theta: f64) -> bool {
+    !theta.is_finite() || theta.cos().abs() < EULER_SINGULARITY_MARGIN.sin()
+}
+
+/// `J(eta) = blockdiag(R_zyx, T_zyx)` (Fossen 2021, eq. 2.53).
+///
+/// In translation `J` is orthogonal (`R^T R = I`); in rotation it is not.
+pub fn jacobian(eta: &Vector6) -> Matrix6 {
+    let mut j = Matrix6::zeros();
+    j.fixed_view_mut::<3, 3>(0, 0).copy_from(&rzyx(eta[3], eta[4], eta[5]));
+    j.fixed_view_mut::<3, 3>(3, 3).copy_from(&tzyx(eta[3], eta[4]));
+    j
+}
+
+/// `eta_dot = J(eta) nu`, computed block by block.
+#[inline]
+pub fn eta_dot(eta: &Vector6, nu: &Vector6) -> Vector6 {
+    let r = rzyx(eta[3], eta[4], eta[5]);
+    let t = tzyx(eta[3], eta[4]);
+    let lin = r * Vector3::new(nu[0], nu[1], nu[2]);
+    let ang = t * Vector3::new(nu[3], nu[4], nu[5]);
+    Vector6::new(lin.x, lin.y, lin.z, ang.x, ang.y, ang.z)
+}
+
+/// Wrap an angle to `(-pi, pi]`, rad.
+#[inline]
+pub fn wrap_to_pi(a: f64) -> f64 {
+    let two_pi = std::f64::consts::TAU;
+    let mut w = a.rem_euclid(two_pi);
+    if w > std::f64::consts::PI {
+        w -= two_pi;
+    }
+    w
+}
+
+/// Rotation matrix from zyx Euler angles in degrees (for poses in parameter files).
+pub fn rotation_from_rpy_deg(rpy_deg: [f64; 3]) -> Matrix3 {
+    rzyx(rpy_deg[0].to_radians(), rpy_deg[1].to_radians(), rpy_deg[2].to_radians())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rotation_is_orthogonal_with_unit_determinant() {
+        for &(phi, th, psi) in &[(0.1, -0.4, 2.0), (-1.2, 1.3, -3.0), (3.0, 0.2, 0.7)] {
+            let r = rzyx(phi, th, psi);
+            assert!((r.transpose() * r - Matrix3::identity()).norm() < 1e-14);
+            assert!((r.determinant() - 1.0).abs() < 1e-14);
+        }
+    }
+
+    #[test]
+    fn jacobian_translation_block_is_orthogonal() {
+        let eta = Vector6::new(1.0, 2.0, 3.0, 0.3, -0.5, 1.1);
+        let j = jacobian(&eta);
+        let r = j.fixed_view::<3, 3>(0, 0).into_owned();
+        assert!((r * r.transpose() - Matrix3::identity()).norm() < 1e-14);
+    }
+
+    #[test]
+    fn yaw_turns_surge_into_east() {
+        let r = rzyx(0.0, 0.0, std::f64::consts::FRAC_PI_2);
+        let v = r * Vector3::new(1.0, 0.0, 0.0);
+        assert!((v - Vector3::new(0.0, 1.0, 0.0)).norm() < 1e-15);
+    }
+
+    #[test]
+    fn singularity_detected_near_ninety_degrees() {
+        assert!(euler_singular(std::f64::consts::FRAC_PI_2));
+        assert!(euler_singular(-std::f64::consts::FRAC_PI_2 + 1e-5));
+        assert!(!euler_singular(1.5));
+        assert!(euler_singular(f64::NAN));
+    }
+
+    #[test]
+    fn wrap_maps_into_half_open_interval() {
+        use std::f64::consts::PI;
+        assert!((wrap_to_pi(3.0 * PI) - PI).abs() < 1e-12);
+        assert!((wrap_to_pi(-PI) - PI).abs() < 1e-12);
+        assert!((wrap_to_pi(0.5) - 0.5).abs() < 1e-15);
+        assert!((wrap_to_pi(-7.0) - (-7.0 + 2.0 * PI)).abs() < 1e-12);
+    }
+}

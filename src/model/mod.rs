@@ -1,0 +1,15 @@
+//! The dynamic model: kinematics, rigid body, hydrodynamics, hydrostatics, shapes, composition.
+
+pub mod composition;
+pub mod dynamics;
+pub mod hydrodynamics;
+pub mod hydrostatics;
+pub mod kinematics;
+pub mod part;
+pub mod rigid_body;
+pub mod shapes;
+
+pub use composition::{ComposedBody, Coupling, compose};
+pub use dynamics::{BodyModel, ModelError};
+pub use hydrodynamics::Hydrodynamics;
+pub use part::{Part, PartKind, Pose};

@@ -1,0 +1,9 @@
+//! Simulation: the integrator (separate from the dynamics) and the run loops.
+
+pub mod error;
+pub mod integrator;
+pub mod step;
+
+pub use error::{SimError, SimErrorKind};
+pub use integrator::rk4_step;
+pub use step::{DivergenceBounds, step_body};

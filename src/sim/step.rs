@@ -1,0 +1,53 @@
+//! One checked RK4 step of the body dynamics with the input held over the step.
+
+use crate::math::{Vector3, Vector6, Vector12};
+use crate::model::dynamics::BodyModel;
+use crate::model::kinematics::euler_singular;
+use crate::sim::error::{SimError, SimErrorKind};
+use crate::sim::integrator::rk4_step;
+
+/// Limits beyond which a run is declared diverged.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DivergenceBounds {
+    /// Largest accepted |position| component, m.
+    pub position: f64,
+    /// Largest accepted |velocity| component (m/s or rad/s).
+    pub velocity: f64,
+}
+
+impl Default for DivergenceBounds {
+    fn default() -> Self {
+        Self { position: 1.0e5, velocity: 1.0e3 }
+    }
+}
+
+/// Advance `x = [eta; nu]` from time `t` by `dt` under the generalized force `tau` (body axes,
+/// about `O`, held constant over the step) and a constant NED current. Angles are not wrapped.
+///
+/// Returns an error with the time and state when the step ends non-finite, beyond `bounds`, or
+/// within the Euler-angle singularity margin.
+#[inline]
+pub fn step_body(
+    model: &BodyModel,
+    x: &Vector12,
+    tau: &Vector6,
+    current_ned: &Vector3,
+    t: f64,
+    dt: f64,
+    bounds: &DivergenceBounds,
+) -> Result<Vector12, SimError> {
+    let mut f = |_t: f64, s: &Vector12| model.state_derivative(s, tau, current_ned);
+    let next = rk4_step(&mut f, t, x, dt);
+    let t_next = t + dt;
+    let finite = next.iter().all(|v| v.is_finite());
+    if !finite
+        || next.fixed_rows::<3>(0).amax() > bounds.position
+        || next.fixed_rows::<6>(6).amax() > bounds.velocity
+    {
+        return Err(SimError { kind: SimErrorKind::Diverged, time: t_next, state: if finite { next } else { *x } });
+    }
+    if euler_singular(next[4]) {
+        return Err(SimError { kind: SimErrorKind::EulerSingularity, time: t_next, state: next });
+    }
+    Ok(next)
+}
