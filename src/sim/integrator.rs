@@ -26,7 +26,7 @@ mod tests {
     fn rk4_integrates_exponential_to_fourth_order() {
         // x' = -x, x(0) = 1: error after 1 s shrinks ~16x when dt halves.
         let mut f = |_t: f64, x: &SVector<f64, 1>| -x;
-        let err = |dt: f64| {
+        let mut err = |dt: f64| {
             let mut x = SVector::<f64, 1>::new(1.0);
             let n = (1.0 / dt).round() as usize;
             for k in 0..n {
