@@ -1,1 +1,34 @@
-fn main() {}
+//! `hauv`: thin command-line front end; all work happens in the library.
+
+use clap::{Parser, Subcommand};
+use hauv::cli;
+
+/// Cooperative underwater transportation by several HAUVs rigidly carrying one payload:
+/// Fossen 6-DOF simulation, thrust allocation, minimum-snap guidance, centralized control.
+#[derive(Debug, Parser)]
+#[command(name = "hauv", version, about, after_help = "Run `hauv <command> --help` for examples.")]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Simulate a scenario and write timeseries.csv and summary.json.
+    Run(cli::run::RunArgs),
+    /// Print the combined body (mass, CG, CB, M_RB, M_A, D_L, D_Q) a run would use.
+    Body(cli::body::BodyArgs),
+}
+
+fn main() {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Some(Command::Run(a)) => cli::run::execute(&a),
+        Some(Command::Body(a)) => cli::body::execute(&a),
+        None => cli::run::execute(&cli::run::RunArgs { scenario: None, out: None, force: false }),
+    };
+    if let Err(e) = result {
+        eprintln!("error: {e}");
+        std::process::exit(1);
+    }
+}

@@ -1,1 +1,5 @@
-//! placeholder
+//! The command-line front end: one module per subcommand, each with an `Args` struct and an
+//! `execute` function. `main.rs` only parses and dispatches.
+
+pub mod body;
+pub mod run;

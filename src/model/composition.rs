@@ -90,7 +90,11 @@ pub fn part_hydrodynamics_at_o(part: &Part) -> Hydrodynamics {
             q[(3 + k, 3 + k)] += add;
         }
     }
-    Hydrodynamics { added_mass: symmetrize(&rigid(&part.hydro.added_mass)), linear_damping: rigid(&part.hydro.linear_damping), quadratic_damping: q }
+    Hydrodynamics {
+        added_mass: symmetrize(&rigid(&part.hydro.added_mass)),
+        linear_damping: rigid(&part.hydro.linear_damping),
+        quadratic_damping: q,
+    }
 }
 
 /// The combined body: its model about `O`, with what went into it.

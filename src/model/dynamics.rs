@@ -64,7 +64,9 @@ pub enum ModelError {
         asym: f64,
     },
     /// `M = M_RB + M_A` is not positive definite: the body could accelerate with no force.
-    #[error("the total mass matrix M = M_RB + M_A is not positive definite (check signs: SNAME added-mass derivatives are negative numbers)")]
+    #[error(
+        "the total mass matrix M = M_RB + M_A is not positive definite (check signs: SNAME added-mass derivatives are negative numbers)"
+    )]
     MassNotPositiveDefinite,
     /// `M_RB` is not positive definite (e.g. inertia violating the triangle inequality).
     #[error("the rigid-body mass matrix M_RB is not positive definite")]

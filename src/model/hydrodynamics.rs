@@ -27,11 +27,7 @@ pub struct Hydrodynamics {
 impl Hydrodynamics {
     /// No hydrodynamic forces.
     pub fn zero() -> Self {
-        Self {
-            added_mass: Matrix6::zeros(),
-            linear_damping: Matrix6::zeros(),
-            quadratic_damping: Matrix6::zeros(),
-        }
+        Self { added_mass: Matrix6::zeros(), linear_damping: Matrix6::zeros(), quadratic_damping: Matrix6::zeros() }
     }
 
     /// From the SNAME diagonal derivatives (negative numbers for a passive body):
@@ -40,11 +36,7 @@ impl Hydrodynamics {
     /// `quadratic = [X_u|u|, Y_v|v|, Z_w|w|, K_p|p|, M_q|q|, N_r|r|]`.
     pub fn from_sname_diagonal(added: [f64; 6], linear: [f64; 6], quadratic: [f64; 6]) -> Self {
         let neg = |a: [f64; 6]| Matrix6::from_diagonal(&Vector6::from_iterator(a.iter().map(|x| -x)));
-        Self {
-            added_mass: neg(added),
-            linear_damping: neg(linear),
-            quadratic_damping: neg(quadratic),
-        }
+        Self { added_mass: neg(added), linear_damping: neg(linear), quadratic_damping: neg(quadratic) }
     }
 
     /// Damping matrix `D(nu) = D_L + Q diag(|nu|)`.

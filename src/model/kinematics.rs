@@ -37,17 +37,7 @@ pub fn rzyx(phi: f64, theta: f64, psi: f64) -> Matrix3 {
 pub fn tzyx(phi: f64, theta: f64) -> Matrix3 {
     let (sphi, cphi) = phi.sin_cos();
     let (sth, cth) = theta.sin_cos();
-    Matrix3::new(
-        1.0,
-        sphi * sth / cth,
-        cphi * sth / cth,
-        0.0,
-        cphi,
-        -sphi,
-        0.0,
-        sphi / cth,
-        cphi / cth,
-    )
+    Matrix3::new(1.0, sphi * sth / cth, cphi * sth / cth, 0.0, cphi, -sphi, 0.0, sphi / cth, cphi / cth)
 }
 
 /// `true` when `theta` is within [`EULER_SINGULARITY_MARGIN`] of +-90 deg (or not finite).

@@ -30,15 +30,12 @@ pub const SPHERE_CD_SUBCRITICAL: f64 = 0.5;
 /// Transverse added-mass coefficient `C_A` of a finite circular cylinder against `b/2a`
 /// (length / diameter); `A = C_A rho pi a^2 b`. DNV-RP-C205 (2010) / DNV-RP-H103 (2011),
 /// Appendix A, Table A-2.
-pub const CYLINDER_TRANSVERSE_CA: ([f64; 5], [f64; 5]) =
-    ([1.2, 2.5, 5.0, 9.0, 1e9], [0.62, 0.78, 0.90, 0.96, 1.00]);
+pub const CYLINDER_TRANSVERSE_CA: ([f64; 5], [f64; 5]) = ([1.2, 2.5, 5.0, 9.0, 1e9], [0.62, 0.78, 0.90, 0.96, 1.00]);
 
 /// Cross-flow drag coefficient of a finite circular cylinder against `L/D`, Re ~ 1e4 to 1e5
 /// (White, *Fluid Mechanics*, Table 7.3, after Hoerner, *Fluid-Dynamic Drag*).
-pub const CYLINDER_CROSSFLOW_CD: ([f64; 8], [f64; 8]) = (
-    [1.0, 2.0, 3.0, 5.0, 10.0, 20.0, 40.0, 1e9],
-    [0.64, 0.68, 0.72, 0.74, 0.82, 0.91, 0.98, 1.20],
-);
+pub const CYLINDER_CROSSFLOW_CD: ([f64; 8], [f64; 8]) =
+    ([1.0, 2.0, 3.0, 5.0, 10.0, 20.0, 40.0, 1e9], [0.64, 0.68, 0.72, 0.74, 0.82, 0.91, 0.98, 1.20]);
 
 /// Axial drag coefficient of a flat-faced circular cylinder against `L/D` (White Table 7.3,
 /// after Hoerner; recalled in the parameter research, medium confidence).
@@ -46,10 +43,8 @@ pub const CYLINDER_AXIAL_CD: ([f64; 5], [f64; 5]) = ([0.5, 1.0, 2.0, 4.0, 8.0], 
 
 /// Added-mass coefficient of a square prism (side `a`, length `b`) moving along its length,
 /// against `b/a`; `A = C_A rho a^2 b`. DNV-RP-H103 Table A-2.
-pub const SQUARE_PRISM_CA: ([f64; 8], [f64; 8]) = (
-    [1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 10.0],
-    [0.68, 0.36, 0.24, 0.19, 0.15, 0.13, 0.11, 0.08],
-);
+pub const SQUARE_PRISM_CA: ([f64; 8], [f64; 8]) =
+    ([1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 10.0], [0.68, 0.36, 0.24, 0.19, 0.15, 0.13, 0.11, 0.08]);
 
 /// Added-mass coefficient of a thin rectangular plate (sides `a <= b`) moving normal to itself,
 /// against `b/a`; `A = C_A rho pi/4 a^2 b`. DNV-RP-H103 Table A-2.
@@ -141,7 +136,15 @@ pub const SLENDER_STATIONS: usize = 32;
 /// - Cross-flow drag `0.5 rho C_D (2a) b` (`C_D` from [`CYLINDER_CROSSFLOW_CD`] unless
 ///   overridden), distributed along the axis over [`SLENDER_STATIONS`] stations; axial drag
 ///   `0.5 rho C_D,axial pi a^2` ([`CYLINDER_AXIAL_CD`] unless overridden).
-pub fn cylinder(name: &str, kind: PartKind, radius: f64, length: f64, mass: f64, env: Environment, drag: DragOverrides) -> Part {
+pub fn cylinder(
+    name: &str,
+    kind: PartKind,
+    radius: f64,
+    length: f64,
+    mass: f64,
+    env: Environment,
+    drag: DragOverrides,
+) -> Part {
     let volume = PI * radius * radius * length;
     let l_over_d = length / (2.0 * radius);
     let ca = table(&CYLINDER_TRANSVERSE_CA, l_over_d);
@@ -280,7 +283,8 @@ mod tests {
     #[test]
     fn spheroid_factors_match_published_table() {
         // Lamb/Imlay values tabulated in parameters.md 3.2
-        for &(ld, k1, k2, kp) in &[(2.0, 0.210, 0.704, 0.239), (5.0, 0.059, 0.894, 0.700), (10.0, 0.021, 0.960, 0.884)] {
+        for &(ld, k1, k2, kp) in &[(2.0, 0.210, 0.704, 0.239), (5.0, 0.059, 0.894, 0.700), (10.0, 0.021, 0.960, 0.884)]
+        {
             let (a, b, c) = prolate_spheroid_factors(ld);
             assert!((a - k1).abs() < 1.5e-3, "k1({ld}) = {a}");
             assert!((b - k2).abs() < 1.5e-3, "k2({ld}) = {b}");

@@ -1,1 +1,7 @@
-//! placeholder
+//! Output: time series (CSV), summaries (JSON), written atomically.
+
+pub mod files;
+pub mod timeseries;
+
+pub use files::{OutputDir, write_atomic};
+pub use timeseries::TimeSeries;

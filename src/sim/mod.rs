@@ -2,6 +2,7 @@
 
 pub mod error;
 pub mod integrator;
+pub mod open_loop;
 pub mod step;
 
 pub use error::{SimError, SimErrorKind};

@@ -40,10 +40,7 @@ pub fn step_body(
     let next = rk4_step(&mut f, t, x, dt);
     let t_next = t + dt;
     let finite = next.iter().all(|v| v.is_finite());
-    if !finite
-        || next.fixed_rows::<3>(0).amax() > bounds.position
-        || next.fixed_rows::<6>(6).amax() > bounds.velocity
-    {
+    if !finite || next.fixed_rows::<3>(0).amax() > bounds.position || next.fixed_rows::<6>(6).amax() > bounds.velocity {
         return Err(SimError { kind: SimErrorKind::Diverged, time: t_next, state: if finite { next } else { *x } });
     }
     if euler_singular(next[4]) {

@@ -1,0 +1,118 @@
+//! `hauv body [SCENARIO] [--json]`: the combined body a run would use.
+
+use std::path::PathBuf;
+
+use serde_json::{Value, json};
+
+use crate::error::Result;
+use crate::math::{Matrix6, Vector3};
+use crate::scenario::{self, Body, Scenario};
+
+/// Arguments of `hauv body`.
+#[derive(Debug, clap::Args)]
+#[command(after_help = "Example:\n  hauv body scenarios/paper-trajectory.toml --json")]
+pub struct BodyArgs {
+    /// Scenario file (default: the built-in paper-trajectory scenario).
+    pub scenario: Option<PathBuf>,
+    /// Print JSON instead of text.
+    #[arg(long)]
+    pub json: bool,
+}
+
+fn mat(m: &Matrix6) -> Value {
+    Value::Array((0..6).map(|i| Value::Array((0..6).map(|j| json!(m[(i, j)])).collect())).collect())
+}
+
+fn v3(v: &Vector3) -> Value {
+    json!([v.x, v.y, v.z])
+}
+
+/// The body report as JSON (keys `mass`, `weight`, `buoyancy`, `r_bg`, `r_bb`, `M_RB`, `M_A`,
+/// `D_L`, `D_Q`, plus `inertia_o`, `parts`, `parameters`).
+pub fn body_json(s: &Scenario) -> Value {
+    let m = s.body.model();
+    let mut v = json!({
+        "scenario": s.name,
+        "mass": m.mass,
+        "weight": m.weight,
+        "buoyancy": m.buoyancy,
+        "r_bg": v3(&m.r_g),
+        "r_bb": v3(&m.r_b),
+        "M_RB": mat(&m.m_rb),
+        "M_A": mat(&m.hydro.added_mass),
+        "D_L": mat(&m.hydro.linear_damping),
+        "D_Q": mat(&m.hydro.quadratic_damping),
+        "restoring_stiffness_roll_pitch": m.r_g.z * m.weight - m.r_b.z * m.buoyancy,
+        "parameters": s.params.records,
+    });
+    if let Body::Composed { body, file, .. } = &s.body {
+        v["parameter_file"] = json!(file.display().to_string());
+        v["coupling"] = json!(body.coupling);
+        v["parts"] = Value::Array(
+            body.parts
+                .iter()
+                .map(|p| {
+                    json!({
+                        "name": p.name, "kind": p.kind, "mass": p.mass,
+                        "weight": p.weight, "buoyancy": p.buoyancy,
+                        "position": v3(&p.pose.position),
+                    })
+                })
+                .collect(),
+        );
+    }
+    v
+}
+
+fn fmt_mat(name: &str, m: &Matrix6) -> String {
+    let mut s = format!("{name} =\n");
+    for i in 0..6 {
+        s.push_str("  [");
+        for j in 0..6 {
+            s.push_str(&format!("{:>11.4}", m[(i, j)]));
+        }
+        s.push_str(" ]\n");
+    }
+    s
+}
+
+/// The body report as text.
+pub fn body_text(s: &Scenario) -> String {
+    let m = s.body.model();
+    let mut out = format!("combined body of `{}` (body axes x fwd, y stbd, z down; about O)\n", s.name);
+    if let Body::Composed { body, file, .. } = &s.body {
+        out.push_str(&format!("parts from {} ({:?} couplings):\n", file.display(), body.coupling));
+        for p in &body.parts {
+            out.push_str(&format!(
+                "  {:<10} {:<12} m = {:>8.2} kg  W - B = {:>8.2} N  at ({:.3}, {:.3}, {:.3}) m\n",
+                p.name,
+                format!("{:?}", p.kind),
+                p.mass,
+                p.weight - p.buoyancy,
+                p.pose.position.x,
+                p.pose.position.y,
+                p.pose.position.z
+            ));
+        }
+    }
+    out.push_str(&format!(
+        "mass {:.3} kg, W {:.2} N, B {:.2} N, W - B {:.2} N\nCG r_bg = ({:.4}, {:.4}, {:.4}) m, CB r_bb = ({:.4}, {:.4}, {:.4}) m\n",
+        m.mass, m.weight, m.buoyancy, m.weight - m.buoyancy, m.r_g.x, m.r_g.y, m.r_g.z, m.r_b.x, m.r_b.y, m.r_b.z
+    ));
+    out.push_str(&fmt_mat("M_RB", &m.m_rb));
+    out.push_str(&fmt_mat("M_A", &m.hydro.added_mass));
+    out.push_str(&fmt_mat("D_L", &m.hydro.linear_damping));
+    out.push_str(&fmt_mat("D_Q (D_Q(nu) = D_Q diag(|nu|))", &m.hydro.quadratic_damping));
+    out
+}
+
+/// Run `hauv body`.
+pub fn execute(args: &BodyArgs) -> Result<()> {
+    let s = scenario::load_or_default(args.scenario.as_deref())?;
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&body_json(&s)).unwrap_or_default());
+    } else {
+        print!("{}", body_text(&s));
+    }
+    Ok(())
+}

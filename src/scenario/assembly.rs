@@ -1,0 +1,390 @@
+//! The parameter file of a composed body: vehicle models, vehicles and their poses,
+//! manipulators and the payload (see `params/minerva.toml` for a complete example).
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use serde::Deserialize;
+
+use crate::error::ConfigError;
+use crate::math::{Matrix3, Vector3};
+use crate::model::hydrodynamics::Hydrodynamics;
+use crate::model::kinematics::rotation_from_rpy_deg;
+use crate::model::part::{Part, PartKind, Pose};
+use crate::model::shapes::{self, DragOverrides, Environment};
+use crate::scenario::check::{Checker, toml_error};
+use crate::scenario::param::{Param, ParamLog};
+use crate::scenario::thrusters::ThrusterConfig;
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct AssemblyFile {
+    environment: EnvironmentFile,
+    vehicle_models: BTreeMap<String, VehicleModelFile>,
+    #[serde(default)]
+    vehicles: Vec<VehicleFile>,
+    #[serde(default)]
+    manipulators: Vec<ShapeFile>,
+    payload: ShapeFile,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct EnvironmentFile {
+    rho: Param<f64>,
+    gravity: Param<f64>,
+}
+
+/// A vehicle type: mass properties and hydrodynamics about its own origin, and its thrusters.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct VehicleModelFile {
+    /// Free description.
+    #[serde(default)]
+    pub description: Option<String>,
+    /// Mass, kg.
+    pub mass: Param<f64>,
+    /// Principal moments of inertia about the CG, vehicle axes, kg m^2.
+    pub inertia: Param<[f64; 3]>,
+    /// CG from the vehicle origin, m.
+    #[serde(default = "zero3")]
+    pub cg: Param<[f64; 3]>,
+    /// CB from the vehicle origin, m.
+    pub cb: Param<[f64; 3]>,
+    /// Displaced volume, m^3 (buoyancy `rho g V`).
+    pub volume: Param<f64>,
+    /// Point where the hydrodynamic derivatives are given, from the vehicle origin, m.
+    #[serde(default = "zero3")]
+    pub hydro_origin: Param<[f64; 3]>,
+    /// SNAME added-mass derivatives `[X_udot, Y_vdot, Z_wdot, K_pdot, M_qdot, N_rdot]` (negative).
+    pub added_mass: Param<[f64; 6]>,
+    /// SNAME linear damping `[X_u, Y_v, Z_w, K_p, M_q, N_r]` (negative).
+    pub linear_damping: Param<[f64; 6]>,
+    /// SNAME quadratic damping `[X_u|u|, ..., N_r|r|]` (negative).
+    pub quadratic_damping: Param<[f64; 6]>,
+    /// Thrusters in vehicle axes.
+    #[serde(default)]
+    pub thrusters: Vec<ThrusterConfig>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct VehicleFile {
+    name: String,
+    model: String,
+    position: Param<[f64; 3]>,
+    #[serde(default = "zero3")]
+    rpy_deg: Param<[f64; 3]>,
+}
+
+#[derive(Debug, Clone, Copy, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+enum ShapeKind {
+    Sphere,
+    Cylinder,
+    Box,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ShapeFile {
+    #[serde(default)]
+    name: Option<String>,
+    shape: ShapeKind,
+    #[serde(default)]
+    radius: Option<Param<f64>>,
+    #[serde(default)]
+    length: Option<Param<f64>>,
+    #[serde(default)]
+    dims: Option<Param<[f64; 3]>>,
+    #[serde(default)]
+    mass: Option<Param<f64>>,
+    #[serde(default)]
+    neutral: bool,
+    #[serde(default)]
+    inertia_factor: Option<Param<f64>>,
+    #[serde(default)]
+    cd: Option<Param<f64>>,
+    #[serde(default)]
+    cd_axial: Option<Param<f64>>,
+    #[serde(default)]
+    linear_damping: Option<Param<f64>>,
+    #[serde(default = "zero3")]
+    position: Param<[f64; 3]>,
+    #[serde(default = "zero3")]
+    rpy_deg: Param<[f64; 3]>,
+    #[serde(default)]
+    rated_force: Option<Param<f64>>,
+    #[serde(default)]
+    rated_moment: Option<Param<f64>>,
+}
+
+fn zero3() -> Param<[f64; 3]> {
+    Param::bare([0.0; 3])
+}
+
+/// A vehicle placed in the combined body.
+#[derive(Debug, Clone)]
+pub struct VehicleInstance {
+    /// Name (e.g. `V1`).
+    pub name: String,
+    /// Model name in `vehicle_models`.
+    pub model: String,
+    /// Pose of the vehicle origin in frame `O`.
+    pub pose: Pose,
+    /// The model's thrusters (vehicle axes).
+    pub thrusters: Vec<ThrusterConfig>,
+    /// Index of the vehicle's [`Part`] in [`Assembly::parts`].
+    pub part_index: usize,
+}
+
+/// Rated load of one manipulator connection.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ConnectionRating {
+    /// Manipulator name.
+    pub name: String,
+    /// Index of the manipulator part in [`Assembly::parts`].
+    pub part_index: usize,
+    /// Rated force magnitude, N (`None`: not rated).
+    pub force: Option<f64>,
+    /// Rated moment magnitude, N m.
+    pub moment: Option<f64>,
+}
+
+/// Everything a composed body is built from.
+#[derive(Debug, Clone)]
+pub struct Assembly {
+    /// Water and gravity.
+    pub environment: Environment,
+    /// All parts with their poses in `O` (vehicles, manipulators, payload).
+    pub parts: Vec<Part>,
+    /// The vehicles with their thrusters.
+    pub vehicles: Vec<VehicleInstance>,
+    /// Manipulator ratings.
+    pub connections: Vec<ConnectionRating>,
+    /// Provenance of every value read.
+    pub log: ParamLog,
+}
+
+/// Read and check a parameter file's text.
+pub fn parse_assembly(file: &Path, text: &str) -> Result<Assembly, ConfigError> {
+    let raw: AssemblyFile = toml::from_str(text).map_err(|e| toml_error(file, text, &e))?;
+    let c = Checker::new(file);
+    let mut log = ParamLog::default();
+    let rho = c.positive("environment.rho", log.take("environment.rho", &raw.environment.rho))?;
+    let gravity = c.positive("environment.gravity", log.take("environment.gravity", &raw.environment.gravity))?;
+    let env = Environment { rho, gravity };
+
+    let mut parts = Vec::new();
+    let mut vehicles = Vec::new();
+    if raw.vehicles.is_empty() {
+        return Err(c.error("vehicles", "at least one vehicle is needed"));
+    }
+    let mut logged_models = std::collections::BTreeSet::new();
+    for (i, v) in raw.vehicles.iter().enumerate() {
+        let key = format!("vehicles[{i}]");
+        let model = raw.vehicle_models.get(&v.model).ok_or_else(|| {
+            c.error(
+                &format!("{key}.model"),
+                format!(
+                    "no vehicle model `{}` (known: {})",
+                    v.model,
+                    raw.vehicle_models.keys().cloned().collect::<Vec<_>>().join(", ")
+                ),
+            )
+        })?;
+        if vehicles.iter().any(|x: &VehicleInstance| x.name == v.name) {
+            return Err(c.error(&format!("{key}.name"), format!("duplicate vehicle name `{}`", v.name)));
+        }
+        let mkey = format!("vehicle_models.{}", v.model);
+        let mut scratch = ParamLog::default();
+        let mlog = if logged_models.insert(v.model.clone()) { &mut log } else { &mut scratch };
+        let mut part = vehicle_part(&c, &mkey, &v.name, model, env, mlog)?;
+        let position = log.take(&format!("{key}.position"), &v.position);
+        let rpy = log.take(&format!("{key}.rpy_deg"), &v.rpy_deg);
+        c.all_finite(&format!("{key}.position"), &position)?;
+        c.all_finite(&format!("{key}.rpy_deg"), &rpy)?;
+        part.pose = Pose { position: Vector3::from(position), rotation: rotation_from_rpy_deg(rpy) };
+        vehicles.push(VehicleInstance {
+            name: v.name.clone(),
+            model: v.model.clone(),
+            pose: part.pose,
+            thrusters: model.thrusters.clone(),
+            part_index: parts.len(),
+        });
+        parts.push(part);
+    }
+    let mut connections = Vec::new();
+    for (i, m) in raw.manipulators.iter().enumerate() {
+        let key = format!("manipulators[{i}]");
+        let name = m.name.clone().unwrap_or_else(|| format!("arm{}", i + 1));
+        let part = shape_part(&c, &key, &name, PartKind::Manipulator, m, env, &mut log)?;
+        let force = opt(&c, &mut log, &format!("{key}.rated_force"), &m.rated_force, true)?;
+        let moment = opt(&c, &mut log, &format!("{key}.rated_moment"), &m.rated_moment, true)?;
+        connections.push(ConnectionRating { name, part_index: parts.len(), force, moment });
+        parts.push(part);
+    }
+    let pname = raw.payload.name.clone().unwrap_or_else(|| "payload".to_string());
+    let payload = shape_part(&c, "payload", &pname, PartKind::Payload, &raw.payload, env, &mut log)?;
+    parts.push(payload);
+    for (i, p) in parts.iter().enumerate() {
+        if parts[..i].iter().any(|q| q.name == p.name) {
+            return Err(c.error("name", format!("two parts are named `{}`", p.name)));
+        }
+    }
+    Ok(Assembly { environment: env, parts, vehicles, connections, log })
+}
+
+fn opt(
+    c: &Checker,
+    log: &mut ParamLog,
+    key: &str,
+    p: &Option<Param<f64>>,
+    positive: bool,
+) -> Result<Option<f64>, ConfigError> {
+    match p {
+        None => Ok(None),
+        Some(p) => {
+            let v = log.take(key, p);
+            Ok(Some(if positive { c.positive(key, v)? } else { c.non_negative(key, v)? }))
+        }
+    }
+}
+
+fn vehicle_part(
+    c: &Checker,
+    key: &str,
+    name: &str,
+    m: &VehicleModelFile,
+    env: Environment,
+    log: &mut ParamLog,
+) -> Result<Part, ConfigError> {
+    let mass = c.positive(&format!("{key}.mass"), log.take(&format!("{key}.mass"), &m.mass))?;
+    let inertia = log.take(&format!("{key}.inertia"), &m.inertia);
+    c.inertia(&format!("{key}.inertia"), inertia)?;
+    let cg = log.take(&format!("{key}.cg"), &m.cg);
+    let cb = log.take(&format!("{key}.cb"), &m.cb);
+    c.all_finite(&format!("{key}.cg"), &cg)?;
+    c.all_finite(&format!("{key}.cb"), &cb)?;
+    let volume = c.non_negative(&format!("{key}.volume"), log.take(&format!("{key}.volume"), &m.volume))?;
+    let ho = log.take(&format!("{key}.hydro_origin"), &m.hydro_origin);
+    c.all_finite(&format!("{key}.hydro_origin"), &ho)?;
+    let am = log.take(&format!("{key}.added_mass"), &m.added_mass);
+    let dl = log.take(&format!("{key}.linear_damping"), &m.linear_damping);
+    let dq = log.take(&format!("{key}.quadratic_damping"), &m.quadratic_damping);
+    c.sname_non_positive(&format!("{key}.added_mass"), &am)?;
+    c.sname_non_positive(&format!("{key}.linear_damping"), &dl)?;
+    c.sname_non_positive(&format!("{key}.quadratic_damping"), &dq)?;
+    for (i, t) in m.thrusters.iter().enumerate() {
+        let tk = format!("{key}.thrusters[{i}]");
+        for (field, p) in [("position", &t.position), ("direction", &t.direction)] {
+            log.take(&format!("{tk}.{field}"), p);
+        }
+        for (field, p) in [
+            ("diameter", &t.diameter),
+            ("thrust_loss_forward", &t.thrust_loss_forward),
+            ("thrust_loss_reverse", &t.thrust_loss_reverse),
+            ("max_shaft_speed", &t.max_shaft_speed),
+            ("motor_time_constant", &t.motor_time_constant),
+        ] {
+            log.take(&format!("{tk}.{field}"), p);
+        }
+        log.take(&format!("{tk}.kt_forward"), &t.kt_forward);
+        log.take(&format!("{tk}.kt_reverse"), &t.kt_reverse);
+    }
+    let hydro = Hydrodynamics::from_sname_diagonal(am, dl, dq);
+    let hydro_origin = Vector3::from(ho);
+    Ok(Part {
+        name: name.to_string(),
+        kind: PartKind::Vehicle,
+        mass,
+        inertia_cg: Matrix3::from_diagonal(&Vector3::from(inertia)),
+        cg: Vector3::from(cg),
+        cb: Vector3::from(cb),
+        weight: mass * env.gravity,
+        buoyancy: env.rho * env.gravity * volume,
+        hydro_origin,
+        hydro,
+        drag_stations: vec![(hydro_origin, 1.0)],
+        pose: Pose::identity(),
+    })
+}
+
+fn req(c: &Checker, log: &mut ParamLog, key: &str, p: &Option<Param<f64>>, what: &str) -> Result<f64, ConfigError> {
+    match p {
+        Some(p) => c.positive(key, log.take(key, p)),
+        None => Err(c.error(key, format!("missing: required for {what}"))),
+    }
+}
+
+fn shape_part(
+    c: &Checker,
+    key: &str,
+    name: &str,
+    kind: PartKind,
+    s: &ShapeFile,
+    env: Environment,
+    log: &mut ParamLog,
+) -> Result<Part, ConfigError> {
+    let k = |f: &str| format!("{key}.{f}");
+    let cd = opt(c, log, &k("cd"), &s.cd, true)?;
+    let cd_axial = opt(c, log, &k("cd_axial"), &s.cd_axial, true)?;
+    let linear_damping = opt(c, log, &k("linear_damping"), &s.linear_damping, false)?.unwrap_or(0.0);
+    let drag = DragOverrides { cd, cd_axial, linear_damping };
+    let part = match s.shape {
+        ShapeKind::Sphere => {
+            let r = req(c, log, &k("radius"), &s.radius, "shape `sphere`")?;
+            let mass = mass_for(c, log, key, s, env, 4.0 / 3.0 * std::f64::consts::PI * r * r * r)?;
+            let f = match &s.inertia_factor {
+                Some(p) => c.positive(&k("inertia_factor"), log.take(&k("inertia_factor"), p))?,
+                None => 0.4,
+            };
+            if f > 2.0 / 3.0 + 1e-12 {
+                return Err(c.error(
+                    &k("inertia_factor"),
+                    format!("{f} exceeds 2/3 (thin shell), the largest a sphere can have"),
+                ));
+            }
+            shapes::sphere(name, kind, r, mass, f, env, drag)
+        }
+        ShapeKind::Cylinder => {
+            let r = req(c, log, &k("radius"), &s.radius, "shape `cylinder`")?;
+            let l = req(c, log, &k("length"), &s.length, "shape `cylinder`")?;
+            let mass = mass_for(c, log, key, s, env, std::f64::consts::PI * r * r * l)?;
+            shapes::cylinder(name, kind, r, l, mass, env, drag)
+        }
+        ShapeKind::Box => {
+            let dims = match &s.dims {
+                Some(p) => log.take(&k("dims"), p),
+                None => return Err(c.error(&k("dims"), "missing: required for shape `box` ([lx, ly, lz] in m)")),
+            };
+            for (i, d) in dims.iter().enumerate() {
+                c.positive(&format!("{}[{i}]", k("dims")), *d)?;
+            }
+            let mass = mass_for(c, log, key, s, env, dims[0] * dims[1] * dims[2])?;
+            shapes::cuboid(name, kind, dims, mass, env, drag)
+        }
+    };
+    let position = log.take(&k("position"), &s.position);
+    let rpy = log.take(&k("rpy_deg"), &s.rpy_deg);
+    c.all_finite(&k("position"), &position)?;
+    c.all_finite(&k("rpy_deg"), &rpy)?;
+    Ok(Part { pose: Pose { position: Vector3::from(position), rotation: rotation_from_rpy_deg(rpy) }, ..part })
+}
+
+fn mass_for(
+    c: &Checker,
+    log: &mut ParamLog,
+    key: &str,
+    s: &ShapeFile,
+    env: Environment,
+    volume: f64,
+) -> Result<f64, ConfigError> {
+    let k = |f: &str| format!("{key}.{f}");
+    match (&s.mass, s.neutral) {
+        (Some(_), true) => Err(c.error(&k("neutral"), "give either `mass` or `neutral = true`, not both")),
+        (Some(p), false) => c.positive(&k("mass"), log.take(&k("mass"), p)),
+        (None, true) => Ok(env.rho * volume),
+        (None, false) => Err(c.error(&k("mass"), "missing: give `mass` (kg) or `neutral = true`")),
+    }
+}

@@ -1,0 +1,112 @@
+//! Small validation helpers: every check names the file and the key.
+
+use std::path::{Path, PathBuf};
+
+use crate::error::ConfigError;
+
+/// Validates values read from one file.
+#[derive(Debug, Clone)]
+pub struct Checker {
+    file: PathBuf,
+}
+
+impl Checker {
+    /// A checker for `file`.
+    pub fn new(file: &Path) -> Self {
+        Self { file: file.to_path_buf() }
+    }
+
+    /// The file being checked.
+    pub fn file(&self) -> &Path {
+        &self.file
+    }
+
+    /// An error for `key`.
+    pub fn error(&self, key: &str, reason: impl Into<String>) -> ConfigError {
+        ConfigError::new(&self.file, key, reason)
+    }
+
+    /// `value` must be finite.
+    pub fn finite(&self, key: &str, value: f64) -> Result<f64, ConfigError> {
+        if value.is_finite() {
+            Ok(value)
+        } else {
+            Err(self.error(key, format!("must be a finite number, got {value}")))
+        }
+    }
+
+    /// `value` must be finite and > 0.
+    pub fn positive(&self, key: &str, value: f64) -> Result<f64, ConfigError> {
+        self.finite(key, value)?;
+        if value > 0.0 { Ok(value) } else { Err(self.error(key, format!("must be positive, got {value}"))) }
+    }
+
+    /// `value` must be finite and >= 0.
+    pub fn non_negative(&self, key: &str, value: f64) -> Result<f64, ConfigError> {
+        self.finite(key, value)?;
+        if value >= 0.0 { Ok(value) } else { Err(self.error(key, format!("must not be negative, got {value}"))) }
+    }
+
+    /// Every entry finite.
+    pub fn all_finite(&self, key: &str, values: &[f64]) -> Result<(), ConfigError> {
+        for (i, v) in values.iter().enumerate() {
+            if !v.is_finite() {
+                return Err(self.error(&format!("{key}[{i}]"), format!("must be a finite number, got {v}")));
+            }
+        }
+        Ok(())
+    }
+
+    /// SNAME derivatives of a passive body are <= 0; a positive one is almost always a sign slip.
+    pub fn sname_non_positive(&self, key: &str, values: &[f64]) -> Result<(), ConfigError> {
+        self.all_finite(key, values)?;
+        for (i, v) in values.iter().enumerate() {
+            if *v > 0.0 {
+                return Err(self.error(
+                    &format!("{key}[{i}]"),
+                    format!(
+                        "is {v}: SNAME added-mass and damping derivatives are negative numbers (e.g. X_udot = -293 kg)"
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// Principal moments of inertia must be positive and satisfy the triangle inequality.
+    pub fn inertia(&self, key: &str, i: [f64; 3]) -> Result<(), ConfigError> {
+        for (k, v) in i.iter().enumerate() {
+            self.positive(&format!("{key}[{k}]"), *v)?;
+        }
+        let [a, b, c] = i;
+        if a > b + c || b > a + c || c > a + b {
+            return Err(self.error(
+                key,
+                format!("{i:?} violates the triangle inequality (each principal moment must not exceed the sum of the other two): no rigid body has this inertia"),
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// Line (1-based) of byte offset `pos` in `text`.
+pub fn line_of(text: &str, pos: usize) -> usize {
+    text[..pos.min(text.len())].bytes().filter(|b| *b == b'\n').count() + 1
+}
+
+/// Convert a TOML parse/deserialize error into a [`ConfigError`] with file and line.
+pub fn toml_error(file: &Path, text: &str, e: &toml::de::Error) -> ConfigError {
+    let line = e.span().map(|s| line_of(text, s.start));
+    let key = e
+        .span()
+        .and_then(|s| {
+            // The key at the start of the offending line, if any (e.g. `mass = -1`).
+            let start = text[..s.start.min(text.len())].rfind('\n').map(|p| p + 1).unwrap_or(0);
+            let l = &text[start..];
+            let l = l.split('\n').next().unwrap_or("");
+            l.split_once('=').map(|(k, _)| k.trim().to_string())
+        })
+        .unwrap_or_default();
+    let reason = e.message().trim().to_string();
+    ConfigError::new(file, key, reason).at_line(line)
+}
