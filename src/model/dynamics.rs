@@ -20,7 +20,9 @@ use nalgebra::Cholesky;
 use crate::math::{Matrix6, Vector3, Vector6, Vector12, all_finite};
 use crate::model::hydrodynamics::Hydrodynamics;
 use crate::model::hydrostatics::restoring_force;
-use crate::model::kinematics::{eta_dot, rzyx};
+#[cfg(doc)]
+use crate::model::kinematics::eta_dot;
+use crate::model::kinematics::rzyx;
 use crate::model::rigid_body::{coriolis, coriolis_force};
 
 /// A complete rigid-body model about its origin `O` (body axes).
@@ -124,6 +126,8 @@ impl BodyModel {
         if Cholesky::new(m_rb).is_none() {
             return Err(ModelError::RigidBodyNotPositiveDefinite);
         }
+        let m_rb = crate::math::symmetrize(&m_rb);
+        let hydro = Hydrodynamics { added_mass: crate::math::symmetrize(&hydro.added_mass), ..hydro };
         let m_total = m_rb + hydro.added_mass;
         let chol = Cholesky::new(m_total).ok_or(ModelError::MassNotPositiveDefinite)?;
         let m_inv = chol.inverse();
@@ -197,16 +201,50 @@ impl BodyModel {
     }
 
     /// State derivative `x_dot = [J(eta) nu; nu_dot]` for `x = [eta; nu]`.
+    ///
+    /// Same result as [`eta_dot`] and [`Self::nu_dot`], with each sine and cosine of the Euler
+    /// angles computed once per call (this is the integrator's inner loop).
     #[inline]
     pub fn state_derivative(&self, x: &Vector12, tau: &Vector6, current_ned: &Vector3) -> Vector12 {
         let eta = x.fixed_rows::<6>(0).into_owned();
         let nu = x.fixed_rows::<6>(6).into_owned();
-        let ed = eta_dot(&eta, &nu);
-        let nd = self.nu_dot(&eta, &nu, tau, current_ned);
-        let mut out = Vector12::zeros();
-        out.fixed_rows_mut::<6>(0).copy_from(&ed);
-        out.fixed_rows_mut::<6>(6).copy_from(&nd);
-        out
+        let (sph, cph) = eta[3].sin_cos();
+        let (sth, cth) = eta[4].sin_cos();
+        let (sps, cps) = eta[5].sin_cos();
+        // eta_dot = [R v; T omega] (Fossen 2021, eqs. 2.18 and 2.41)
+        let (u, v, w, p, q, r) = (nu[0], nu[1], nu[2], nu[3], nu[4], nu[5]);
+        let xd = cps * cth * u + (-sps * cph + cps * sth * sph) * v + (sps * sph + cps * cph * sth) * w;
+        let yd = sps * cth * u + (cps * cph + sph * sth * sps) * v + (-cps * sph + sth * sps * cph) * w;
+        let zd = -sth * u + cth * sph * v + cth * cph * w;
+        let phid = p + (sph * q + cph * r) * sth / cth;
+        let thd = cph * q - sph * r;
+        let psid = (sph * q + cph * r) / cth;
+        // g(eta) with the same sines and cosines
+        let wb = self.weight - self.buoyancy;
+        let (rg, rb) = (&self.r_g, &self.r_b);
+        let mx = rg.x * self.weight - rb.x * self.buoyancy;
+        let my = rg.y * self.weight - rb.y * self.buoyancy;
+        let mz = rg.z * self.weight - rb.z * self.buoyancy;
+        let g = Vector6::new(
+            wb * sth,
+            -wb * cth * sph,
+            -wb * cth * cph,
+            -my * cth * cph + mz * cth * sph,
+            mz * sth + mx * cth * cph,
+            -mx * cth * sph - my * sth,
+        );
+        let passive = if current_ned.iter().all(|c| *c == 0.0) {
+            coriolis_force(&self.m_total, &nu) + self.hydro.damping_force(&nu) + g
+        } else {
+            let (nu_r, omega_x_vc) = relative_velocity(&eta, &nu, current_ned);
+            coriolis_force(&self.m_rb, &nu)
+                + coriolis_force(&self.hydro.added_mass, &nu_r)
+                + self.hydro.damping_force(&nu_r)
+                + g
+                + self.hydro.added_mass * omega_x_vc
+        };
+        let nd = self.m_inv * (tau - passive);
+        Vector12::from_column_slice(&[xd, yd, zd, phid, thd, psid, nd[0], nd[1], nd[2], nd[3], nd[4], nd[5]])
     }
 
     /// Kinetic energy `0.5 nu^T M nu`, J (rigid body plus fluid).

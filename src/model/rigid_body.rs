@@ -21,8 +21,8 @@ pub fn rigid_body_mass(m: f64, r_g: &Vector3, inertia_cg: &Matrix3) -> Matrix6 {
 /// with `P = M nu = [P1; P2]`, `C(nu) = [[0, -S(P1)], [-S(P1), -S(P2)]]`.
 ///
 /// It serves both `C_RB = coriolis(M_RB, nu)` and `C_A = coriolis(M_A, nu)`. The result is
-/// skew-symmetric for any `nu`, so it does no work: `nu^T C(nu) nu = 0`. Only the symmetric part
-/// of `mass` is used.
+/// skew-symmetric for any `nu`, so it does no work: `nu^T C(nu) nu = 0`. `mass` must be
+/// symmetric (as every mass matrix is; [`crate::model::BodyModel`] checks and symmetrizes it).
 pub fn coriolis(mass: &Matrix6, nu: &Vector6) -> Matrix6 {
     let p = mass_times(mass, nu);
     let s1 = skew(&Vector3::new(p[0], p[1], p[2]));
@@ -48,10 +48,10 @@ pub fn coriolis_force(mass: &Matrix6, nu: &Vector6) -> Vector6 {
     Vector6::new(f.x, f.y, f.z, m.x, m.y, m.z)
 }
 
-/// `sym(M) nu`.
+/// `M nu`.
 #[inline]
 fn mass_times(mass: &Matrix6, nu: &Vector6) -> Vector6 {
-    (mass * nu + mass.transpose() * nu) * 0.5
+    mass * nu
 }
 
 #[cfg(test)]

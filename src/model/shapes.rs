@@ -209,12 +209,11 @@ pub fn cuboid(name: &str, kind: PartKind, dims: [f64; 3], mass: f64, env: Enviro
         });
         dq[i] = 0.5 * env.rho * cd * d1 * d2;
     }
-    let mut rot = [0.0; 3];
-    for k in 0..3 {
+    // Rotation about k: translation j1 with lever along j2, and translation j2 with lever along j1.
+    let rot: [f64; 3] = std::array::from_fn(|k| {
         let (j1, j2) = ((k + 1) % 3, (k + 2) % 3);
-        // translation j1 with lever along j2, and translation j2 with lever along j1
-        rot[k] = a[j1] * dims[j2] * dims[j2] / 12.0 + a[j2] * dims[j1] * dims[j1] / 12.0;
-    }
+        a[j1] * dims[j2] * dims[j2] / 12.0 + a[j2] * dims[j1] * dims[j1] / 12.0
+    });
     let [lx, ly, lz] = dims;
     let inertia = Matrix3::from_diagonal(&Vector3::new(
         mass * (ly * ly + lz * lz) / 12.0,

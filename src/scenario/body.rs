@@ -113,11 +113,11 @@ fn coeffs(
             for (i, row) in v.iter().enumerate() {
                 c.all_finite(&format!("body.{key}_matrix[{i}]"), row)?;
             }
-            for i in 0..6 {
-                if v[i][i] > 0.0 {
+            for (i, row) in v.iter().enumerate() {
+                if row[i] > 0.0 {
                     return Err(c.error(
                         &format!("body.{key}_matrix[{i}][{i}]"),
-                        format!("is {}: SNAME diagonal derivatives are negative numbers", v[i][i]),
+                        format!("is {}: SNAME diagonal derivatives are negative numbers", row[i]),
                     ));
                 }
             }

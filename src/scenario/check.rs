@@ -108,5 +108,15 @@ pub fn toml_error(file: &Path, text: &str, e: &toml::de::Error) -> ConfigError {
         })
         .unwrap_or_default();
     let reason = e.message().trim().to_string();
+    // Internally tagged tables report the whole table; find the unknown key's own line instead.
+    if let Some(name) = reason.clone().strip_prefix("unknown field `").and_then(|r| r.split('`').next()) {
+        let found = text.lines().enumerate().find(|(_, l)| {
+            let t = l.trim_start();
+            t.strip_prefix(name).is_some_and(|rest| rest.trim_start().starts_with('='))
+        });
+        if let Some((i, _)) = found {
+            return ConfigError::new(file, name, reason).at_line(Some(i + 1));
+        }
+    }
     ConfigError::new(file, key, reason).at_line(line)
 }

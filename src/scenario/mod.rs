@@ -112,7 +112,7 @@ pub enum Control {
 #[derive(Debug, Clone)]
 pub enum Body {
     /// Given coefficient by coefficient.
-    Explicit(BodyModel),
+    Explicit(Box<BodyModel>),
     /// Composed from parts; keeps the assembly (vehicles, thrusters, connections).
     Composed {
         /// The composed model.
@@ -128,7 +128,7 @@ impl Body {
     /// The model the simulation integrates.
     pub fn model(&self) -> &BodyModel {
         match self {
-            Body::Explicit(m) => m,
+            Body::Explicit(m) => m.as_ref(),
             Body::Composed { body, .. } => &body.model,
         }
     }
@@ -255,7 +255,7 @@ fn parse(path: &Path, text: &str, origin: Origin) -> Result<Scenario, ConfigErro
     let current_ned = vec_checked(&c, "environment.current_ned", raw.environment.current_ned)?;
     let mut params = ParamLog::default();
     let body = match &raw.body {
-        BodyConfig::Explicit(e) => Body::Explicit(e.build(&c, &mut params)?),
+        BodyConfig::Explicit(e) => Body::Explicit(Box::new(e.build(&c, &mut params)?)),
         BodyConfig::Composed(cfg) => {
             let file = path.parent().unwrap_or(Path::new("")).join(&cfg.file);
             let ptext = read(origin, &file, Some((path, "body.file")))?;
