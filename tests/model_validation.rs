@@ -35,7 +35,7 @@ fn mat6(v: &Value) -> Matrix6 {
 
 fn model_from(p: &Value) -> BodyModel {
     let g = |k: &str| f(&p[k]);
-    let arr = |keys: [&str; 6]| keys.map(|k| g(k));
+    let arr = |keys: [&str; 6]| keys.map(&g);
     let hydro = Hydrodynamics::from_sname_diagonal(
         arr(["Xudot", "Yvdot", "Zwdot", "Kpdot", "Mqdot", "Nrdot"]),
         arr(["Xu", "Yv", "Zw", "Kp", "Mq", "Nr"]),
