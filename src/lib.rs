@@ -24,7 +24,9 @@
 //! - [`output`]: CSV / JSON writers.
 //! - [`cli`]: the command-line front end used by the `hauv` binary.
 
+pub mod analysis;
 pub mod cli;
+pub mod control;
 pub mod error;
 pub mod guidance;
 pub mod math;

@@ -1,10 +1,12 @@
 //! The dynamic model: kinematics, rigid body, hydrodynamics, hydrostatics, shapes, composition.
 
 pub mod composition;
+pub mod connection;
 pub mod dynamics;
 pub mod hydrodynamics;
 pub mod hydrostatics;
 pub mod kinematics;
+pub mod member_state;
 pub mod part;
 pub mod rigid_body;
 pub mod shapes;

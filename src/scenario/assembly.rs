@@ -117,6 +117,9 @@ struct ShapeFile {
     rated_force: Option<Param<f64>>,
     #[serde(default)]
     rated_moment: Option<Param<f64>>,
+    /// Manipulators only: the vehicle this arm carries (default: the nearest vehicle).
+    #[serde(default)]
+    vehicle: Option<String>,
 }
 
 fn zero3() -> Param<[f64; 3]> {
@@ -149,6 +152,10 @@ pub struct ConnectionRating {
     pub force: Option<f64>,
     /// Rated moment magnitude, N m.
     pub moment: Option<f64>,
+    /// Index (in [`Assembly::vehicles`]) of the vehicle the arm carries.
+    pub vehicle_index: usize,
+    /// Payload-side root of the arm in frame `O` (the cylinder end farther from its vehicle), m.
+    pub root: Vector3,
 }
 
 /// Everything a composed body is built from.
@@ -221,7 +228,26 @@ pub fn parse_assembly(file: &Path, text: &str) -> Result<Assembly, ConfigError> 
         let part = shape_part(&c, &key, &name, PartKind::Manipulator, m, env, &mut log)?;
         let force = opt(&c, &mut log, &format!("{key}.rated_force"), &m.rated_force, true)?;
         let moment = opt(&c, &mut log, &format!("{key}.rated_moment"), &m.rated_moment, true)?;
-        connections.push(ConnectionRating { name, part_index: parts.len(), force, moment });
+        let vehicle_index = match &m.vehicle {
+            Some(v) => vehicles
+                .iter()
+                .position(|x| &x.name == v)
+                .ok_or_else(|| c.error(&format!("{key}.vehicle"), format!("no vehicle named `{v}`")))?,
+            None => {
+                let d = |i: usize| (vehicles[i].pose.position - part.pose.position).norm();
+                (0..vehicles.len()).min_by(|a, b| d(*a).total_cmp(&d(*b))).unwrap_or(0)
+            }
+        };
+        let root = match (m.shape, &m.length) {
+            (ShapeKind::Cylinder, Some(l)) => {
+                let half = part.pose.rotation * Vector3::new(0.5 * l.value, 0.0, 0.0);
+                let (a, b) = (part.pose.position + half, part.pose.position - half);
+                let vp = vehicles[vehicle_index].pose.position;
+                if (a - vp).norm() > (b - vp).norm() { a } else { b }
+            }
+            _ => part.pose.position,
+        };
+        connections.push(ConnectionRating { name, part_index: parts.len(), force, moment, vehicle_index, root });
         parts.push(part);
     }
     let pname = raw.payload.name.clone().unwrap_or_else(|| "payload".to_string());

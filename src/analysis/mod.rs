@@ -1,0 +1,2 @@
+//! Analysis: metrics and requirement verdicts of a run.
+pub mod metrics;

@@ -1,0 +1,254 @@
+//! The centralized controller of the combined body (paper section 4, Figure 3):
+//!
+//! `e = eta_d - eta` (psi wrapped to (-pi, pi]) -> PID per controlled DOF -> `tau_e` (earth frame)
+//! -> body frame -> (+ feedforward) -> `tau_d`, which the allocation turns into thruster forces.
+//!
+//! **Earth to body.** The paper writes `tau_d = J^-1 tau_e`. For generalized *forces* the right map
+//! is the transpose: power is frame-independent, `tau_b . nu = tau_e . eta_dot = tau_e . J nu`, so
+//! `tau_b = J^T tau_e`. In translation `J = R` is orthogonal and `R^T = R^-1`, so the two agree;
+//! in rotation `T^T != T^-1` away from zero roll and pitch. We use `J^T`.
+//!
+//! **Feedforward** (optional, off in the paper's scenarios): restoring forces `g(eta)`, and the
+//! model force of the desired motion `M nu_dot_d + C(nu_d) nu_d + D(nu_d) nu_d` with
+//! `nu_d = J^-1 eta_dot_d` and `v_dot_d = R^T a_d - omega x v_d` (angular: `T^-1` applied to the
+//! desired Euler accelerations, neglecting `T_dot`), all from the nominal model.
+
+use serde::Deserialize;
+
+use crate::control::pid::{Pid, PidGains};
+use crate::math::{Matrix3, Vector3, Vector6};
+use crate::model::dynamics::BodyModel;
+use crate::model::kinematics::{jacobian, rzyx, tzyx, wrap_to_pi};
+
+/// Index of each DOF in `eta`: x, y, z, roll, pitch, yaw.
+pub const DOF_NAMES: [&str; 6] = ["x", "y", "z", "roll", "pitch", "psi"];
+
+/// Gains of the controller, per DOF. Roll and pitch are optional (the paper relies on static
+/// stability).
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct GainsConfig {
+    /// Surge/north position channel, N/m, N/(m s), N s/m.
+    pub x: PidGains,
+    /// Sway/east position channel.
+    pub y: PidGains,
+    /// Heave/depth channel.
+    pub z: PidGains,
+    /// Yaw channel, N m/rad, N m/(rad s), N m s/rad.
+    pub psi: PidGains,
+    /// Optional roll PD (N m/rad ...).
+    #[serde(default)]
+    pub roll: Option<PidGains>,
+    /// Optional pitch PD.
+    #[serde(default)]
+    pub pitch: Option<PidGains>,
+}
+
+/// Feedforward switches.
+#[derive(Debug, Clone, Copy, Default, Deserialize, PartialEq, Eq)]
+#[serde(deny_unknown_fields)]
+pub struct Feedforward {
+    /// Add the restoring forces `g(eta)` of the nominal model.
+    #[serde(default)]
+    pub restoring: bool,
+    /// Add the nominal model force of the desired motion.
+    #[serde(default)]
+    pub model: bool,
+}
+
+/// Where the derivative term's error rate comes from.
+#[derive(Debug, Clone, Copy, Default, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum DerivativeSource {
+    /// `eta_dot_d - J(eta) nu`: exact, from the trajectory's velocity and the measured velocity.
+    #[default]
+    Trajectory,
+    /// Numerically differentiated error through each channel's first-order filter.
+    Filtered,
+}
+
+/// What the controller wants, at one instant, in the earth frame.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Desired {
+    /// `eta_d` (roll and pitch demands are zero in the paper's scheme).
+    pub eta: Vector6,
+    /// `eta_dot_d`.
+    pub eta_dot: Vector6,
+    /// `eta_ddot_d`.
+    pub eta_ddot: Vector6,
+}
+
+/// One controller output.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ControlOutput {
+    /// `e = eta_d - eta` (psi wrapped).
+    pub error: Vector6,
+    /// PID output in the earth frame, `tau_e`.
+    pub tau_earth: Vector6,
+    /// Demanded generalized force in body axes about `O` (feedback plus feedforward), `tau_d`.
+    pub tau_body: Vector6,
+}
+
+/// The centralized PID controller.
+#[derive(Debug, Clone)]
+pub struct Controller {
+    pids: [Option<Pid>; 6],
+    feedforward: Feedforward,
+    derivative: DerivativeSource,
+    nominal: BodyModel,
+}
+
+impl Controller {
+    /// A controller with the given gains; `nominal` is the model used for feedforward (the
+    /// controller never sees a perturbed plant).
+    pub fn new(
+        gains: &GainsConfig,
+        feedforward: Feedforward,
+        derivative: DerivativeSource,
+        nominal: BodyModel,
+    ) -> Self {
+        let pids = [
+            Some(Pid::new(gains.x)),
+            Some(Pid::new(gains.y)),
+            Some(Pid::new(gains.z)),
+            gains.roll.map(Pid::new),
+            gains.pitch.map(Pid::new),
+            Some(Pid::new(gains.psi)),
+        ];
+        Self { pids, feedforward, derivative, nominal }
+    }
+
+    /// Which DOFs have a regulator (x, y, z, roll, pitch, psi).
+    pub fn controlled(&self) -> [bool; 6] {
+        std::array::from_fn(|i| self.pids[i].is_some())
+    }
+
+    /// One control update over `dt` at state `(eta, nu)`. `saturated[i]` is `+1`/`-1` when the
+    /// earth-frame demand of DOF `i` was cut in that direction by the last allocation, else 0
+    /// (conditional-integration anti-windup).
+    pub fn update(
+        &mut self,
+        desired: &Desired,
+        eta: &Vector6,
+        nu: &Vector6,
+        dt: f64,
+        saturated: &[i8; 6],
+    ) -> ControlOutput {
+        let mut e = desired.eta - eta;
+        e[5] = wrap_to_pi(e[5]);
+        let j = jacobian(eta);
+        let eta_dot = j * nu;
+        let mut tau_e = Vector6::zeros();
+        for i in 0..6 {
+            if let Some(pid) = self.pids[i].as_mut() {
+                let rate = match self.derivative {
+                    DerivativeSource::Trajectory => Some(desired.eta_dot[i] - eta_dot[i]),
+                    DerivativeSource::Filtered => None,
+                };
+                tau_e[i] = pid.update(e[i], rate, dt, saturated[i]);
+            }
+        }
+        let mut tau_b = j.transpose() * tau_e;
+        if self.feedforward.restoring {
+            tau_b += self.nominal.restoring(eta);
+        }
+        if self.feedforward.model {
+            tau_b += self.model_feedforward(desired, eta, nu);
+        }
+        ControlOutput { error: e, tau_earth: tau_e, tau_body: tau_b }
+    }
+
+    /// `M nu_dot_d + C(nu_d) nu_d + D(nu_d) nu_d` of the nominal model, body axes.
+    fn model_feedforward(&self, d: &Desired, eta: &Vector6, nu: &Vector6) -> Vector6 {
+        let r = rzyx(eta[3], eta[4], eta[5]);
+        let t = tzyx(eta[3], eta[4]);
+        let t_inv = t.try_inverse().unwrap_or(Matrix3::identity());
+        let rt = r.transpose();
+        let v_d = rt * Vector3::new(d.eta_dot[0], d.eta_dot[1], d.eta_dot[2]);
+        let w_d = t_inv * Vector3::new(d.eta_dot[3], d.eta_dot[4], d.eta_dot[5]);
+        let omega = Vector3::new(nu[3], nu[4], nu[5]);
+        let vdot_d = rt * Vector3::new(d.eta_ddot[0], d.eta_ddot[1], d.eta_ddot[2]) - omega.cross(&v_d);
+        let wdot_d = t_inv * Vector3::new(d.eta_ddot[3], d.eta_ddot[4], d.eta_ddot[5]);
+        let nu_d = Vector6::new(v_d.x, v_d.y, v_d.z, w_d.x, w_d.y, w_d.z);
+        let nu_dot_d = Vector6::new(vdot_d.x, vdot_d.y, vdot_d.z, wdot_d.x, wdot_d.y, wdot_d.z);
+        self.nominal.mass_matrix() * nu_dot_d + self.nominal.coriolis_force(&nu_d) + self.nominal.damping_force(&nu_d)
+    }
+
+    /// The earth-frame direction in which an unachieved body wrench `unachieved = tau_d - tau`
+    /// cuts each channel: `+1`, `-1` or `0` (below `threshold` in N or N m).
+    pub fn saturation_signs(eta: &Vector6, unachieved: &Vector6, threshold: f64) -> [i8; 6] {
+        // tau_b = J^T tau_e  =>  tau_e = J^-T tau_b; translation: R tau_b; rotation: T^-T tau_b.
+        let r = rzyx(eta[3], eta[4], eta[5]);
+        let t = tzyx(eta[3], eta[4]);
+        let lin = r * Vector3::new(unachieved[0], unachieved[1], unachieved[2]);
+        let ang = t.transpose().try_inverse().unwrap_or(Matrix3::identity())
+            * Vector3::new(unachieved[3], unachieved[4], unachieved[5]);
+        let v = [lin.x, lin.y, lin.z, ang.x, ang.y, ang.z];
+        std::array::from_fn(|i| {
+            if v[i] > threshold {
+                1
+            } else if v[i] < -threshold {
+                -1
+            } else {
+                0
+            }
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::hydrodynamics::Hydrodynamics;
+    use crate::model::rigid_body::rigid_body_mass;
+
+    fn model() -> BodyModel {
+        let m_rb = rigid_body_mass(100.0, &Vector3::zeros(), &Matrix3::from_diagonal_element(10.0));
+        let h = Hydrodynamics::from_sname_diagonal([-50.0; 6], [-10.0; 6], [-20.0; 6]);
+        BodyModel::new(100.0, m_rb, h, 1000.0, 990.0, Vector3::zeros(), Vector3::new(0.0, 0.0, -0.1)).unwrap()
+    }
+
+    fn gains(kp: f64) -> PidGains {
+        PidGains { kp, ki: 0.0, kd: 0.0, integral_limit: f64::INFINITY, derivative_filter: 0.0 }
+    }
+
+    fn controller(ff: Feedforward) -> Controller {
+        let g =
+            GainsConfig { x: gains(10.0), y: gains(20.0), z: gains(30.0), psi: gains(5.0), roll: None, pitch: None };
+        Controller::new(&g, ff, DerivativeSource::Trajectory, model())
+    }
+
+    #[test]
+    fn earth_frame_force_is_rotated_into_body_axes() {
+        let mut c = controller(Feedforward::default());
+        let d = Desired { eta: Vector6::new(1.0, 0.0, 0.0, 0.0, 0.0, 0.0), ..Default::default() };
+        // heading east: a north force is a port (negative sway) force in body axes
+        let eta = Vector6::new(0.0, 0.0, 0.0, 0.0, 0.0, std::f64::consts::FRAC_PI_2);
+        let out = c.update(&d, &eta, &Vector6::zeros(), 0.01, &[0; 6]);
+        assert!((out.tau_earth[0] - 10.0).abs() < 1e-12);
+        assert!(out.tau_body[0].abs() < 1e-12 && (out.tau_body[1] + 10.0).abs() < 1e-12);
+        // yaw error wraps: desired psi = -179 deg, actual +179 deg -> error +2 deg
+        let d = Desired { eta: Vector6::new(0.0, 0.0, 0.0, 0.0, 0.0, (-179.0f64).to_radians()), ..Default::default() };
+        let eta = Vector6::new(0.0, 0.0, 0.0, 0.0, 0.0, 179.0f64.to_radians());
+        let out = c.update(&d, &eta, &Vector6::zeros(), 0.01, &[0; 6]);
+        assert!((out.error[5] - 2.0f64.to_radians()).abs() < 1e-12);
+    }
+
+    #[test]
+    fn model_feedforward_is_mass_times_acceleration_at_rest() {
+        let mut c = controller(Feedforward { restoring: true, model: true });
+        let d = Desired { eta_ddot: Vector6::new(0.2, 0.0, 0.0, 0.0, 0.0, 0.0), ..Default::default() };
+        let out = c.update(&d, &Vector6::zeros(), &Vector6::zeros(), 0.01, &[0; 6]);
+        // (100 + 50) * 0.2 = 30 N surge; restoring: -(W - B) = -10 N in heave
+        assert!((out.tau_body[0] - 30.0).abs() < 1e-12);
+        assert!((out.tau_body[2] + 10.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn saturation_signs_follow_the_earth_frame() {
+        let eta = Vector6::new(0.0, 0.0, 0.0, 0.0, 0.0, std::f64::consts::FRAC_PI_2);
+        // unachieved +sway in body axes while heading east = unachieved -north... (R * [0,1,0] = [-1,0,0])
+        let s = Controller::saturation_signs(&eta, &Vector6::new(0.0, 5.0, 0.0, 0.0, 0.0, 0.0), 1.0);
+        assert_eq!(s, [-1, 0, 0, 0, 0, 0]);
+    }
+}

@@ -1,0 +1,120 @@
+//! Loads in the connections: the wrench each part needs to follow the combined body, and the
+//! force and moment each manipulator must transmit.
+//!
+//! For a part `i` rigidly fixed in the combined body, Newton-Euler on that part alone gives the
+//! wrench the rest of the structure must apply to it (about `O`, body axes):
+//!
+//! `w_i = M_i nu_dot + C_i(nu) nu + D_i(nu) nu + g_i(eta) - tau_thrust,i`
+//!
+//! with `M_i = M_RB,i + M_A,i`, `C_i`, `D_i`, `g_i` the part's own terms carried to `O` by the
+//! composition rules ([`crate::model::composition`]). Summed over all parts this is the combined
+//! body's equation of motion, so `sum_i w_i = 0` for the exactly composed body (a test checks it);
+//! with the paper's diagonal reduction the sum is the part of the physics the reduced model drops.
+//!
+//! The **connection load** of manipulator `k`, which joins vehicle `j` to the payload, is the
+//! wrench transmitted through the arm's payload-side root (its most loaded section): the sum of
+//! `w_j` (vehicle) and `w_k` (the arm itself), with the moment taken about the root point. It is
+//! reported as the force/moment the payload side applies to the arm-plus-vehicle, in body axes.
+
+use crate::math::{Matrix6, Vector3, Vector6};
+use crate::model::composition::part_hydrodynamics_at_o;
+use crate::model::hydrodynamics::Hydrodynamics;
+use crate::model::hydrostatics::restoring_force;
+use crate::model::kinematics::rzyx;
+use crate::model::part::Part;
+use crate::model::rigid_body::{coriolis_force, rigid_body_mass};
+
+/// One part's dynamics about `O`.
+#[derive(Debug, Clone)]
+pub struct PartDynamics {
+    /// Part name.
+    pub name: String,
+    /// `M_RB,i` about `O`.
+    pub m_rb: Matrix6,
+    /// Hydrodynamics about `O`.
+    pub hydro: Hydrodynamics,
+    /// Weight, N.
+    pub weight: f64,
+    /// Buoyancy, N.
+    pub buoyancy: f64,
+    /// CG in `O`, m.
+    pub r_g: Vector3,
+    /// CB in `O`, m.
+    pub r_b: Vector3,
+}
+
+impl PartDynamics {
+    /// The part's terms carried to `O`.
+    pub fn from_part(p: &Part) -> Self {
+        let r = p.pose.rotation;
+        let cg = p.pose.transform_point(&p.cg);
+        let inertia = r * p.inertia_cg * r.transpose();
+        Self {
+            name: p.name.clone(),
+            m_rb: rigid_body_mass(p.mass, &cg, &inertia),
+            hydro: part_hydrodynamics_at_o(p),
+            weight: p.weight,
+            buoyancy: p.buoyancy,
+            r_g: cg,
+            r_b: p.pose.transform_point(&p.cb),
+        }
+    }
+
+    /// `M_i nu_dot + C_i(nu) nu + D_i(nu_r) nu_r + g_i(eta)` (without thrust), about `O`.
+    pub fn wrench(&self, eta: &Vector6, nu: &Vector6, nu_dot: &Vector6, current_ned: &Vector3) -> Vector6 {
+        let g = restoring_force(self.weight, self.buoyancy, &self.r_g, &self.r_b, eta[3], eta[4]);
+        let rigid = self.m_rb * nu_dot + coriolis_force(&self.m_rb, nu);
+        if current_ned.iter().all(|c| *c == 0.0) {
+            return rigid
+                + self.hydro.added_mass * nu_dot
+                + coriolis_force(&self.hydro.added_mass, nu)
+                + self.hydro.damping_force(nu)
+                + g;
+        }
+        let rm = rzyx(eta[3], eta[4], eta[5]);
+        let vc = rm.transpose() * current_ned;
+        let omega = Vector3::new(nu[3], nu[4], nu[5]);
+        let wx = omega.cross(&vc);
+        let nu_r = Vector6::new(nu[0] - vc.x, nu[1] - vc.y, nu[2] - vc.z, nu[3], nu[4], nu[5]);
+        let nu_r_dot = nu_dot + Vector6::new(wx.x, wx.y, wx.z, 0.0, 0.0, 0.0);
+        rigid
+            + self.hydro.added_mass * nu_r_dot
+            + coriolis_force(&self.hydro.added_mass, &nu_r)
+            + self.hydro.damping_force(&nu_r)
+            + g
+    }
+}
+
+/// A manipulator joining one vehicle to the payload.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Connection {
+    /// Manipulator name (columns `<name>.Fx` ... `<name>.Mz`).
+    pub name: String,
+    /// Index of the manipulator part.
+    pub arm_part: usize,
+    /// Index of the vehicle part it carries.
+    pub vehicle_part: usize,
+    /// Index of the vehicle in the vehicle list (for its thrust wrench).
+    pub vehicle_index: usize,
+    /// Payload-side root of the arm in frame `O`, m.
+    pub root: Vector3,
+    /// Rated force magnitude, N.
+    pub rated_force: Option<f64>,
+    /// Rated moment magnitude, N m.
+    pub rated_moment: Option<f64>,
+}
+
+/// Move a wrench about `O` to the point `r`: same force, moment `m_O - r x f`.
+pub fn wrench_about(w: &Vector6, r: &Vector3) -> Vector6 {
+    let f = Vector3::new(w[0], w[1], w[2]);
+    let m = Vector3::new(w[3], w[4], w[5]) - r.cross(&f);
+    Vector6::new(f.x, f.y, f.z, m.x, m.y, m.z)
+}
+
+/// The load through connection `c`: `w_vehicle + w_arm - thrust_vehicle` taken about the root,
+/// given every part's wrench `part_wrench` (about `O`, without thrust) and each vehicle's thrust
+/// wrench about `O`.
+pub fn connection_load(c: &Connection, part_wrench: &[Vector6], vehicle_thrust: &[Vector6]) -> Vector6 {
+    let w = part_wrench[c.vehicle_part] + part_wrench[c.arm_part] - vehicle_thrust[c.vehicle_index];
+    wrench_about(&w, &c.root)
+}
