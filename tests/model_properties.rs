@@ -216,3 +216,16 @@ fn full_coupling_keeps_the_vehicle_origin_offset_terms() {
     assert_eq!(diag.model.hydro.added_mass[(0, 4)], 0.0);
     assert!((diag.model.hydro.added_mass.diagonal() - ma.diagonal()).norm() < 1e-12);
 }
+
+#[test]
+fn three_vehicle_box_layout_is_threefold_symmetric() {
+    let p = std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/three-vehicles-box.toml"));
+    let s = hauv::scenario::load(p).unwrap();
+    let m = s.body.model();
+    let arm = 1025.0 * PI * 0.05 * 0.05 * 0.5;
+    assert!((m.mass - (3.0 * 460.0 + 3.0 * arm + 236.7)).abs() < 1e-9);
+    // Three-fold symmetry about z: Ixx = Iyy, no products of inertia, CG on the axis.
+    assert!((m.m_rb[(3, 3)] - m.m_rb[(4, 4)]).abs() < 1e-6 * m.m_rb[(3, 3)]);
+    assert!(m.m_rb[(3, 4)].abs() < 1e-9 && m.r_g.norm() < 1e-9);
+    assert!((m.hydro.added_mass[(0, 0)] - m.hydro.added_mass[(1, 1)]).abs() < 1e-6 * m.hydro.added_mass[(0, 0)]);
+}

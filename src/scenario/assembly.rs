@@ -20,6 +20,11 @@ use crate::scenario::thrusters::ThrusterConfig;
 #[serde(deny_unknown_fields)]
 struct AssemblyFile {
     environment: EnvironmentFile,
+    /// Another parameter file whose `vehicle_models` are imported (relative to this file);
+    /// models defined here take precedence.
+    #[serde(default)]
+    models_from: Option<std::path::PathBuf>,
+    #[serde(default)]
     vehicle_models: BTreeMap<String, VehicleModelFile>,
     #[serde(default)]
     vehicles: Vec<VehicleFile>,
@@ -173,10 +178,37 @@ pub struct Assembly {
     pub log: ParamLog,
 }
 
-/// Read and check a parameter file's text.
+/// Read and check a parameter file's text; a `models_from` file is read from disk.
 pub fn parse_assembly(file: &Path, text: &str) -> Result<Assembly, ConfigError> {
-    let raw: AssemblyFile = toml::from_str(text).map_err(|e| toml_error(file, text, &e))?;
+    let read = |p: &Path| {
+        std::fs::read_to_string(p)
+            .map_err(|e| ConfigError::new(file, "models_from", format!("cannot read `{}`: {e}", p.display())))
+    };
+    parse_assembly_with(file, text, &read)
+}
+
+/// [`parse_assembly`] with a custom reader for the `models_from` file (used for built-in files).
+pub fn parse_assembly_with(
+    file: &Path,
+    text: &str,
+    read: &dyn Fn(&Path) -> Result<String, ConfigError>,
+) -> Result<Assembly, ConfigError> {
+    let mut raw: AssemblyFile = toml::from_str(text).map_err(|e| toml_error(file, text, &e))?;
     let c = Checker::new(file);
+    if let Some(from) = &raw.models_from {
+        let path = file.parent().unwrap_or(Path::new("")).join(from);
+        let other = read(&path)?;
+        let mut table: toml::Table = toml::from_str(&other).map_err(|e| toml_error(&path, &other, &e))?;
+        let models = table
+            .remove("vehicle_models")
+            .ok_or_else(|| c.error("models_from", format!("`{}` has no [vehicle_models]", path.display())))?;
+        let models: BTreeMap<String, VehicleModelFile> = models
+            .try_into()
+            .map_err(|e: toml::de::Error| ConfigError::new(&path, "vehicle_models", e.message().to_string()))?;
+        for (k, v) in models {
+            raw.vehicle_models.entry(k).or_insert(v);
+        }
+    }
     let mut log = ParamLog::default();
     let rho = c.positive("environment.rho", log.take("environment.rho", &raw.environment.rho))?;
     let gravity = c.positive("environment.gravity", log.take("environment.gravity", &raw.environment.gravity))?;

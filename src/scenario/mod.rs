@@ -34,7 +34,7 @@ use crate::error::ConfigError;
 use crate::math::{Vector3, Vector6, Vector12};
 use crate::model::composition::{ComposedBody, compose};
 use crate::model::dynamics::BodyModel;
-use crate::scenario::assembly::{Assembly, parse_assembly};
+use crate::scenario::assembly::{Assembly, parse_assembly_with};
 use crate::scenario::body::BodyConfig;
 use crate::scenario::check::{Checker, toml_error};
 use crate::scenario::param::ParamLog;
@@ -46,6 +46,7 @@ pub const BUILTIN_NAME: &str = "<built-in paper-trajectory>";
 const BUILTIN_FILES: &[(&str, &str)] = &[
     ("scenarios/paper-trajectory.toml", include_str!("../../scenarios/paper-trajectory.toml")),
     ("params/minerva.toml", include_str!("../../params/minerva.toml")),
+    ("params/three-minerva-box.toml", include_str!("../../params/three-minerva-box.toml")),
 ];
 
 #[derive(Debug, Deserialize)]
@@ -259,7 +260,8 @@ fn parse(path: &Path, text: &str, origin: Origin) -> Result<Scenario, ConfigErro
         BodyConfig::Composed(cfg) => {
             let file = path.parent().unwrap_or(Path::new("")).join(&cfg.file);
             let ptext = read(origin, &file, Some((path, "body.file")))?;
-            let assembly = parse_assembly(&file, &ptext)?;
+            let reader = |p: &Path| read(origin, p, Some((file.as_path(), "models_from")));
+            let assembly = parse_assembly_with(&file, &ptext, &reader)?;
             params.records.extend(assembly.log.records.iter().cloned());
             let composed = compose(assembly.parts.clone(), cfg.coupling)
                 .map_err(|e| ConfigError::new(&file, "", format!("the composed body is refused: {e}")))?;
