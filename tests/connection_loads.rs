@@ -1,0 +1,128 @@
+//! Each vehicle's state from the combined state, and the loads in the connections.
+
+use hauv::math::{Vector3, Vector6, Vector12};
+use hauv::model::composition::{Coupling, compose};
+use hauv::model::connection::{Connection, PartDynamics, connection_load, wrench_about};
+use hauv::model::kinematics::rzyx;
+use hauv::model::member_state::member_state;
+use hauv::scenario::assembly::parse_assembly;
+use hauv::sim::step::{DivergenceBounds, step_body};
+
+fn assembly() -> hauv::scenario::assembly::Assembly {
+    let p = std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/params/minerva.toml"));
+    parse_assembly(p, &std::fs::read_to_string(p).unwrap()).unwrap()
+}
+
+#[test]
+fn part_wrenches_sum_to_the_combined_equation_of_motion() {
+    let asm = assembly();
+    let body = compose(asm.parts.clone(), Coupling::Full).unwrap();
+    let parts: Vec<PartDynamics> = asm.parts.iter().map(PartDynamics::from_part).collect();
+    let eta = Vector6::new(1.0, -0.5, 2.0, 0.04, -0.03, 0.7);
+    let nu = Vector6::new(0.4, -0.1, 0.2, 0.02, -0.03, 0.08);
+    let nu_dot = Vector6::new(0.05, 0.01, -0.02, 0.003, 0.004, -0.01);
+    for current in [Vector3::zeros(), Vector3::new(0.3, -0.1, 0.05)] {
+        let sum: Vector6 = parts.iter().map(|p| p.wrench(&eta, &nu, &nu_dot, &current)).sum();
+        let m = &body.model;
+        // the combined equation of motion without thrust: M nu_dot + C nu + D nu + g (with current)
+        let combined = m.mass_matrix() * nu_dot + m.passive_forces(&eta, &nu, &current);
+        let scale = combined.abs().max();
+        assert!((sum - combined).abs().max() <= 1e-9 * scale, "current {current:?}: sum {sum} vs {combined}");
+    }
+}
+
+#[test]
+fn diagonal_reduction_leaves_a_residual_equal_to_the_dropped_couplings() {
+    let asm = assembly();
+    let full = compose(asm.parts.clone(), Coupling::Full).unwrap();
+    let diag = compose(asm.parts.clone(), Coupling::Diagonal).unwrap();
+    let parts: Vec<PartDynamics> = asm.parts.iter().map(PartDynamics::from_part).collect();
+    let eta = Vector6::zeros();
+    let nu = Vector6::new(0.5, 0.0, 0.0, 0.0, 0.0, 0.0);
+    let nu_dot = Vector6::new(0.1, 0.0, 0.0, 0.0, 0.0, 0.0);
+    let sum: Vector6 = parts.iter().map(|p| p.wrench(&eta, &nu, &nu_dot, &Vector3::zeros())).sum();
+    let d = diag.model.mass_matrix() * nu_dot + diag.model.passive_forces(&eta, &nu, &Vector3::zeros());
+    // surge acceleration excites pitch through M_A(u,q) = -87.9 kg m (vehicles' hydro origin 0.15 m up)
+    let expected_pitch = full.model.hydro.added_mass[(4, 0)] * 0.1 + full.model.hydro.linear_damping[(4, 0)] * 0.5;
+    assert!(((sum - d)[4] - expected_pitch).abs() < 1e-6, "{} vs {expected_pitch}", (sum - d)[4]);
+    assert!(expected_pitch.abs() > 1.0);
+}
+
+#[test]
+fn connection_load_at_rest_carries_the_net_weight_of_vehicle_and_arm() {
+    let asm = assembly();
+    let parts: Vec<PartDynamics> = asm.parts.iter().map(PartDynamics::from_part).collect();
+    let w: Vec<Vector6> = parts
+        .iter()
+        .map(|p| p.wrench(&Vector6::zeros(), &Vector6::zeros(), &Vector6::zeros(), &Vector3::zeros()))
+        .collect();
+    for c in &asm.connections {
+        let conn = Connection {
+            name: c.name.clone(),
+            arm_part: c.part_index,
+            vehicle_part: asm.vehicles[c.vehicle_index].part_index,
+            vehicle_index: c.vehicle_index,
+            root: c.root,
+            rated_force: c.force,
+            rated_moment: c.moment,
+        };
+        let load = connection_load(&conn, &w, &vec![Vector6::zeros(); asm.vehicles.len()]);
+        // Vehicle is 20 N light, arm neutral: the payload side must pull it down with 20 N
+        // (g_z = -(W - B) = +20 N on the left-hand side: the required force is +20 N, down).
+        let v = &asm.parts[conn.vehicle_part];
+        assert!((load[2] - (v.buoyancy - v.weight)).abs() < 1e-9, "{}", load[2]);
+        // root at +-0.30 m (sphere surface); vehicle CB 1.52 m out: moment about y
+        let x_root = c.root.x;
+        assert!((x_root.abs() - 0.30).abs() < 1e-12);
+        let expected = wrench_about(&w[conn.vehicle_part], &c.root)[4] + wrench_about(&w[conn.arm_part], &c.root)[4];
+        assert!((load[4] - expected).abs() < 1e-9);
+        assert!(load[4].abs() > 20.0, "lever arm of the vehicle's buoyancy excess gives a pitch moment");
+    }
+}
+
+#[test]
+fn vehicle_state_follows_the_combined_state_including_the_turned_vehicle() {
+    let asm = assembly();
+    let body = compose(asm.parts.clone(), Coupling::Full).unwrap();
+    let tau = Vector6::new(200.0, 50.0, -60.0, 5.0, 20.0, 80.0);
+    let dt = 0.01;
+    let mut x = Vector12::zeros();
+    let mut traj = Vec::new();
+    for k in 0..400 {
+        traj.push(x);
+        x = step_body(&body.model, &x, &tau, &Vector3::zeros(), k as f64 * dt, dt, &DivergenceBounds::default())
+            .unwrap();
+    }
+    for v in &asm.vehicles {
+        for k in [100usize, 250, 390] {
+            let state = |i: usize| {
+                let s = traj[i];
+                let eta = s.fixed_rows::<6>(0).into_owned();
+                let nu = s.fixed_rows::<6>(6).into_owned();
+                let nu_dot = body.model.nu_dot(&eta, &nu, &tau, &Vector3::zeros());
+                member_state(&v.pose, &eta, &nu, &nu_dot)
+            };
+            let (a, b, c) = (state(k - 1), state(k), state(k + 1));
+            // NED velocity of the vehicle by central differences vs R_vehicle * [u v w]
+            let ned_vel = (c.eta.fixed_rows::<3>(0) - a.eta.fixed_rows::<3>(0)) / (2.0 * dt);
+            let rv = rzyx(b.eta[3], b.eta[4], b.eta[5]);
+            let from_state = rv * Vector3::new(b.nu[0], b.nu[1], b.nu[2]);
+            assert!(
+                (ned_vel - from_state).norm() < 1e-4 * from_state.norm().max(1e-3),
+                "{}: {ned_vel} vs {from_state}",
+                v.name
+            );
+            // body-axis acceleration: d/dt of the NED velocity, rotated into vehicle axes
+            let va = rzyx(a.eta[3], a.eta[4], a.eta[5]) * Vector3::new(a.nu[0], a.nu[1], a.nu[2]);
+            let vc = rzyx(c.eta[3], c.eta[4], c.eta[5]) * Vector3::new(c.nu[0], c.nu[1], c.nu[2]);
+            let acc = rv.transpose() * (vc - va) / (2.0 * dt);
+            let from = Vector3::new(b.acceleration[0], b.acceleration[1], b.acceleration[2]);
+            assert!((acc - from).norm() < 1e-3 * from.norm().max(1e-2), "{}: {acc} vs {from}", v.name);
+        }
+    }
+    // The turned vehicle V1 heads opposite to the combined body.
+    let s = traj[0];
+    let v1 =
+        member_state(&asm.vehicles[0].pose, &s.fixed_rows::<6>(0).into_owned(), &Vector6::zeros(), &Vector6::zeros());
+    assert!((v1.eta[5].abs() - std::f64::consts::PI).abs() < 1e-12 && (v1.eta[0] - 1.52).abs() < 1e-12);
+}
