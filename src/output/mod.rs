@@ -1,6 +1,7 @@
 //! Output: time series (CSV), summaries (JSON), written atomically.
 
 pub mod files;
+pub mod plots;
 pub mod timeseries;
 
 pub use files::{OutputDir, write_atomic};

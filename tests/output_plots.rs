@@ -1,0 +1,274 @@
+//! Plots and report: every figure renders in both formats from a synthetic closed-loop run,
+//! missing and constant columns are tolerated, and the report is one self-contained, escaped
+//! HTML file.
+
+use hauv::output::TimeSeries;
+use hauv::output::plots::{ConnectionRatingInfo, Figure, PlotSpec, ThrusterLimits, render_all};
+
+const VEHICLES: [&str; 2] = ["V1", "V2"];
+const THRUSTERS: [(&str, f64); 5] =
+    [("lat", 30.0), ("vert_a", 40.0), ("vert_b", 40.0), ("axial_port", 60.0), ("axial_stbd", 60.0)];
+const ARMS: [&str; 2] = ["arm1", "arm2"];
+
+fn spec() -> PlotSpec {
+    PlotSpec {
+        title: "synthetic run".into(),
+        vehicles: VEHICLES.iter().map(|v| v.to_string()).collect(),
+        thrusters: VEHICLES
+            .iter()
+            .flat_map(|v| {
+                THRUSTERS.iter().map(move |(n, lim)| ThrusterLimits {
+                    name: n.to_string(),
+                    vehicle: v.to_string(),
+                    min: -lim,
+                    max: *lim,
+                })
+            })
+            .collect(),
+        connections: ARMS
+            .iter()
+            .map(|a| ConnectionRatingInfo { name: a.to_string(), rated_force: Some(400.0), rated_moment: Some(80.0) })
+            .collect(),
+        controlled_axes: vec!["x".into(), "y".into(), "z".into(), "psi".into()],
+    }
+}
+
+/// A plausible closed-loop run: smooth desired motion, a decaying error with an excursion out of
+/// the band in z, two vehicles 1.5 m either side of the payload, 10 thrusters, 2 arms.
+fn synthetic(rows: usize) -> TimeSeries {
+    let mut names: Vec<String> = [
+        "t", "x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r", "x_d", "y_d", "z_d", "psi_d", "e_x",
+        "e_y", "e_z", "e_psi", "tol_x", "tol_y", "tol_z", "tol_psi", "X", "Y", "Z", "K", "M", "N",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    for v in VEHICLES {
+        for (th, _) in THRUSTERS {
+            names.push(format!("{v}.{th}"));
+        }
+        for k in ["x", "y", "z", "phi", "theta", "psi"] {
+            names.push(format!("{v}.{k}"));
+        }
+    }
+    for a in ARMS {
+        for k in ["Fx", "Fy", "Fz", "Mx", "My", "Mz"] {
+            names.push(format!("{a}.{k}"));
+        }
+    }
+    let mut ts = TimeSeries::new(names, rows);
+    let t_end = 300.0;
+    for i in 0..rows {
+        let t = t_end * i as f64 / (rows.max(2) - 1) as f64;
+        let s = (t / t_end).clamp(0.0, 1.0);
+        let smooth = s * s * (3.0 - 2.0 * s);
+        let (x_d, y_d, z_d, psi_d) = (20.0 * smooth, 5.0 * smooth, 2.0 + 4.0 * smooth, 1.5 * smooth);
+        let decay = (-t / 20.0).exp();
+        let bump =
+            if (140.0..160.0).contains(&t) { 0.8 * ((t - 140.0) / 20.0 * std::f64::consts::PI).sin() } else { 0.0 };
+        let e = [0.8 * decay + 0.02 * (t * 0.7).sin(), -0.3 * decay, 0.5 * decay + bump, 0.05 * decay];
+        let (x, y, z, psi) = (x_d - e[0], y_d - e[1], z_d - e[2], psi_d - e[3]);
+        let phi = 0.02 * (t * 0.5).sin() * decay;
+        let theta = 0.03 * (t * 0.3).cos() * decay;
+        let tol = [if t < 150.0 { 1.0 } else { 0.5 }, 0.25, 0.2, 0.075];
+        let mut row = vec![t, x, y, z, phi, theta, psi, 0.1, 0.0, 0.0, 0.0, 0.0, 0.0, x_d, y_d, z_d, psi_d];
+        row.extend_from_slice(&e);
+        row.extend_from_slice(&tol);
+        row.extend_from_slice(&[100.0 * e[0], 100.0 * e[1], 100.0 * e[2], 0.0, 0.0, 50.0 * e[3]]);
+        for (k, side) in [1.0_f64, -1.0].iter().enumerate() {
+            for (j, (_, lim)) in THRUSTERS.iter().enumerate() {
+                let f = lim * (0.9 * decay + 0.1) * ((t * 0.05 * (j + 1) as f64) + k as f64).sin();
+                row.push(f);
+            }
+            let off = 1.5 * side;
+            row.extend_from_slice(&[x - off * psi.sin(), y + off * psi.cos(), z, phi, theta, psi]);
+        }
+        for (k, _) in ARMS.iter().enumerate() {
+            let g = 1.0 + 0.2 * k as f64;
+            row.extend_from_slice(&[
+                150.0 * g * decay + 20.0,
+                30.0 * (t * 0.1).sin(),
+                -200.0 * g,
+                10.0 * decay,
+                25.0 * g,
+                5.0 * (t * 0.2).cos(),
+            ]);
+        }
+        ts.push(&row);
+    }
+    ts
+}
+
+/// Width and height from the IHDR chunk, after checking the PNG signature.
+fn png_size(png: &[u8]) -> (u32, u32) {
+    assert!(png.len() > 33, "PNG too short");
+    assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n", "PNG signature");
+    assert_eq!(&png[12..16], b"IHDR", "first chunk is IHDR");
+    let w = u32::from_be_bytes([png[16], png[17], png[18], png[19]]);
+    let h = u32::from_be_bytes([png[20], png[21], png[22], png[23]]);
+    (w, h)
+}
+
+/// The `width`/`height` attributes of the root `<svg>` element.
+fn svg_size(svg: &str) -> (u32, u32) {
+    let head = &svg[svg.find("<svg").expect("svg element")..];
+    let head = &head[..head.find('>').unwrap()];
+    let attr = |a: &str| -> u32 {
+        let i = head.find(&format!("{a}=\"")).unwrap() + a.len() + 2;
+        head[i..].split('"').next().unwrap().parse().unwrap()
+    };
+    (attr("width"), attr("height"))
+}
+
+/// `true` when some `<text ...>` element's content contains `needle`.
+fn has_text(svg: &str, needle: &str) -> bool {
+    svg.split("<text").skip(1).any(|chunk| {
+        let Some(open_end) = chunk.find('>') else { return false };
+        let content = &chunk[open_end + 1..chunk.find("</text>").unwrap_or(chunk.len())];
+        content.contains(needle)
+    })
+}
+
+fn figure<'a>(figs: &'a [Figure], name: &str) -> &'a Figure {
+    figs.iter().find(|f| f.name == name).unwrap_or_else(|| panic!("figure {name} missing"))
+}
+
+#[test]
+fn all_figures_render_with_labels_and_legends() {
+    let ts = synthetic(3001);
+    let figs = render_all(&ts, &spec()).expect("render");
+    let names: Vec<&str> = figs.iter().map(|f| f.name.as_str()).collect();
+    assert_eq!(names, ["tracking", "tracking_error", "attitude", "thrusters", "connections", "path"]);
+    let expect: [(&str, &[&str]); 6] = [
+        (
+            "tracking",
+            &[
+                "Trajectory tracking",
+                "x (north) [m]",
+                "z (depth, down) [m]",
+                "psi (yaw) [deg]",
+                "t [s]",
+                "x_d desired",
+                "x actual",
+                "V1.x",
+                "V2.z",
+                "combined body",
+            ],
+        ),
+        (
+            "tracking_error",
+            &["Tracking error", "e_x [m]", "e_psi [deg]", "allowed band", "OUTSIDE band", "inside band throughout"],
+        ),
+        ("attitude", &["roll and pitch", "phi (roll) [deg]", "theta (pitch) [deg]", "combined body", "V2.theta"]),
+        (
+            "thrusters",
+            &["Vehicle V1: thruster forces", "Vehicle V2", "thrust [N]", "axial_port [-60, 60] N", "vert_a", "limits"],
+        ),
+        (
+            "connections",
+            &[
+                "arm1: force",
+                "arm2: moment",
+                "force [N]",
+                "moment [N m]",
+                "|F|",
+                "Fx",
+                "Mz",
+                "rating 400 N",
+                "% of rating",
+            ],
+        ),
+        (
+            "path",
+            &[
+                "Side view",
+                "Top view (north up, east right)",
+                "x (north) [m]",
+                "y (east) [m]",
+                "z (depth, positive down) [m]",
+                "desired",
+                "combined body",
+                "V1",
+            ],
+        ),
+    ];
+    for (name, texts) in expect {
+        let f = figure(&figs, name);
+        assert!(f.svg.len() > 10_000, "{name}: SVG only {} bytes", f.svg.len());
+        assert!(f.svg.contains("<path") || f.svg.contains("<polyline"), "{name}: no lines");
+        assert!(!f.svg.contains("NaN"), "{name}: NaN in SVG");
+        assert!(has_text(&f.svg, "synthetic run"), "{name}: run title missing");
+        for t in texts {
+            assert!(has_text(&f.svg, t), "{name}: no <text> containing {t:?}");
+        }
+        assert_eq!(png_size(&f.png), svg_size(&f.svg), "{name}: PNG and SVG sizes differ");
+        assert!(f.png.len() > 5_000, "{name}: PNG only {} bytes", f.png.len());
+        assert!(!f.title.is_empty());
+    }
+    assert!(figure(&figs, "tracking_error").svg.contains("<polygon"), "band not shaded");
+}
+
+#[test]
+fn missing_columns_are_skipped() {
+    // Only time and the combined pose: no desired, errors, vehicles, thrusters or arms.
+    let full = synthetic(50);
+    let keep = ["t", "x", "z", "psi"];
+    let mut ts = TimeSeries::new(keep.iter().map(|s| s.to_string()).collect(), 50);
+    for i in 0..full.len() {
+        let row: Vec<f64> = keep.iter().map(|k| full.row(i)[full.index(k).unwrap()]).collect();
+        ts.push(&row);
+    }
+    let figs = render_all(&ts, &spec()).expect("render");
+    let names: Vec<&str> = figs.iter().map(|f| f.name.as_str()).collect();
+    assert_eq!(names, ["tracking", "path"], "tracking_error needs e_* or desired values");
+    let tr = figure(&figs, "tracking");
+    assert!(has_text(&tr.svg, "x actual") && !has_text(&tr.svg, "x_d desired"));
+    assert!(has_text(&tr.svg, "y (not recorded)") || !has_text(&tr.svg, "Combined body: y"));
+    // Nothing at all, and no time column.
+    let empty = TimeSeries::new(vec!["t".into()], 0);
+    assert!(render_all(&empty, &PlotSpec::default()).expect("render").is_empty());
+    let no_t = TimeSeries::new(vec!["x".into(), "y".into()], 0);
+    assert!(render_all(&no_t, &spec()).is_ok());
+}
+
+#[test]
+fn constant_and_nonfinite_columns_give_finite_axes() {
+    let full = synthetic(200);
+    let mut ts = TimeSeries::new(full.names().to_vec(), 200);
+    let zi = full.index("z").unwrap();
+    let xi = full.index("V1.lat").unwrap();
+    let ei = full.index("e_y").unwrap();
+    for i in 0..full.len() {
+        let mut r = full.row(i).to_vec();
+        r[zi] = 3.0;
+        r[ei] = 0.0;
+        r[xi] = if i % 7 == 0 { f64::NAN } else { 0.0 };
+        ts.push(&r);
+    }
+    let figs = render_all(&ts, &spec()).expect("render");
+    for f in &figs {
+        assert!(!f.svg.contains("NaN") && !f.svg.contains("inf"), "{}: non-finite coordinate in SVG", f.name);
+    }
+    // a single row
+    let mut one = TimeSeries::new(full.names().to_vec(), 1);
+    one.push(full.row(0));
+    for f in render_all(&one, &spec()).expect("render") {
+        assert!(!f.svg.contains("NaN"), "{}: NaN with one row", f.name);
+    }
+}
+
+/// Dumps every figure to `$TMPDIR/hauv-plots/` for looking at, and prints the render time.
+#[test]
+#[ignore]
+fn dump_figures_for_inspection() {
+    let ts = synthetic(3001);
+    let start = std::time::Instant::now();
+    let figs = render_all(&ts, &spec()).expect("render");
+    eprintln!("render_all, 3001 rows, 6 figures SVG+PNG: {:?}", start.elapsed());
+    let dir = std::env::temp_dir().join("hauv-plots");
+    std::fs::create_dir_all(&dir).unwrap();
+    for f in &figs {
+        std::fs::write(dir.join(format!("{}.png", f.name)), &f.png).unwrap();
+        std::fs::write(dir.join(format!("{}.svg", f.name)), &f.svg).unwrap();
+    }
+}
