@@ -2,8 +2,13 @@
 //! missing and constant columns are tolerated, and the report is one self-contained, escaped
 //! HTML file.
 
+use hauv::math::{Matrix6, Vector3};
+use hauv::model::dynamics::BodyModel;
+use hauv::model::hydrodynamics::Hydrodynamics;
 use hauv::output::TimeSeries;
 use hauv::output::plots::{ConnectionRatingInfo, Figure, PlotSpec, ThrusterLimits, render_all};
+use hauv::output::report::{ReportInput, render_report};
+use hauv::scenario::param::{ParamRecord, Provenance, Status};
 
 const VEHICLES: [&str; 2] = ["V1", "V2"];
 const THRUSTERS: [(&str, f64); 5] =
@@ -255,6 +260,108 @@ fn constant_and_nonfinite_columns_give_finite_axes() {
     for f in render_all(&one, &spec()).expect("render") {
         assert!(!f.svg.contains("NaN"), "{}: NaN with one row", f.name);
     }
+}
+
+fn body() -> BodyModel {
+    let m_rb = Matrix6::from_diagonal(&hauv::math::Vector6::new(460.0, 460.0, 460.0, 50.0, 120.0, 120.0));
+    let hydro = Hydrodynamics::from_sname_diagonal(
+        [-50.0, -300.0, -300.0, -5.0, -60.0, -60.0],
+        [-30.0, -200.0, -200.0, -20.0, -100.0, -100.0],
+        [-40.0, -400.0, -400.0, -10.0, -150.0, -150.0],
+    );
+    BodyModel::new(460.0, m_rb, hydro, 4512.6, 4520.0, Vector3::new(0.0, 0.0, 0.05), Vector3::zeros()).unwrap()
+}
+
+#[test]
+fn report_is_self_contained_and_escaped() {
+    let figs = render_all(&synthetic(300), &spec()).expect("render");
+    let summary = serde_json::json!({
+        "requirements": {
+            "tracking_within_band": { "pass": true, "max_ratio": 0.82, "time_outside_s": 0.0 },
+            "thrust_within_limits": { "pass": false, "max_ratio": 1.37, "worst": { "thruster": "V1.lat", "t_s": 12.5 } }
+        },
+        "metrics": { "rms_e_x_m": 0.0123, "wall_time_s": 0.41, "steps": 3001 }
+    });
+    let params = vec![
+        ParamRecord {
+            key: "vehicle_models.minerva.mass".into(),
+            value: "460.0".into(),
+            provenance: Provenance {
+                unit: Some("kg".into()),
+                status: Some(Status::Found),
+                source: Some("Mo (2015) <table 3.1> & notes".into()),
+                note: None,
+            },
+        },
+        ParamRecord { key: "payload.length".into(), value: "2.0".into(), provenance: Provenance::default() },
+    ];
+    let b = body();
+    let input = ReportInput {
+        title: "hauv run: <script>alert(1)</script>",
+        scenario_name: "<script>alert('x')</script>",
+        scenario_description: "two vehicles & one \"payload\"",
+        scenario_source: "scenarios/default.toml",
+        scenario_text: "name = \"<b>\"\n[payload]\nmass = 100.0\n",
+        summary: &summary,
+        figures: &figs,
+        params: &params,
+        body: Some(&b),
+    };
+    let html = render_report(&input);
+    if let Ok(dir) = std::env::var("HAUV_DUMP_REPORT") {
+        std::fs::write(std::path::Path::new(&dir).join("report.html"), &html).unwrap();
+    }
+    assert!(html.starts_with("<!DOCTYPE html>") && html.trim_end().ends_with("</html>"));
+    for f in &figs {
+        assert!(html.contains(&f.svg), "figure {} not inlined", f.name);
+    }
+    assert!(html.contains("<span class=\"badge pass\">PASS</span></td><td>max_ratio"));
+    assert!(html.contains("FAIL"));
+    assert!(html.contains("tracking_within_band") && html.contains("thrust_within_limits"));
+    assert!(html.contains("1.37") && html.contains("worst.thruster") && html.contains("V1.lat"));
+    assert!(html.contains("1 of 2 requirements pass, 1 fail"));
+    assert!(html.contains("rms_e_x_m") && html.contains("0.0123") && html.contains("3001"));
+    // escaping
+    assert!(!html.contains("<script"), "unescaped script tag");
+    assert!(html.contains("&lt;script&gt;alert(&#39;x&#39;)&lt;/script&gt;"));
+    assert!(html.contains("Mo (2015) &lt;table 3.1&gt; &amp; notes"));
+    assert!(html.contains("two vehicles &amp; one &quot;payload&quot;"));
+    assert!(html.contains("name = &quot;&lt;b&gt;&quot;"));
+    // body parameters and matrices
+    assert!(html.contains("vehicle_models.minerva.mass") && html.contains("found") && html.contains("(not stated)"));
+    for m in ["M_RB", "M_A", "D_L", "D_Q", "centre of gravity", "buoyancy B"] {
+        assert!(html.contains(m), "{m} missing");
+    }
+    assert!(html.contains("<td class=\"num\">300</td>"), "M_A diagonal (Y_vdot = -300 -> 300) missing");
+    assert!(html.contains("<td class=\"num\">460 kg</td>"), "mass missing");
+    // no remote resources, no scripts
+    let lower = html.to_ascii_lowercase();
+    for attr in ["src=", "href="] {
+        for q in ['"', '\''] {
+            for scheme in ["http://", "https://", "//"] {
+                assert!(!lower.contains(&format!("{attr}{q}{scheme}")), "remote {attr}{scheme}");
+            }
+        }
+    }
+    assert!(!lower.contains("@import") && !lower.contains("url("));
+}
+
+#[test]
+fn report_without_requirements_or_body() {
+    let summary = serde_json::json!({});
+    let input = ReportInput {
+        title: "t",
+        scenario_name: "n",
+        scenario_description: "",
+        scenario_source: "<built-in>",
+        scenario_text: "",
+        summary: &summary,
+        figures: &[],
+        params: &[],
+        body: None,
+    };
+    let html = render_report(&input);
+    assert!(html.contains("No requirements evaluated") && html.contains("&lt;built-in&gt;"));
 }
 
 /// Dumps every figure to `$TMPDIR/hauv-plots/` for looking at, and prints the render time.

@@ -2,6 +2,7 @@
 
 pub mod files;
 pub mod plots;
+pub mod report;
 pub mod timeseries;
 
 pub use files::{OutputDir, write_atomic};
