@@ -378,4 +378,30 @@ fn dump_figures_for_inspection() {
         std::fs::write(dir.join(format!("{}.png", f.name)), &f.png).unwrap();
         std::fs::write(dir.join(format!("{}.svg", f.name)), &f.svg).unwrap();
     }
+    let summary = serde_json::json!({ "requirements": { "r": { "pass": true, "value": 1.0 } } });
+    let b = body();
+    let start = std::time::Instant::now();
+    let html = render_report(&ReportInput {
+        title: "synthetic run",
+        scenario_name: "synthetic",
+        scenario_description: "",
+        scenario_source: "<synthetic>",
+        scenario_text: "",
+        summary: &summary,
+        figures: &figs,
+        params: &[],
+        body: Some(&b),
+    });
+    eprintln!("render_report: {:?}, {} bytes", start.elapsed(), html.len());
+    std::fs::write(dir.join("report.html"), html).unwrap();
+    // A sparse run: combined x without desired values, one vehicle's y only.
+    let full = synthetic(400);
+    let keep = ["t", "x", "V1.y", "V1.lat"];
+    let mut sparse = TimeSeries::new(keep.iter().map(|s| s.to_string()).collect(), 400);
+    for i in 0..full.len() {
+        sparse.push(&keep.iter().map(|k| full.row(i)[full.index(k).unwrap()]).collect::<Vec<f64>>());
+    }
+    for f in render_all(&sparse, &spec()).expect("render") {
+        std::fs::write(dir.join(format!("sparse_{}.png", f.name)), &f.png).unwrap();
+    }
 }

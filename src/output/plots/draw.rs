@@ -7,6 +7,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use plotters::coord::Shift;
 use plotters::element::DashedPathElement;
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::PlotError;
 use super::data::{decimals_for, finite_runs, fmt_tick, min_max, padded_range, widen_to};
@@ -43,6 +44,9 @@ pub(crate) fn draw_figure<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, fig:
 }
 
 fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> Result<(), PlotError> {
+    if p.is_empty() {
+        return draw_placeholder(area, p);
+    }
     let sy = if p.flip_y { -1.0 } else { 1.0 };
     let xs = p.lines.iter().flat_map(|l| l.xs.iter()).chain(p.bands.iter().flat_map(|b| b.xs.iter())).copied();
     let mut xr = if p.tight_x {
@@ -170,15 +174,6 @@ fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> R
             first = false;
         }
     }
-    if p.is_empty() {
-        let (w, h) = area.dim_in_pixel();
-        area.draw(&Text::new(
-            "not recorded",
-            (i32::try_from(w / 2).unwrap_or(0) - 40, i32::try_from(h / 2).unwrap_or(0)),
-            (FAMILY, 16).into_font().color(&BLACK.mix(0.5)),
-        ))
-        .map_err(draw_err)?;
-    }
     if labelled {
         chart
             .configure_series_labels()
@@ -190,6 +185,26 @@ fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> R
             .draw()
             .map_err(draw_err)?;
     }
+    Ok(())
+}
+
+/// Colour of the "no data" note.
+const GREY_TEXT: RGBColor = RGBColor(128, 128, 128);
+
+/// A panel without data: its caption and a framed "no data" note instead of empty axes.
+fn draw_placeholder<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> Result<(), PlotError> {
+    let (w, h) = area.dim_in_pixel();
+    let (w, h) = (i32::try_from(w).unwrap_or(0), i32::try_from(h).unwrap_or(0));
+    let m = i32::try_from(MARGIN).unwrap_or(8);
+    let top = i32::try_from(CAPTION).unwrap_or(24) + m;
+    let caption = TextStyle::from((FAMILY, 17).into_font()).pos(Pos::new(HPos::Center, VPos::Top));
+    area.draw(&Text::new(p.title.as_str(), (w / 2, m), caption)).map_err(draw_err)?;
+    let frame =
+        [(i32::try_from(Y_LABEL_AREA).unwrap_or(0), top), (w - 3 * m, h - i32::try_from(X_LABEL_AREA).unwrap_or(0))];
+    area.draw(&Rectangle::new(frame, BLACK.mix(0.25).stroke_width(1))).map_err(draw_err)?;
+    let note = TextStyle::from((FAMILY, 16).into_font()).color(&GREY_TEXT).pos(Pos::new(HPos::Center, VPos::Center));
+    area.draw(&Text::new("no data recorded", ((frame[0].0 + frame[1].0) / 2, (frame[0].1 + frame[1].1) / 2), note))
+        .map_err(draw_err)?;
     Ok(())
 }
 

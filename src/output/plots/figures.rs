@@ -128,6 +128,8 @@ fn tracking(c: &Cols) -> Option<FigureSpec> {
         let mut left = time_panel(format!("Combined body: {} vs desired", a.key), a.label);
         if let Some(d) = c.get_axis(&format!("{}_d", a.key), a.angle, true) {
             left.lines.extend(c.tline(&d, &format!("{}_d desired", a.key), ALERT, Stroke::Dashed(2)));
+        } else {
+            left.title = format!("Combined body: {} (desired not recorded)", a.key);
         }
         let actual = c.get_axis(a.key, a.angle, true);
         if let Some(x) = &actual {
