@@ -254,6 +254,17 @@ fn constant_and_nonfinite_columns_give_finite_axes() {
     for f in &figs {
         assert!(!f.svg.contains("NaN") && !f.svg.contains("inf"), "{}: non-finite coordinate in SVG", f.name);
     }
+    // Extreme magnitudes and infinities must not panic either.
+    let mut wild = TimeSeries::new(full.names().to_vec(), 200);
+    let vi = full.index("V2.lat").unwrap();
+    let pi = full.index("psi").unwrap();
+    for i in 0..full.len() {
+        let mut r = full.row(i).to_vec();
+        r[vi] = if i % 2 == 0 { 1e300 } else { -1e300 };
+        r[pi] = if i == 3 { f64::INFINITY } else { 10.0 * i as f64 };
+        wild.push(&r);
+    }
+    assert!(render_all(&wild, &spec()).is_ok());
     // a single row
     let mut one = TimeSeries::new(full.names().to_vec(), 1);
     one.push(full.row(0));

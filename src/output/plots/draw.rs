@@ -297,8 +297,20 @@ fn place_legend(p: &Panel, sy: f64, xr: &mut (f64, f64), yr: &mut (f64, f64), pl
     if let Some(i) = counts.iter().position(|&n| n == 0) {
         return corners[i];
     }
-    // Make room at the top: the data then occupies the lower (1 - fy) of the height.
+    // Make room at the top, above the highest point under the better of the two upper corners.
+    let top_under = |right: bool| {
+        pts.iter()
+            .filter(|(u, _)| if right { *u >= 1.0 - fx } else { *u <= fx })
+            .map(|(_, v)| *v)
+            .filter(|v| v.is_finite())
+            .fold(0.0_f64, f64::max)
+    };
+    let (right, left) = (top_under(true), top_under(false));
+    let (corner, v_top) = if right <= left { (Corner::UpperRight, right) } else { (Corner::UpperLeft, left) };
     let span = yr.1 - yr.0;
-    yr.1 = yr.0 + span / (1.0 - fy).max(0.3);
-    Corner::UpperRight
+    let needed = (v_top + 0.02) * span / (1.0 - fy).max(0.3);
+    if needed > span {
+        yr.1 = yr.0 + needed;
+    }
+    corner
 }
