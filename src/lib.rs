@@ -30,5 +30,6 @@ pub mod guidance;
 pub mod math;
 pub mod model;
 pub mod output;
+pub mod propulsion;
 pub mod scenario;
 pub mod sim;

@@ -12,6 +12,11 @@
 //! thrust_loss_reverse = 1.04          # thrust-loss factor for n < 0, -
 //! max_shaft_speed = 20.0              # n_max, rev/s
 //! motor_time_constant = 0.2           # first-order motor lag, s (0: none)
+//! # optional (defaults in brackets):
+//! wake_fraction = 0.0                 # w: V_a = (1 - w) d . v_rel, - [0]
+//! max_voltage = 48.0                  # V_max of the quasi-static motor n_ss = n_max sat(V / V_max), V [none]
+//! kt_forward_table = [[0.0, 0.24], [0.5, 0.0]]  # [J_a, K_T] pairs; replaces kt_forward when given [none]
+//! kt_reverse_table = [[-0.5, 0.0], [0.0, 0.15]] # replaces kt_reverse when given [none]
 //! ```
 
 use serde::Deserialize;
@@ -45,6 +50,20 @@ pub struct ThrusterConfig {
     /// First-order motor time constant, s (0 = no lag).
     #[serde(default = "zero")]
     pub motor_time_constant: Param<f64>,
+    /// Wake fraction `w` (0 <= w < 1): `V_a = (1 - w) d . v_rel`, -. Default 0.
+    #[serde(default = "zero")]
+    pub wake_fraction: Param<f64>,
+    /// Motor voltage giving `n_max` in the quasi-static voltage model, V (> 0). Default: none
+    /// (voltage commands are refused for this thruster).
+    #[serde(default)]
+    pub max_voltage: Option<Param<f64>>,
+    /// Tabulated `K_T(J_a)` for `n > 0` as `[J_a, K_T]` pairs (J strictly increasing; linear
+    /// interpolation, clamped at the ends). Replaces `kt_forward` when given.
+    #[serde(default)]
+    pub kt_forward_table: Option<Param<Vec<[f64; 2]>>>,
+    /// Tabulated `K_T(J_a)` for `n < 0`; replaces `kt_reverse` when given.
+    #[serde(default)]
+    pub kt_reverse_table: Option<Param<Vec<[f64; 2]>>>,
 }
 
 fn one() -> Param<f64> {

@@ -1,0 +1,153 @@
+//! Errors of the propulsion layer: bad thruster data, unknown names, lost degrees of freedom.
+
+use std::fmt;
+use std::path::Path;
+
+use crate::error::ConfigError;
+
+/// One of the six generalized-force components `tau = [X, Y, Z, K, M, N]` (body axes about `O`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, serde::Deserialize, serde::Serialize)]
+pub enum Dof {
+    /// Surge force, N.
+    X,
+    /// Sway force, N.
+    Y,
+    /// Heave force (positive down), N.
+    Z,
+    /// Roll moment, N m.
+    K,
+    /// Pitch moment, N m.
+    M,
+    /// Yaw moment, N m.
+    N,
+}
+
+impl Dof {
+    /// All six, in row order of `T_a`.
+    pub const ALL: [Dof; 6] = [Dof::X, Dof::Y, Dof::Z, Dof::K, Dof::M, Dof::N];
+
+    /// Row index in `tau` (0..6).
+    pub fn index(self) -> usize {
+        self as usize
+    }
+
+    /// The row label (`"X"` .. `"N"`).
+    pub fn label(self) -> &'static str {
+        ["X", "Y", "Z", "K", "M", "N"][self as usize]
+    }
+
+    /// The row label with its meaning, e.g. `"Y (sway force)"`.
+    pub fn describe(self) -> &'static str {
+        [
+            "X (surge force)",
+            "Y (sway force)",
+            "Z (heave force)",
+            "K (roll moment)",
+            "M (pitch moment)",
+            "N (yaw moment)",
+        ][self as usize]
+    }
+}
+
+impl fmt::Display for Dof {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.label())
+    }
+}
+
+fn list(d: &[Dof]) -> String {
+    d.iter().map(|d| d.describe()).collect::<Vec<_>>().join(", ")
+}
+
+/// Everything that can go wrong when thrusters are set up or allocated.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum PropulsionError {
+    /// A thruster parameter is out of range. `key` is the path inside the parameter file,
+    /// e.g. `vehicle_models.minerva.thrusters[2].diameter`.
+    #[error("thruster `{thruster}`: {reason}")]
+    InvalidThruster {
+        /// Column name `<vehicle>.<thruster>`.
+        thruster: String,
+        /// Key in the parameter file.
+        key: String,
+        /// What is wrong.
+        reason: String,
+    },
+    /// The body has no thrusters at all.
+    #[error("the body has no thrusters: add `[[vehicle_models.<model>.thrusters]]` entries")]
+    NoThrusters,
+    /// `T_a` does not have full rank: some wrench directions cannot be produced.
+    #[error(
+        "the thruster allocation matrix T_a has rank {rank} < 6: these DOFs cannot be produced on their own: {}; unreachable wrench directions (null space of T_a^T): {directions}",
+        list(lost)
+    )]
+    RankDeficient {
+        /// Rank of `T_a` (numerical, SVD).
+        rank: usize,
+        /// DOFs whose unit wrench is not in the range of `T_a`.
+        lost: Vec<Dof>,
+        /// The null-space basis of `T_a^T`, printed.
+        directions: String,
+    },
+    /// The remaining (not failed) thrusters cannot span the controlled DOFs.
+    #[error("{context}: the remaining thrusters cannot produce the controlled DOFs {}", list(lost))]
+    DofsLost {
+        /// What happened (e.g. `after the failure of V1.lat at t = 12 s`).
+        context: String,
+        /// Controlled DOFs that are lost.
+        lost: Vec<Dof>,
+    },
+    /// A thruster name that is not a column of `T_a`.
+    #[error("unknown thruster `{name}` (known: {})", known.join(", "))]
+    UnknownThruster {
+        /// Key in the scenario file, relative to the section (e.g. `failures[0].thruster`).
+        key: String,
+        /// The name given.
+        name: String,
+        /// All column names.
+        known: Vec<String>,
+    },
+    /// A value in an `[allocation]` or thruster-command table is out of range.
+    #[error("{reason}")]
+    InvalidConfig {
+        /// Key relative to the section (e.g. `weights[3]`).
+        key: String,
+        /// What is wrong.
+        reason: String,
+    },
+}
+
+impl PropulsionError {
+    /// The key the error concerns, relative to the file (thruster data) or to the section
+    /// (allocation / command config), empty when the whole setup is at fault.
+    pub fn key(&self) -> String {
+        match self {
+            PropulsionError::InvalidThruster { key, .. }
+            | PropulsionError::UnknownThruster { key, .. }
+            | PropulsionError::InvalidConfig { key, .. } => key.clone(),
+            _ => String::new(),
+        }
+    }
+
+    /// Convert into a [`ConfigError`] naming `file` and the key. Thruster-data keys are already
+    /// file-level; config keys are prefixed with `section` (e.g. `allocation`, `control.thrusters`).
+    pub fn into_config_error(self, file: &Path, section: &str) -> ConfigError {
+        let key = match &self {
+            PropulsionError::InvalidThruster { key, .. } => key.clone(),
+            PropulsionError::UnknownThruster { key, .. } | PropulsionError::InvalidConfig { key, .. } => {
+                join_key(section, key)
+            }
+            _ => section.to_string(),
+        };
+        ConfigError::new(file, key, self.to_string())
+    }
+}
+
+fn join_key(section: &str, key: &str) -> String {
+    match (section.is_empty(), key.is_empty()) {
+        (true, _) => key.to_string(),
+        (false, true) => section.to_string(),
+        (false, false) if key.starts_with('[') => format!("{section}{key}"),
+        (false, false) => format!("{section}.{key}"),
+    }
+}
