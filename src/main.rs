@@ -18,6 +18,8 @@ enum Command {
     Run(cli::run::RunArgs),
     /// Print the combined body (mass, CG, CB, M_RB, M_A, D_L, D_Q) a run would use.
     Body(cli::body::BodyArgs),
+    /// Print the thruster allocation matrix T_a, its rank, T_a^+ and the attainable wrench.
+    Allocation(cli::allocation::AllocationArgs),
 }
 
 fn main() {
@@ -25,6 +27,7 @@ fn main() {
     let result = match cli.command {
         Some(Command::Run(a)) => cli::run::execute(&a),
         Some(Command::Body(a)) => cli::body::execute(&a),
+        Some(Command::Allocation(a)) => cli::allocation::execute(&a),
         None => cli::run::execute(&cli::run::RunArgs { scenario: None, out: None, force: false }),
     };
     if let Err(e) = result {

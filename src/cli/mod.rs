@@ -1,5 +1,6 @@
 //! The command-line front end: one module per subcommand, each with an `Args` struct and an
 //! `execute` function. `main.rs` only parses and dispatches.
 
+pub mod allocation;
 pub mod body;
 pub mod run;

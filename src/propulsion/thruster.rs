@@ -30,7 +30,7 @@ pub fn column(position: &Vector3, direction: &Vector3) -> Vector6 {
 
 impl Thruster {
     /// A thruster from its position (m) and direction (any non-zero length, normalised) in
-    /// frame `O`. Fails on a zero or non-finite direction or position.
+    /// frame `O`; components of magnitude below 1e-12 become exactly 0. Fails on a zero or non-finite direction or position.
     pub fn new(name: &str, position: Vector3, direction: Vector3, model: ThrustModel) -> Result<Self, PropulsionError> {
         let bad = |key: &str, reason: String| PropulsionError::InvalidThruster {
             thruster: name.to_string(),
@@ -47,7 +47,9 @@ impl Thruster {
                 format!("direction {:?} is a zero (or non-finite) vector", direction.as_slice()),
             ));
         }
-        Ok(Self { name: name.to_string(), position, direction: direction / norm, model })
+        // Components below 1e-12 (round-off of a rotation such as sin(pi)) are set to exactly 0.
+        let snap = |v: Vector3| v.map(|x| if x.abs() < 1e-12 { 0.0 } else { x });
+        Ok(Self { name: name.to_string(), position: snap(position), direction: snap(direction / norm), model })
     }
 
     /// Build from a parameter-file entry of vehicle `vehicle` placed at `pose` (vehicle -> `O`).
