@@ -6,6 +6,9 @@
 //! - [`AllocationMethod::Constrained`]: `minimise ||T f - tau_d||_Q^2 + r ||f||_W^2` subject to
 //!   `f_min <= f <= f_max`, an active-set box QP ([`BoxQp`]) whose Hessian
 //!   `T^T Q T + r W` is formed once per configuration; warm-started from the last solve.
+//! - Controlled DOFs ([`AllocationConfig::controlled_dofs`], default all six): the others are
+//!   left free (passive, e.g. roll and pitch): their rows are dropped from the pseudo-inverse and
+//!   from `Q`; [`AllocationReport::unachieved`] still reports all six rows.
 //! - Failures: at the first call with `t >= time` of a failure, the thruster's column is dropped
 //!   (its limits become `[0, 0]`), the pseudo-inverse and the QP Hessian are rebuilt once, and the
 //!   controlled DOFs are checked against the range of the remaining `T_a`.
@@ -141,11 +144,19 @@ impl Allocator {
     /// Recompute the pseudo-inverse and the QP data for the current set of working thrusters.
     fn rebuild(&mut self) {
         let n = self.names.len();
-        self.pinv = pseudo_inverse(&self.t, Some(&self.weights));
+        // Uncontrolled DOFs are free: their rows are dropped from the inverse and from Q.
+        let mask: [f64; 6] = std::array::from_fn(|k| if self.controlled.contains(&Dof::ALL[k]) { 1.0 } else { 0.0 });
+        let mut tc = self.t.clone();
+        for (k, m) in mask.iter().enumerate() {
+            if *m == 0.0 {
+                tc.row_mut(k).fill(0.0);
+            }
+        }
+        self.pinv = pseudo_inverse(&tc, Some(&self.weights));
         let mut h = vec![0.0; n * n];
         for i in 0..n {
             for k in 0..6 {
-                self.tq[i * 6 + k] = self.t[(k, i)] * self.dof_weights[k];
+                self.tq[i * 6 + k] = self.t[(k, i)] * self.dof_weights[k] * mask[k];
             }
         }
         for i in 0..n {

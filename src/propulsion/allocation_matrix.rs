@@ -65,11 +65,19 @@ pub fn unreachable_directions(t: &AllocationMatrix) -> Vec<Vector6> {
     (0..6).filter(|&i| s[i] <= tol).map(|i| u.column(i).into_owned()).collect()
 }
 
-/// DOFs (among `dofs`) whose unit wrench `e_i` is **not** in the range of `T_a` (it has a
-/// component along an unreachable direction): they cannot be produced with the other five held
-/// at zero.
+/// DOFs (among the controlled `dofs`) that cannot be produced with the other controlled DOFs
+/// held at zero; DOFs outside `dofs` are free (e.g. passive roll and pitch). Formally: the rows
+/// outside `dofs` are dropped and `e_i` is tested against the range of what remains (it is lost
+/// when it has a component along an unreachable direction). With all six DOFs this is "e_i not in
+/// the range of `T_a`".
 pub fn lost_dofs(t: &AllocationMatrix, dofs: &[Dof]) -> Vec<Dof> {
-    let null = unreachable_directions(t);
+    let mut tc = t.clone();
+    for d in Dof::ALL {
+        if !dofs.contains(&d) {
+            tc.row_mut(d.index()).fill(0.0);
+        }
+    }
+    let null = unreachable_directions(&tc);
     dofs.iter().copied().filter(|d| null.iter().any(|w| w[d.index()].abs() > 1e-6)).collect()
 }
 
