@@ -1,6 +1,9 @@
 //! Propulsion: thruster geometry, the generated allocation matrix, thrust physics, allocation
 //! (pseudo-inverse, constrained, failures) checked against clarabel, and the attainable wrench.
 
+// Index loops mirror the maths (T[(k, i)] f[i]) in these checks.
+#![allow(clippy::needless_range_loop)]
+
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
 use hauv::math::{Vector3, Vector6};
@@ -905,5 +908,59 @@ fn attainable_on_random_layouts_matches_clarabel() {
             let max = clarabel_extreme(p.matrix(), i, 1.0, p.f_min(), p.f_max());
             assert!((att[i].max - max).abs() < 1e-6 * (1.0 + max.abs()), "dof {i}: {} vs {max}", att[i].max);
         }
+    }
+}
+
+#[test]
+fn box_qp_stages_agree_on_random_problems() {
+    use hauv::propulsion::box_qp::BoxQp;
+    let mut rng = Rng(4242);
+    for case in 0..200 {
+        let n = 2 + case % 11;
+        // H = A^T A + 1e-3 I, random A (not an M-matrix in general).
+        let a: Vec<f64> = (0..n * n).map(|_| rng.range(-1.0, 1.0)).collect();
+        let mut h = vec![0.0; n * n];
+        for i in 0..n {
+            for j in 0..n {
+                h[i * n + j] =
+                    (0..n).map(|k| a[k * n + i] * a[k * n + j]).sum::<f64>() + if i == j { 1e-3 } else { 0.0 };
+            }
+        }
+        let lo: Vec<f64> = (0..n).map(|_| rng.range(-2.0, 0.0)).collect();
+        let hi: Vec<f64> = (0..n).map(|_| rng.range(0.0, 2.0)).collect();
+        let c: Vec<f64> = (0..n).map(|_| rng.range(-5.0, 5.0)).collect();
+        let mut full = BoxQp::new(h.clone(), lo.clone(), hi.clone());
+        full.solve(&c);
+        let mut primal = BoxQp::new(h.clone(), lo.clone(), hi.clone());
+        primal.set_pdas_iterations(0);
+        primal.solve(&c);
+        let obj = |x: &[f64]| {
+            let mut v = 0.0;
+            for i in 0..n {
+                v -= c[i] * x[i];
+                for j in 0..n {
+                    v += 0.5 * x[i] * h[i * n + j] * x[j];
+                }
+            }
+            v
+        };
+        for (x, what) in [(full.solution(), "pdas"), (primal.solution(), "primal")] {
+            for i in 0..n {
+                assert!(x[i] >= lo[i] && x[i] <= hi[i], "{what}: infeasible");
+            }
+            // KKT: projected gradient vanishes.
+            for i in 0..n {
+                let g: f64 = (0..n).map(|j| h[i * n + j] * x[j]).sum::<f64>() - c[i];
+                let ok = if x[i] == lo[i] {
+                    g >= -1e-8
+                } else if x[i] == hi[i] {
+                    g <= 1e-8
+                } else {
+                    g.abs() < 1e-8
+                };
+                assert!(ok, "case {case} {what}: KKT violated at {i}: g = {g}");
+            }
+        }
+        assert!((obj(full.solution()) - obj(primal.solution())).abs() < 1e-9, "case {case}");
     }
 }

@@ -155,8 +155,8 @@ impl Allocator {
         self.pinv = pseudo_inverse(&tc, Some(&self.weights));
         let mut h = vec![0.0; n * n];
         for i in 0..n {
-            for k in 0..6 {
-                self.tq[i * 6 + k] = self.t[(k, i)] * self.dof_weights[k] * mask[k];
+            for (k, m) in mask.iter().enumerate() {
+                self.tq[i * 6 + k] = self.t[(k, i)] * self.dof_weights[k] * m;
             }
         }
         for i in 0..n {

@@ -3,12 +3,24 @@
 //!
 //! `minimise 0.5 x^T H x - c^T x  subject to  lo <= x <= hi`, with `H` symmetric positive definite.
 //!
-//! Each iteration solves the equality-constrained subproblem on the free variables with a dense
-//! Cholesky factorisation in preallocated buffers; a step that hits a bound adds that bound to the
-//! working set, and a bound whose multiplier has the wrong sign is released (Nocedal & Wright,
-//! *Numerical Optimization*, 2nd ed., algorithm 16.3). The active set of the previous solve is
-//! used as a warm start. Finite termination for strictly convex problems; an iteration cap guards
-//! against degenerate cycling.
+//! Two stages, both solving the equality-constrained subproblem on the free variables with a
+//! dense Cholesky factorisation in preallocated buffers:
+//! 1. a few primal-dual active-set iterations (Hintermüller, Ito & Kunisch 2002): all free
+//!    variables outside the box are fixed at the violated bound and all bounds with a wrong-sign
+//!    multiplier released at once; it usually ends in 2-4 iterations with the exact KKT point;
+//! 2. if stage 1 has not settled after [`PDAS_MAX_ITER`] iterations (it can cycle on
+//!    non-M-matrix Hessians), a primal active-set method from the clipped point: a step that hits
+//!    a bound adds that bound to the working set, a bound with a wrong-sign multiplier is released
+//!    (Nocedal & Wright, *Numerical Optimization*, 2nd ed., algorithm 16.3); finite termination
+//!    for strictly convex problems, with an iteration cap against degenerate cycling.
+//!
+//! The active set of the previous solve is the warm start.
+
+// Dense index arithmetic over H, x and the bounds reads better with explicit indices.
+#![allow(clippy::needless_range_loop)]
+
+/// Iterations of the primal-dual active-set stage before the primal active-set fallback.
+pub const PDAS_MAX_ITER: usize = 8;
 
 /// Workspace and data of a box QP of fixed size `n`.
 #[derive(Debug, Clone)]
@@ -25,6 +37,7 @@ pub struct BoxQp {
     chol: Vec<f64>,
     rhs: Vec<f64>,
     max_iter: usize,
+    pdas_iter: usize,
 }
 
 impl BoxQp {
@@ -43,9 +56,16 @@ impl BoxQp {
             chol: vec![0.0; n * n],
             rhs: vec![0.0; n],
             max_iter: 4 * n + 20,
+            pdas_iter: PDAS_MAX_ITER,
         };
         qp.reset();
         qp
+    }
+
+    /// Limit the primal-dual stage to `k` iterations (0: primal active set only; default
+    /// [`PDAS_MAX_ITER`]).
+    pub fn set_pdas_iterations(&mut self, k: usize) {
+        self.pdas_iter = k;
     }
 
     /// Number of variables.
@@ -91,7 +111,86 @@ impl BoxQp {
         let n = self.n;
         let scale = c.iter().fold(1e-300_f64, |a, v| a.max(v.abs()));
         let mult_tol = 1e-11 * scale;
-        for it in 0..self.max_iter {
+        // Stage 1: primal-dual active set.
+        for it in 0..self.pdas_iter {
+            self.free.clear();
+            for i in 0..n {
+                match self.state[i] {
+                    0 => self.free.push(i),
+                    -1 => self.x[i] = self.lo[i],
+                    1 | 2 => self.x[i] = self.hi[i],
+                    _ => {}
+                }
+            }
+            let m = self.free.len();
+            if m > 0 {
+                for (a, &i) in self.free.iter().enumerate() {
+                    let mut r = c[i];
+                    for j in 0..n {
+                        if self.state[j] != 0 {
+                            r -= self.h[i * n + j] * self.x[j];
+                        }
+                    }
+                    self.rhs[a] = r;
+                }
+                if !self.factor_and_solve(m) {
+                    break;
+                }
+                for (a, &i) in self.free.iter().enumerate() {
+                    self.x[i] = self.rhs[a];
+                }
+            }
+            let mut changed = false;
+            let xs = self.x.iter().fold(1.0_f64, |a, v| a.max(v.abs()));
+            let ftol = 1e-13 * xs;
+            for i in 0..n {
+                match self.state[i] {
+                    0 => {
+                        if self.x[i] > self.hi[i] + ftol {
+                            self.state[i] = 1;
+                            changed = true;
+                        } else if self.x[i] < self.lo[i] - ftol {
+                            self.state[i] = -1;
+                            changed = true;
+                        }
+                    }
+                    s @ (-1 | 1) => {
+                        let mut lambda = c[i];
+                        for j in 0..n {
+                            lambda -= self.h[i * n + j] * self.x[j];
+                        }
+                        // -gradient: must be <= 0 at lo and >= 0 at hi.
+                        if (s < 0 && lambda > mult_tol) || (s > 0 && lambda < -mult_tol) {
+                            self.state[i] = 0;
+                            changed = true;
+                        }
+                    }
+                    _ => {}
+                }
+            }
+            if !changed {
+                for i in 0..n {
+                    self.x[i] = self.x[i].clamp(self.lo[i], self.hi[i]);
+                }
+                return it + 1;
+            }
+        }
+        // Stage 2: primal active set from the clipped point (feasible).
+        for i in 0..n {
+            if self.state[i] == 2 {
+                continue;
+            }
+            if self.x[i] >= self.hi[i] {
+                self.x[i] = self.hi[i];
+                self.state[i] = 1;
+            } else if self.x[i] <= self.lo[i] {
+                self.x[i] = self.lo[i];
+                self.state[i] = -1;
+            } else {
+                self.state[i] = 0;
+            }
+        }
+        for it in self.pdas_iter..self.pdas_iter + self.max_iter {
             // Free set and reduced system H_FF y = c_F - H_FB x_B.
             self.free.clear();
             for i in 0..n {
@@ -111,7 +210,7 @@ impl BoxQp {
                     self.rhs[a] = r;
                 }
                 if !self.factor_and_solve(m) {
-                    // Not positive definite on the free set: keep the current point.
+                    // Not positive definite on the free set: keep the current (feasible) point.
                     return it + 1;
                 }
                 // Direction p = y - x_F; largest feasible step.
@@ -172,7 +271,7 @@ impl BoxQp {
                 None => return it + 1,
             }
         }
-        self.max_iter
+        self.pdas_iter + self.max_iter
     }
 
     /// Cholesky-factor `H_FF` (size `m`) into `chol` and solve in place on `rhs[..m]`.

@@ -38,6 +38,33 @@ impl KtCurve {
             KtCurve::Table { j: js, kt } => crate::math::interp_clamped(js, kt, j),
         }
     }
+
+    /// `(K_T(J), dK_T/dJ)`; the slope is 0 where `J` is clamped (outside `[-J_CLAMP, J_CLAMP]`
+    /// or the table's range).
+    #[inline]
+    pub fn eval_with_slope(&self, j: f64) -> (f64, f64) {
+        let clamped = !(-J_CLAMP..=J_CLAMP).contains(&j);
+        let j = j.clamp(-J_CLAMP, J_CLAMP);
+        match self {
+            KtCurve::Polynomial(c) => {
+                let (mut v, mut d) = (0.0, 0.0);
+                for a in c {
+                    d = d * j + v;
+                    v = v * j + a;
+                }
+                (v, if clamped { 0.0 } else { d })
+            }
+            KtCurve::Table { j: js, kt } => {
+                let v = crate::math::interp_clamped(js, kt, j);
+                let last = js.len() - 1;
+                if clamped || j <= js[0] || j >= js[last] {
+                    return (v, 0.0);
+                }
+                let i = js.partition_point(|&x| x <= j) - 1;
+                (v, (kt[i + 1] - kt[i]) / (js[i + 1] - js[i]))
+            }
+        }
+    }
 }
 
 /// The physical model of one thruster (everything except its placement).
@@ -105,8 +132,8 @@ impl ThrustModel {
     /// Shaft-speed command (rev/s, within `[-n_max, n_max]`) that gives thrust `f` (N) at advance
     /// speed `va` (m/s). At `va = 0` closed form `n = sign(f) sqrt(|f| / (theta K_T(0) rho D^4))`;
     /// otherwise the scalar equation `thrust(n, va) = f` is solved on `[0, n_max]` (or
-    /// `[-n_max, 0]`) by an Illinois regula-falsi started from the bollard value (at most 30
-    /// steps, no allocation). A thrust beyond what `n_max` gives returns `+-n_max`.
+    /// `[-n_max, 0]`) by Newton's method started from the bollard value, safeguarded by a
+    /// bracket with bisection (typically 3-4 steps, at most 50; no allocation). A thrust beyond what `n_max` gives returns `+-n_max`.
     pub fn shaft_speed_for_thrust(&self, f: f64, va: f64) -> f64 {
         if f == 0.0 || !f.is_finite() {
             return 0.0;
@@ -121,50 +148,49 @@ impl ThrustModel {
         if va == 0.0 {
             return s * bollard;
         }
-        // g(m) = s * thrust(s m, va) - |f| on m in [0, nmax].
-        let g = |m: f64| s * self.thrust(s * m, va) - f.abs();
-        let (mut a, mut ga) = (0.0, -f.abs());
-        let (mut b, mut gb) = (nmax, g(nmax));
-        if gb <= 0.0 {
+        // Solve g(m) = s thrust(s m, va) - |f| = 0 on m in [0, nmax] by Newton's method on the
+        // analytic derivative, safeguarded by a bracket (bisection when a step leaves it).
+        let (theta, curve) =
+            if s > 0.0 { (self.loss_forward, &self.kt_forward) } else { (self.loss_reverse, &self.kt_reverse) };
+        let c = theta * self.rho_d4();
+        let target = f.abs();
+        // For n = s m: J = s va / (m D) = w / m; thrust magnitude c K(J) m^2;
+        // d/dm [K(J) m^2] = 2 m K(J) - K'(J) w.
+        let w = s * va / self.diameter;
+        let g = |m: f64| -> (f64, f64) {
+            if m <= 0.0 {
+                return (-target, 0.0);
+            }
+            let (k, dk) = curve.eval_with_slope(w / m);
+            (c * k * m * m - target, c * (2.0 * m * k - dk * w))
+        };
+        let (gmax, _) = g(nmax);
+        if gmax <= 0.0 {
             return s * nmax;
         }
-        // Tighten the bracket with the bollard guess.
-        let gm = g(bollard);
-        if gm == 0.0 {
-            return s * bollard;
-        }
-        if gm < 0.0 {
-            a = bollard;
-            ga = gm;
-        } else {
-            b = bollard;
-            gb = gm;
-        }
-        let mut side = 0i8;
-        let tol = 1e-12 * nmax;
-        for _ in 0..60 {
-            let m = (a * gb - b * ga) / (gb - ga);
-            let gm = g(m);
-            if gm.abs() <= 1e-12 * f.abs() || (b - a) < tol {
+        let (mut a, mut b) = (0.0, nmax);
+        // Start from the linearised curve K ~ K0 + K1 J: c (K0 m^2 + K1 w m) = |f|.
+        let (k0, k1) = curve.eval_with_slope(0.0);
+        let disc = (k1 * w) * (k1 * w) + 4.0 * k0 * target / c;
+        let lin = (-k1 * w + disc.max(0.0).sqrt()) / (2.0 * k0);
+        let mut m = if lin.is_finite() && lin > 0.0 && lin < nmax { lin } else { bollard };
+        for _ in 0..50 {
+            let (gm, dg) = g(m);
+            if gm.abs() <= 1e-12 * target {
                 return s * m;
             }
             if gm < 0.0 {
                 a = m;
-                ga = gm;
-                if side == -1 {
-                    gb *= 0.5;
-                }
-                side = -1;
             } else {
                 b = m;
-                gb = gm;
-                if side == 1 {
-                    ga *= 0.5;
-                }
-                side = 1;
+            }
+            let newton = if dg > 0.0 { m - gm / dg } else { f64::NAN };
+            m = if newton > a && newton < b { newton } else { 0.5 * (a + b) };
+            if b - a <= 1e-14 * nmax {
+                break;
             }
         }
-        s * 0.5 * (a + b)
+        s * m
     }
 
     /// Steady shaft speed of the quasi-static motor, `n_ss = n_max sat(V / V_max)`, rev/s.

@@ -114,7 +114,7 @@ impl Thruster {
                 }
             };
             let k0 = c.eval(0.0);
-            if !(k0 > 0.0) {
+            if k0.is_nan() || k0 <= 0.0 {
                 let f = if table.is_some() { table_field } else { field };
                 return Err(bad(
                     f,
