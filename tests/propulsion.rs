@@ -381,6 +381,13 @@ fn motor_lag_step_response_is_exponential() {
     for i in 0..n {
         assert!((f[i] - f_cmd[i]).abs() < 1e-6, "thruster {i}: {} vs {}", f[i], f_cmd[i]);
     }
+    // A failed thruster stops and gives no thrust; the others keep theirs.
+    let mut failed = vec![false; n];
+    failed[2] = true;
+    st.set_failed(&failed);
+    st.step(&f_cmd, &Vector6::zeros(), &Vector3::zeros(), 0.01, &mut f);
+    assert_eq!(f[2], 0.0);
+    assert!((f[3] - f_cmd[3]).abs() < 1e-6);
 }
 
 #[test]

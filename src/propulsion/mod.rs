@@ -228,6 +228,7 @@ impl Propulsion {
             n: vec![0.0; self.len()],
             alpha: vec![1.0; self.len()],
             alpha_dt: f64::NAN,
+            failed: vec![false; self.len()],
         }
     }
 }
@@ -239,9 +240,23 @@ pub struct ThrusterState {
     n: Vec<f64>,
     alpha: Vec<f64>,
     alpha_dt: f64,
+    failed: Vec<bool>,
 }
 
+/// All `step*` methods index `n_cmd` / `f_cmd` / `v_cmd` and `f_out` by thruster: they panic if
+/// a slice is shorter than the number of thrusters (a programming error, not user input).
 impl ThrusterState {
+    /// Mark thrusters failed (e.g. `Allocator::failed()`): a failed thruster's shaft stops at
+    /// once and it gives no thrust.
+    pub fn set_failed(&mut self, failed: &[bool]) {
+        for (i, f) in failed.iter().enumerate().take(self.failed.len()) {
+            self.failed[i] = *f;
+            if *f {
+                self.n[i] = 0.0;
+            }
+        }
+    }
+
     /// Current shaft speeds, rev/s.
     pub fn shaft_speeds(&self) -> &[f64] {
         &self.n
@@ -279,7 +294,7 @@ impl ThrusterState {
         self.update_alpha(dt);
         for (i, th) in self.thrusters.iter().enumerate() {
             let nmax = th.model.max_shaft_speed;
-            let cmd = n_cmd[i].clamp(-nmax, nmax);
+            let cmd = if self.failed[i] { 0.0 } else { n_cmd[i].clamp(-nmax, nmax) };
             self.n[i] += self.alpha[i] * (cmd - self.n[i]);
             f_out[i] = th.model.thrust(self.n[i], th.advance_speed(nu, current_body));
         }
@@ -292,7 +307,7 @@ impl ThrusterState {
         self.update_alpha(dt);
         for (i, th) in self.thrusters.iter().enumerate() {
             let va = th.advance_speed(nu, current_body);
-            let cmd = th.model.shaft_speed_for_thrust(f_cmd[i], va);
+            let cmd = if self.failed[i] { 0.0 } else { th.model.shaft_speed_for_thrust(f_cmd[i], va) };
             self.n[i] += self.alpha[i] * (cmd - self.n[i]);
             f_out[i] = th.model.thrust(self.n[i], va);
         }
@@ -304,7 +319,7 @@ impl ThrusterState {
     pub fn step_voltage(&mut self, v_cmd: &[f64], nu: &Vector6, current_body: &Vector3, dt: f64, f_out: &mut [f64]) {
         self.update_alpha(dt);
         for (i, th) in self.thrusters.iter().enumerate() {
-            let cmd = th.model.shaft_speed_for_voltage(v_cmd[i]).unwrap_or(0.0);
+            let cmd = if self.failed[i] { 0.0 } else { th.model.shaft_speed_for_voltage(v_cmd[i]).unwrap_or(0.0) };
             self.n[i] += self.alpha[i] * (cmd - self.n[i]);
             f_out[i] = th.model.thrust(self.n[i], th.advance_speed(nu, current_body));
         }
