@@ -24,8 +24,11 @@ pub type AllocationMatrix = OMatrix<f64, U6, Dyn>;
 /// An N x 6 matrix such as the pseudo-inverse `T_a^+`.
 pub type PseudoInverse = OMatrix<f64, Dyn, U6>;
 
-/// Relative singular-value threshold used for the numerical rank (`sigma_i > RANK_TOL sigma_max`).
-pub const RANK_TOL: f64 = 1e-9;
+/// Relative singular-value threshold for the numerical rank (`sigma_i > RANK_TOL sigma_max`),
+/// the unreachable directions and the pseudo-inverse. 1e-6 keeps the three consistent: the null
+/// space comes from the 6x6 Gram matrix `T T^T`, whose eigenvalues resolve `sigma` down to
+/// ~1e-8 `sigma_max`.
+pub const RANK_TOL: f64 = 1e-6;
 
 /// Generate `T_a` from the thrusters: column `i` is `[d_i; l_i x d_i]` (eq. 1.3).
 pub fn allocation_matrix(thrusters: &[Thruster]) -> AllocationMatrix {
@@ -61,7 +64,7 @@ pub fn rank(t: &AllocationMatrix) -> usize {
 pub fn unreachable_directions(t: &AllocationMatrix) -> Vec<Vector6> {
     let (s, u) = left_svd(t);
     let smax = s.max();
-    let tol = (RANK_TOL.sqrt() * smax).max(1e-9);
+    let tol = (RANK_TOL * smax).max(1e-12);
     (0..6).filter(|&i| s[i] <= tol).map(|i| u.column(i).into_owned()).collect()
 }
 
