@@ -328,6 +328,13 @@ fn tabulated_kt_matches_polynomial_at_its_samples() {
         assert!((table.eval(j) - poly.eval(j)).abs() < 1e-12);
     }
     assert!((table.eval(2.0) - poly.eval(0.5)).abs() < 1e-12, "clamped at the end");
+    // The inverse thrust map works on a tabulated curve too (piecewise-linear slope).
+    let m = ThrustModel { kt_forward: table.clone(), kt_reverse: table, ..minerva_model(0.22, 0.72, 0.53) };
+    for &(n, va) in &[(5.0, 0.2), (12.0, 0.4), (19.0, -0.3), (-8.0, 0.1), (-15.0, -0.2)] {
+        let f = m.thrust(n, va);
+        let back = m.shaft_speed_for_thrust(f, va);
+        assert!((m.thrust(back, va) - f).abs() < 1e-8 * (1.0 + f.abs()), "n {n} va {va}: {back}");
+    }
 }
 
 #[test]
@@ -747,6 +754,7 @@ fn failures_that_lose_controlled_dofs_are_reported() {
     let mut a = p.allocator(&cfg).unwrap();
     let mut f = vec![0.0; p.len()];
     assert!(a.allocate(1.0, &Vector6::zeros(), &mut f).is_ok());
+    assert_eq!(a.spanned_dofs(), Dof::ALL.to_vec());
     let e = a.allocate(5.0, &Vector6::zeros(), &mut f).unwrap_err();
     let msg = e.to_string();
     assert!(matches!(&e, PropulsionError::DofsLost { lost, .. } if lost.contains(&Dof::Z)), "{msg}");
@@ -764,6 +772,7 @@ fn failures_that_lose_controlled_dofs_are_reported() {
     let cfg = AllocationConfig { controlled_dofs: vec![Dof::X, Dof::Y, Dof::N], ..cfg };
     let mut a = p.allocator(&cfg).unwrap();
     assert!(a.allocate(6.0, &v6([10.0, 5.0, 0.0, 0.0, 0.0, 2.0]), &mut f).is_ok());
+    assert_eq!(a.spanned_dofs(), vec![Dof::N], "with all six rows only yaw stays pure");
 }
 
 #[test]

@@ -1,5 +1,8 @@
 //! `hauv allocation` end to end.
 
+// Index loops mirror the maths over the printed JSON matrices.
+#![allow(clippy::needless_range_loop)]
+
 use std::path::PathBuf;
 use std::process::Command;
 

@@ -278,6 +278,17 @@ impl Allocator {
         &self.t
     }
 
+    /// The DOFs the working (not failed) thrusters can still produce one at a time (all six
+    /// rows considered).
+    pub fn spanned_dofs(&self) -> Vec<Dof> {
+        crate::propulsion::allocation_matrix::spanned_dofs(&self.t)
+    }
+
+    /// The controlled DOFs (sorted).
+    pub fn controlled_dofs(&self) -> &[Dof] {
+        &self.controlled
+    }
+
     /// The current (weighted) pseudo-inverse, N x 6.
     pub fn pseudo_inverse(&self) -> &PseudoInverse {
         &self.pinv
