@@ -1,0 +1,260 @@
+//! `hauv trajectory WAYPOINTS.json [--dt DT] [--out FILE.csv] [--force]`: the minimum-snap
+//! trajectory through waypoints, sampled to CSV, with a feasibility summary.
+//!
+//! Input JSON keys:
+//! - `times` (s): N strictly increasing waypoint times, N >= 2;
+//! - `values`: N numbers (one axis) or N lists of d numbers (d axes);
+//! - `rest_at` (optional, s): waypoint times where the trajectory stops (v = a = j = 0);
+//! - `names` (optional): d axis names (default `q0, q1, ...`);
+//! - `query_times` (optional, s): the exact output times, each within `[times[0], times[N-1]]`;
+//!   otherwise every DT from the first time, plus the last time.
+//!
+//! At a stop time the piece that starts there is used (right-continuous). CSV columns: `t`, then
+//! per axis `<name>, <name>_v, <name>_a, <name>_j, <name>_s` (value and its first four time
+//! derivatives).
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use serde_json::Value;
+
+use crate::error::{ConfigError, Error};
+use crate::guidance::GuidanceError;
+use crate::guidance::feasibility;
+use crate::guidance::spline::MAX_DERIV;
+use crate::guidance::trajectory::Trajectory;
+
+/// Arguments of `hauv trajectory`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct TrajectoryArgs {
+    /// Waypoints JSON file (keys `times`, `values`, optional `rest_at`, `names`, `query_times`).
+    pub waypoints: PathBuf,
+    /// Output step in seconds when the file has no `query_times`.
+    #[arg(long, default_value_t = 0.01)]
+    pub dt: f64,
+    /// Write the CSV to this file (atomically) instead of standard output.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Allow overwriting an existing --out file.
+    #[arg(long)]
+    pub force: bool,
+}
+
+/// Parsed contents of a waypoints file.
+#[derive(Debug, Clone, PartialEq)]
+struct Input {
+    times: Vec<f64>,
+    values: Vec<Vec<f64>>,
+    rest_at: Vec<f64>,
+    names: Vec<String>,
+    query_times: Option<Vec<f64>>,
+}
+
+/// Largest number of output rows accepted from `--dt` (protects against `--dt 1e-12`).
+const MAX_ROWS: f64 = 1e8;
+
+fn cfg(file: &Path, key: impl Into<String>, reason: impl Into<String>) -> Error {
+    Error::Config(ConfigError::new(file, key, reason))
+}
+
+fn numbers(file: &Path, key: &str, v: &Value) -> Result<Vec<f64>, Error> {
+    let arr = v.as_array().ok_or_else(|| cfg(file, key, "must be a list of numbers"))?;
+    arr.iter()
+        .enumerate()
+        .map(|(i, x)| x.as_f64().ok_or_else(|| cfg(file, format!("{key}[{i}]"), format!("must be a number, got {x}"))))
+        .collect()
+}
+
+/// Parses the JSON text of a waypoints file.
+fn parse(file: &Path, text: &str) -> Result<Input, Error> {
+    let root: Value = serde_json::from_str(text).map_err(|e| {
+        cfg(
+            file,
+            "",
+            format!("invalid JSON: {e} (NaN and Infinity are not valid JSON numbers)"),
+        )
+        .map_line(e.line())
+    })?;
+    let obj = root.as_object().ok_or_else(|| cfg(file, "", "top level must be a JSON object"))?;
+    for k in obj.keys() {
+        if !["times", "values", "rest_at", "names", "query_times"].contains(&k.as_str()) {
+            return Err(cfg(
+                file,
+                k.clone(),
+                "unknown key (expected times, values, rest_at, names, query_times)",
+            ));
+        }
+    }
+    let times = numbers(file, "times", obj.get("times").ok_or_else(|| cfg(file, "times", "missing"))?)?;
+    let vals = obj.get("values").ok_or_else(|| cfg(file, "values", "missing"))?;
+    let arr = vals.as_array().ok_or_else(|| cfg(file, "values", "must be a list"))?;
+    let mut values = Vec::with_capacity(arr.len());
+    let scalar = arr.first().is_some_and(Value::is_number);
+    for (i, v) in arr.iter().enumerate() {
+        if scalar {
+            let x = v
+                .as_f64()
+                .ok_or_else(|| cfg(file, format!("values[{i}]"), format!("must be a number like values[0], got {v}")))?;
+            values.push(vec![x]);
+        } else {
+            values.push(numbers(file, &format!("values[{i}]"), v)?);
+        }
+    }
+    let rest_at = match obj.get("rest_at") {
+        Some(v) => numbers(file, "rest_at", v)?,
+        None => Vec::new(),
+    };
+    let names = match obj.get("names") {
+        Some(v) => {
+            let a = v.as_array().ok_or_else(|| cfg(file, "names", "must be a list of strings"))?;
+            a.iter()
+                .enumerate()
+                .map(|(i, x)| {
+                    x.as_str()
+                        .map(str::to_owned)
+                        .ok_or_else(|| cfg(file, format!("names[{i}]"), format!("must be a string, got {x}")))
+                })
+                .collect::<Result<Vec<_>, _>>()?
+        }
+        None => Vec::new(),
+    };
+    let query_times = match obj.get("query_times") {
+        Some(v) => Some(numbers(file, "query_times", v)?),
+        None => None,
+    };
+    Ok(Input { times, values, rest_at, names, query_times })
+}
+
+trait MapLine {
+    fn map_line(self, line: usize) -> Self;
+}
+
+impl MapLine for Error {
+    fn map_line(self, line: usize) -> Self {
+        match self {
+            Error::Config(c) => Error::Config(c.at_line(Some(line))),
+            e => e,
+        }
+    }
+}
+
+/// Maps a guidance error to a config error naming the JSON key.
+fn guidance_err(file: &Path, e: GuidanceError) -> Error {
+    let key = match &e {
+        GuidanceError::TooFewWaypoints { .. } => "times".to_string(),
+        GuidanceError::TimesNotIncreasing { index, .. } => format!("times[{index}]"),
+        GuidanceError::NonFinite { what, index, .. } => format!("{what}[{index}]"),
+        GuidanceError::LengthMismatch { .. } => "values".to_string(),
+        GuidanceError::RaggedValues { index, .. } => format!("values[{index}]"),
+        GuidanceError::RestNotWaypoint { index, .. } => format!("rest_at[{index}]"),
+        GuidanceError::QueryOutOfRange { index, .. } => format!("query_times[{index}]"),
+        _ => String::new(),
+    };
+    cfg(file, key, e.to_string())
+}
+
+/// Output times: the file's `query_times` (validated) or the `dt` grid plus the last time.
+fn output_times(file: &Path, input: &Input, traj: &Trajectory, dt: f64) -> Result<Vec<f64>, Error> {
+    let (t0, t1) = (traj.start(), traj.end());
+    if let Some(q) = &input.query_times {
+        for (i, &t) in q.iter().enumerate() {
+            crate::guidance::spline::check_query(i, t, t0, t1).map_err(|e| guidance_err(file, e))?;
+        }
+        return Ok(q.clone());
+    }
+    if !dt.is_finite() || dt <= 0.0 {
+        return Err(Error::Refused(format!("--dt must be a positive number of seconds, got {dt}")));
+    }
+    let steps = ((t1 - t0) / dt).floor();
+    if steps > MAX_ROWS {
+        return Err(Error::Refused(format!(
+            "--dt {dt} s over {} s would give {steps:.0} rows (limit {MAX_ROWS:.0}); use a larger --dt",
+            t1 - t0
+        )));
+    }
+    let n = steps as usize;
+    let mut out: Vec<f64> = (0..=n).map(|k| t0 + k as f64 * dt).filter(|&t| t <= t1).collect();
+    if out.last().is_none_or(|&t| t1 - t > 1e-9 * dt) {
+        out.push(t1);
+    }
+    Ok(out)
+}
+
+/// Writes the CSV to `w`.
+fn write_csv(w: &mut impl Write, names: &[String], traj: &Trajectory, times: &[f64]) -> std::io::Result<()> {
+    write!(w, "t")?;
+    for n in names {
+        write!(w, ",{n},{n}_v,{n}_a,{n}_j,{n}_s")?;
+    }
+    writeln!(w)?;
+    let mut sampler = traj.sampler();
+    let mut d = vec![[0.0; MAX_DERIV + 1]; traj.dims()];
+    for &t in times {
+        sampler.eval_into(t, &mut d);
+        write!(w, "{t}")?;
+        for axis in &d {
+            for v in &axis[..5] {
+                write!(w, ",{v}")?;
+            }
+        }
+        writeln!(w)?;
+    }
+    w.flush()
+}
+
+/// Runs `hauv trajectory`.
+pub fn execute(args: &TrajectoryArgs) -> Result<(), Error> {
+    let file = &args.waypoints;
+    if let Some(out) = &args.out
+        && out.exists()
+        && !args.force
+    {
+        return Err(Error::Refused(format!("{} exists; pass --force to overwrite it", out.display())));
+    }
+    let text = std::fs::read_to_string(file).map_err(|e| Error::io(file, e))?;
+    let input = parse(file, &text)?;
+    let traj = Trajectory::new(&input.times, &input.values, &input.rest_at).map_err(|e| guidance_err(file, e))?;
+    let d = traj.dims();
+    let names: Vec<String> = if input.names.is_empty() {
+        (0..d).map(|i| format!("q{i}")).collect()
+    } else if input.names.len() != d {
+        return Err(cfg(file, "names", format!("has {} names but values have {d} axes", input.names.len())));
+    } else {
+        input.names.clone()
+    };
+    let times = output_times(file, &input, &traj, args.dt)?;
+    let peak_dt = if args.dt.is_finite() && args.dt > 0.0 { args.dt } else { 0.01 };
+    let peaks = feasibility::peaks(&traj, peak_dt).map_err(|e| guidance_err(file, e))?;
+    let mut summary = String::from("feasibility summary (peak absolute values):\n");
+    for p in &peaks {
+        summary.push_str(&format!(
+            "  {}: |v| {:.6e} at t = {:.4} s, |a| {:.6e} at t = {:.4} s, |j| {:.6e} at t = {:.4} s\n",
+            names[p.axis], p.vel.value, p.vel.time, p.acc.value, p.acc.time, p.jerk.value, p.jerk.time
+        ));
+    }
+    match &args.out {
+        None => {
+            let stdout = std::io::stdout();
+            let mut w = std::io::BufWriter::new(stdout.lock());
+            write_csv(&mut w, &names, &traj, &times).map_err(|e| Error::io("<stdout>", e))?;
+            eprint!("{summary}");
+        }
+        Some(out) => {
+            let mut tmp = out.clone().into_os_string();
+            tmp.push(".tmp");
+            let tmp = PathBuf::from(tmp);
+            let f = std::fs::File::create(&tmp).map_err(|e| Error::io(&tmp, e))?;
+            let mut w = std::io::BufWriter::new(f);
+            if let Err(e) = write_csv(&mut w, &names, &traj, &times) {
+                drop(w);
+                let _ = std::fs::remove_file(&tmp);
+                return Err(Error::io(&tmp, e));
+            }
+            drop(w);
+            std::fs::rename(&tmp, out).map_err(|e| Error::io(out, e))?;
+            print!("{summary}");
+            println!("wrote {} rows to {}", times.len(), out.display());
+        }
+    }
+    Ok(())
+}

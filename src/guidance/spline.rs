@@ -1,0 +1,246 @@
+//! Piecewise degree-7 polynomials: storage and Horner evaluation of derivatives 0..6.
+//!
+//! Piece `i` covers `[t_i, t_{i+1}]` with `T_i = t_{i+1} - t_i` and is stored in the paper's
+//! normalised form (eq. 1.9): `p_i(t) = sum_j alpha_ij s^j`, `s = (t - t_i) / T_i`. The k-th time
+//! derivative is `p_i^(k)(t) = g_i^(k)(s) / T_i^k`.
+//!
+//! Piece lookup is right-continuous: at an interior knot `t_i` the piece that *starts* there is
+//! used; at the last knot the last piece (at `s = 1`) is used.
+
+use super::error::GuidanceError;
+
+/// Number of coefficients of one piece (degree 7).
+pub const NCOEF: usize = 8;
+/// Highest derivative order the evaluators return (6: C6 continuity order).
+pub const MAX_DERIV: usize = 6;
+
+/// A 1-D piecewise degree-7 polynomial in normalised local time (see the module doc).
+#[derive(Debug, Clone, PartialEq)]
+pub struct PiecewisePoly {
+    times: Vec<f64>,
+    coeffs: Vec<[f64; NCOEF]>,
+}
+
+/// Returns the factorial `k!` for `k <= 7`.
+#[inline]
+const fn fact(k: usize) -> f64 {
+    match k {
+        0 | 1 => 1.0,
+        2 => 2.0,
+        3 => 6.0,
+        4 => 24.0,
+        5 => 120.0,
+        6 => 720.0,
+        _ => 5040.0,
+    }
+}
+
+impl PiecewisePoly {
+    /// Builds a piecewise polynomial from knot times (s, strictly increasing, at least 2) and one
+    /// coefficient block per piece (`times.len() - 1` blocks, normalised local time).
+    pub fn new(times: Vec<f64>, coeffs: Vec<[f64; NCOEF]>) -> Result<Self, GuidanceError> {
+        super::minsnap::check_times(&times)?;
+        if coeffs.len() + 1 != times.len() {
+            return Err(GuidanceError::LengthMismatch { times: times.len(), values: coeffs.len() + 1 });
+        }
+        for (i, c) in coeffs.iter().enumerate() {
+            for &v in c {
+                if !v.is_finite() {
+                    return Err(GuidanceError::NonFinite { what: "coeffs".into(), index: i, value: v });
+                }
+            }
+        }
+        Ok(Self { times, coeffs })
+    }
+
+    /// Internal constructor for already validated data.
+    pub(crate) fn from_parts(times: Vec<f64>, coeffs: Vec<[f64; NCOEF]>) -> Self {
+        debug_assert_eq!(times.len(), coeffs.len() + 1);
+        Self { times, coeffs }
+    }
+
+    /// Knot times, s.
+    pub fn times(&self) -> &[f64] {
+        &self.times
+    }
+
+    /// Coefficients `alpha_i0..alpha_i7` of every piece (normalised local time, units of the
+    /// interpolated quantity).
+    pub fn coeffs(&self) -> &[[f64; NCOEF]] {
+        &self.coeffs
+    }
+
+    /// Number of pieces (`times().len() - 1`).
+    pub fn pieces(&self) -> usize {
+        self.coeffs.len()
+    }
+
+    /// First knot time, s.
+    pub fn start(&self) -> f64 {
+        self.times[0]
+    }
+
+    /// Last knot time, s.
+    pub fn end(&self) -> f64 {
+        self.times[self.times.len() - 1]
+    }
+
+    /// Index of the piece containing `t` (right-continuous, clamped to the valid range), by
+    /// binary search. O(log N).
+    pub fn locate(&self, t: f64) -> usize {
+        let m = self.coeffs.len();
+        // number of knots <= t, minus one, clamped to [0, m-1]
+        let k = self.times.partition_point(|&x| x <= t);
+        k.saturating_sub(1).min(m - 1)
+    }
+
+    /// Derivatives 0..=6 at time `t` (s) on piece `i`: position, velocity, acceleration, jerk,
+    /// snap, crackle, pop in units/s^k. Does not check that `t` lies in the piece (it
+    /// extrapolates). No allocation.
+    #[inline]
+    pub fn eval_piece(&self, i: usize, t: f64) -> [f64; MAX_DERIV + 1] {
+        let t0 = self.times[i];
+        let h = self.times[i + 1] - t0;
+        let s = (t - t0) / h;
+        taylor(&self.coeffs[i], s, 1.0 / h)
+    }
+
+    /// Derivative of order `k` (0..=6, larger orders give 0) at time `t` (s) on piece `i`,
+    /// by Horner's scheme on the differentiated coefficients. No allocation.
+    #[inline]
+    pub fn eval_piece_deriv(&self, i: usize, t: f64, k: usize) -> f64 {
+        if k >= NCOEF {
+            return 0.0;
+        }
+        let t0 = self.times[i];
+        let h = self.times[i + 1] - t0;
+        let s = (t - t0) / h;
+        let c = &self.coeffs[i];
+        let mut acc = 0.0;
+        for j in (k..NCOEF).rev() {
+            acc = acc * s + c[j] * (fact(j) / fact(j - k));
+        }
+        acc / h.powi(k as i32)
+    }
+
+    /// Derivatives 0..=6 at `t` (s), locating the piece by binary search (right-continuous).
+    /// Times outside the range extrapolate the first/last piece; use [`Self::eval_checked`] to
+    /// reject them.
+    pub fn eval(&self, t: f64) -> [f64; MAX_DERIV + 1] {
+        self.eval_piece(self.locate(t), t)
+    }
+
+    /// Like [`Self::eval`] but returns [`GuidanceError::QueryOutOfRange`] (index 0) or
+    /// [`GuidanceError::NonFinite`] for a time outside `[start, end]` or not finite.
+    pub fn eval_checked(&self, t: f64) -> Result<[f64; MAX_DERIV + 1], GuidanceError> {
+        check_query(0, t, self.start(), self.end())?;
+        Ok(self.eval(t))
+    }
+
+    /// A sequential cursor over this polynomial (see [`Cursor`]).
+    pub fn cursor(&self) -> Cursor<'_> {
+        Cursor { poly: self, idx: 0 }
+    }
+}
+
+/// Checks one query time (s) against `[start, end]` (s): [`GuidanceError::NonFinite`] or
+/// [`GuidanceError::QueryOutOfRange`] naming `index`.
+pub fn check_query(index: usize, t: f64, start: f64, end: f64) -> Result<(), GuidanceError> {
+    if !t.is_finite() {
+        return Err(GuidanceError::NonFinite { what: "query_times".into(), index, value: t });
+    }
+    if t < start || t > end {
+        return Err(GuidanceError::QueryOutOfRange { index, time: t, start, end });
+    }
+    Ok(())
+}
+
+/// Taylor expansion of one piece at `s`: returns `g^(k)(s) * inv_h^k` for k = 0..=6, computed
+/// by repeated synthetic division (Horner), no allocation.
+#[inline]
+fn taylor(c: &[f64; NCOEF], s: f64, inv_h: f64) -> [f64; MAX_DERIV + 1] {
+    let mut b = *c;
+    // After pass k, b[k] = g^(k)(s) / k!.
+    for k in 0..=MAX_DERIV {
+        for j in (k + 1..NCOEF).rev() {
+            b[j - 1] += s * b[j];
+        }
+    }
+    let mut out = [0.0; MAX_DERIV + 1];
+    let mut scale = 1.0;
+    for k in 0..=MAX_DERIV {
+        out[k] = b[k] * fact(k) * scale;
+        scale *= inv_h;
+    }
+    out
+}
+
+/// A cursor for sequential sampling: remembers the last piece so that increasing (or slowly
+/// varying) query times cost O(1) each instead of a search from the start. Falls back to binary
+/// search for jumps.
+#[derive(Debug, Clone)]
+pub struct Cursor<'a> {
+    poly: &'a PiecewisePoly,
+    idx: usize,
+}
+
+impl Cursor<'_> {
+    /// Moves to the piece containing `t` (right-continuous, clamped) and returns its index.
+    #[inline]
+    pub fn seek(&mut self, t: f64) -> usize {
+        let times = &self.poly.times;
+        let m = self.poly.coeffs.len();
+        let mut i = self.idx;
+        if t < times[i] {
+            i = self.poly.locate(t);
+        } else {
+            // walk forward a few pieces, then give up and binary-search
+            let mut steps = 0;
+            while i + 1 < m && t >= times[i + 1] {
+                i += 1;
+                steps += 1;
+                if steps > 8 {
+                    i = self.poly.locate(t);
+                    break;
+                }
+            }
+        }
+        self.idx = i;
+        i
+    }
+
+    /// Derivatives 0..=6 at `t` (s); see [`PiecewisePoly::eval`].
+    #[inline]
+    pub fn eval(&mut self, t: f64) -> [f64; MAX_DERIV + 1] {
+        let i = self.seek(t);
+        self.poly.eval_piece(i, t)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn taylor_matches_direct_horner() {
+        let c = [0.3, -1.0, 2.0, 0.5, -0.25, 1.5, -0.7, 0.2];
+        let p = PiecewisePoly::from_parts(vec![1.0, 3.0], vec![c]);
+        let t = 2.3;
+        let all = p.eval(t);
+        for (k, &v) in all.iter().enumerate() {
+            let d = p.eval_piece_deriv(0, t, k);
+            assert!((v - d).abs() <= 1e-12 * d.abs().max(1.0), "k={k}: {v} vs {d}");
+        }
+    }
+
+    #[test]
+    fn cursor_matches_binary_search() {
+        let times: Vec<f64> = (0..50).map(|i| i as f64 * 0.5 + (i as f64).sin() * 0.1).collect();
+        let coeffs = vec![[1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0]; 49];
+        let p = PiecewisePoly::from_parts(times, coeffs);
+        let mut cur = p.cursor();
+        for q in [0.0, 0.1, 3.0, 3.0, 20.0, 1.0, 24.0, 24.4, 0.0] {
+            assert_eq!(cur.seek(q), p.locate(q), "t = {q}");
+        }
+    }
+}

@@ -1,0 +1,154 @@
+//! Several axes (e.g. x, y, z, psi) interpolated on shared waypoint times, each a
+//! minimum-snap [`PiecewisePoly`], with the same stops on every axis.
+
+use super::error::GuidanceError;
+use super::minsnap::{self, Workspace};
+use super::spline::{MAX_DERIV, PiecewisePoly};
+
+/// A d-axis minimum-snap trajectory on shared knot times (s). Units per axis are those of the
+/// values it was built from (m, rad, ...).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Trajectory {
+    axes: Vec<PiecewisePoly>,
+    stops: Vec<usize>,
+}
+
+impl Trajectory {
+    /// Builds the trajectory through `values[i][axis]` at `times[i]` (s), stopping
+    /// (`v = a = j = 0`) at every waypoint time listed in `rest_at` (s; must be waypoint times).
+    /// Every row of `values` must have the same, non-zero number of axes.
+    pub fn new(times: &[f64], values: &[Vec<f64>], rest_at: &[f64]) -> Result<Self, GuidanceError> {
+        minsnap::check_times(times)?;
+        if values.len() != times.len() {
+            return Err(GuidanceError::LengthMismatch { times: times.len(), values: values.len() });
+        }
+        let stops = minsnap::rest_indices(times, rest_at)?;
+        Self::from_rows(times, values, &stops)
+    }
+
+    /// Like [`Self::new`] with stops given as waypoint indices.
+    pub fn from_rows(times: &[f64], values: &[Vec<f64>], stops: &[usize]) -> Result<Self, GuidanceError> {
+        minsnap::check_times(times)?;
+        if values.len() != times.len() {
+            return Err(GuidanceError::LengthMismatch { times: times.len(), values: values.len() });
+        }
+        let d = values[0].len();
+        if d == 0 {
+            return Err(GuidanceError::RaggedValues { index: 0, expected: 1, found: 0 });
+        }
+        for (i, row) in values.iter().enumerate() {
+            if row.len() != d {
+                return Err(GuidanceError::RaggedValues { index: i, expected: d, found: row.len() });
+            }
+            for &v in row {
+                if !v.is_finite() {
+                    return Err(GuidanceError::NonFinite { what: "values".into(), index: i, value: v });
+                }
+            }
+        }
+        let mut ws = Workspace::default();
+        let mut column = vec![0.0; times.len()];
+        let mut axes = Vec::with_capacity(d);
+        for a in 0..d {
+            for (c, row) in column.iter_mut().zip(values) {
+                *c = row[a];
+            }
+            axes.push(minsnap::solve_with(times, &column, stops, &mut ws)?);
+        }
+        let mut stops: Vec<usize> = stops.to_vec();
+        stops.sort_unstable();
+        stops.dedup();
+        Ok(Self { axes, stops })
+    }
+
+    /// Number of axes.
+    pub fn dims(&self) -> usize {
+        self.axes.len()
+    }
+
+    /// The polynomial of one axis.
+    pub fn axis(&self, a: usize) -> Option<&PiecewisePoly> {
+        self.axes.get(a)
+    }
+
+    /// Knot times, s.
+    pub fn times(&self) -> &[f64] {
+        self.axes[0].times()
+    }
+
+    /// Waypoint indices where the trajectory stops.
+    pub fn stops(&self) -> &[usize] {
+        &self.stops
+    }
+
+    /// First knot time, s.
+    pub fn start(&self) -> f64 {
+        self.axes[0].start()
+    }
+
+    /// Last knot time, s.
+    pub fn end(&self) -> f64 {
+        self.axes[0].end()
+    }
+
+    /// Derivatives 0..=6 of axis `a` at `t` (s), piece located by binary search
+    /// (right-continuous). `t` outside the range extrapolates.
+    pub fn eval_axis(&self, a: usize, t: f64) -> [f64; MAX_DERIV + 1] {
+        self.axes[a].eval(t)
+    }
+
+    /// A sequential sampler (O(1) per increasing sample, no allocation per sample).
+    pub fn sampler(&self) -> Sampler<'_> {
+        Sampler { traj: self, idx: 0 }
+    }
+}
+
+/// Sequential sampler of a [`Trajectory`]: one piece index shared by all axes.
+#[derive(Debug, Clone)]
+pub struct Sampler<'a> {
+    traj: &'a Trajectory,
+    idx: usize,
+}
+
+impl Sampler<'_> {
+    /// Piece index containing `t` (right-continuous, clamped), walking from the last one.
+    #[inline]
+    pub fn seek(&mut self, t: f64) -> usize {
+        let p = &self.traj.axes[0];
+        let times = p.times();
+        let m = p.pieces();
+        let mut i = self.idx.min(m - 1);
+        if t < times[i] {
+            i = p.locate(t);
+        } else {
+            let mut steps = 0;
+            while i + 1 < m && t >= times[i + 1] {
+                i += 1;
+                steps += 1;
+                if steps > 8 {
+                    i = p.locate(t);
+                    break;
+                }
+            }
+        }
+        self.idx = i;
+        i
+    }
+
+    /// Derivatives 0..=6 of axis `a` at `t` (s) (see [`Self::seek`]).
+    #[inline]
+    pub fn eval_axis(&mut self, a: usize, t: f64) -> [f64; MAX_DERIV + 1] {
+        let i = self.seek(t);
+        self.traj.axes[a].eval_piece(i, t)
+    }
+
+    /// Derivatives 0..=6 of every axis at `t` into `out` (`out.len()` must be `dims()`; extra
+    /// entries are left untouched). No allocation.
+    #[inline]
+    pub fn eval_into(&mut self, t: f64, out: &mut [[f64; MAX_DERIV + 1]]) {
+        let i = self.seek(t);
+        for (o, ax) in out.iter_mut().zip(&self.traj.axes) {
+            *o = ax.eval_piece(i, t);
+        }
+    }
+}
