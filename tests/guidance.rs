@@ -1,0 +1,475 @@
+//! Guidance tests: closed-form septic, O(N) solver vs the paper's literal `A alpha = b`, C6
+//! continuity, bad input, missions, feasibility, and the `hauv trajectory` CLI end to end.
+
+use std::path::PathBuf;
+use std::process::Command;
+
+use hauv::guidance::feasibility::{self, ForceLimits};
+use hauv::guidance::mission::{MissionConfig, Reading};
+use hauv::guidance::paper_system::{PaperSystem, Scaling, Solver, solve_paper};
+use hauv::guidance::spline::check_query;
+use hauv::guidance::{GuidanceError, Mission, PiecewisePoly, Trajectory, minsnap};
+
+/// Small deterministic generator (xorshift64*), uniform in [0, 1).
+struct Rng(u64);
+impl Rng {
+    fn next(&mut self) -> f64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        (self.0.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 / (1u64 << 53) as f64
+    }
+    fn normal(&mut self) -> f64 {
+        let (u, v) = (self.next().max(1e-300), self.next());
+        (-2.0 * u.ln()).sqrt() * (std::f64::consts::TAU * v).cos()
+    }
+}
+
+fn random_case(n: usize, dt: f64, nonuniform: bool, seed: u64) -> (Vec<f64>, Vec<f64>) {
+    let mut rng = Rng(seed);
+    let mut t = vec![0.0];
+    for _ in 1..n {
+        let h = if nonuniform { (0.3 + 1.4 * rng.next()) * dt } else { dt };
+        t.push(t[t.len() - 1] + h);
+    }
+    let y = (0..n).map(|_| rng.normal()).collect();
+    (t, y)
+}
+
+/// Worst difference between two polynomials over 17 points per piece, derivatives 0..6, each
+/// relative to that derivative's max over `b`.
+fn rel_diff(a: &PiecewisePoly, b: &PiecewisePoly) -> [f64; 7] {
+    let times = b.times();
+    let mut max = [0.0_f64; 7];
+    let mut diff = [0.0_f64; 7];
+    for i in 0..b.pieces() {
+        for k in 0..17 {
+            let t = times[i] + (times[i + 1] - times[i]) * k as f64 / 16.0;
+            let (da, db) = (a.eval_piece(i, t), b.eval_piece(i, t));
+            for o in 0..7 {
+                max[o] = max[o].max(db[o].abs());
+                diff[o] = diff[o].max((da[o] - db[o]).abs());
+            }
+        }
+    }
+    let mut out = [0.0; 7];
+    for o in 0..7 {
+        out[o] = diff[o] / max[o].max(1e-300);
+    }
+    out
+}
+
+#[test]
+fn single_rest_to_rest_segment_is_closed_form_septic() {
+    let (t0, t1, y0, step) = (2.5, 9.8, -1.25, 3.5);
+    let p = minsnap::solve(&[t0, t1], &[y0, y0 + step], &[]).unwrap();
+    let big_t = t1 - t0;
+    // p(s) = 35 s^4 - 84 s^5 + 70 s^6 - 20 s^7 and its s-derivatives
+    let poly = [0.0, 0.0, 0.0, 0.0, 35.0, -84.0, 70.0, -20.0];
+    for k in 0..=40 {
+        let s = k as f64 / 40.0;
+        let t = t0 + s * big_t;
+        let got = p.eval(t);
+        let mut c = poly;
+        for (order, g) in got.iter().take(5).enumerate() {
+            let val: f64 = c.iter().enumerate().map(|(j, a)| a * s.powi(j as i32)).sum();
+            let want = if order == 0 { y0 + step * val } else { step * val / big_t.powi(order as i32) };
+            assert!((g - want).abs() <= 1e-12 * (1.0 + want.abs()), "order {order} s {s}: {g} vs {want}");
+            // differentiate c in s
+            for j in 0..7 {
+                c[j] = c[j + 1] * (j + 1) as f64;
+            }
+            c[7] = 0.0;
+        }
+    }
+    // v = a = j = 0 at both ends, snap is not
+    for t in [t0, t1] {
+        let d = p.eval(t);
+        assert!(d[1].abs() < 1e-14 && d[2].abs() < 1e-14 && d[3].abs() < 1e-14);
+        assert!(d[4].abs() > 1e-3);
+    }
+}
+
+#[test]
+fn linear_solver_matches_literal_dense_system_random_nonuniform() {
+    for (n, seed) in [(2, 1), (3, 2), (5, 3), (12, 4), (40, 5)] {
+        for nonuniform in [false, true] {
+            for dt in [0.01, 1.0] {
+                let (t, y) = random_case(n, dt, nonuniform, seed);
+                let fast = minsnap::solve(&t, &y, &[]).unwrap();
+                for scaling in [Scaling::RowsByTk, Scaling::Literal] {
+                    let lit = solve_paper(&t, &y, &[], scaling, Solver::Dense).unwrap();
+                    let r = rel_diff(&fast, &lit);
+                    for (o, e) in r.iter().enumerate() {
+                        assert!(*e < 1e-9, "N={n} nonuniform={nonuniform} dt={dt} {scaling:?} d{o}: {e:.3e}");
+                    }
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn linear_solver_matches_literal_system_with_stops() {
+    let (t, y) = random_case(15, 0.5, true, 11);
+    let stops = [4, 9];
+    let fast = minsnap::solve(&t, &y, &stops).unwrap();
+    let lit = solve_paper(&t, &y, &stops, Scaling::RowsByTk, Solver::Dense).unwrap();
+    let r = rel_diff(&fast, &lit);
+    assert!(r.iter().all(|e| *e < 1e-9), "{r:?}");
+    for &s in &stops {
+        let d = fast.eval(t[s]);
+        let left = fast.eval_piece(s - 1, t[s]);
+        for k in 1..4 {
+            assert!(d[k].abs() < 1e-9 && left[k].abs() < 1e-9, "stop {s} derivative {k}");
+        }
+    }
+}
+
+#[test]
+fn paper_n1000_uniform_case_matches_banded_literal_system() {
+    // The paper: 1000 waypoints at dt = 0.01 s, 999 septics, 7992 unknowns.
+    let (t, y) = random_case(1000, 0.01, false, 42);
+    let sys = PaperSystem::assemble(&t, &y, Scaling::RowsByTk).unwrap();
+    assert_eq!(sys.n, 7992);
+    assert_eq!(sys.rows.len(), 7992);
+    assert_eq!(sys.bandwidths(), (4, 4));
+    let fast = minsnap::solve(&t, &y, &[]).unwrap();
+    for scaling in [Scaling::RowsByTk, Scaling::Literal] {
+        let lit = solve_paper(&t, &y, &[], scaling, Solver::Banded).unwrap();
+        let r = rel_diff(&fast, &lit);
+        assert!(r.iter().all(|e| *e < 1e-9), "{scaling:?}: {r:?}");
+    }
+    // and non-uniform times at the same size
+    let (t, y) = random_case(1000, 0.01, true, 43);
+    let fast = minsnap::solve(&t, &y, &[]).unwrap();
+    let lit = solve_paper(&t, &y, &[], Scaling::RowsByTk, Solver::Banded).unwrap();
+    let r = rel_diff(&fast, &lit);
+    assert!(r.iter().all(|e| *e < 1e-9), "non-uniform: {r:?}");
+}
+
+#[test]
+fn banded_and_dense_literal_solves_agree() {
+    let (t, y) = random_case(30, 0.2, true, 7);
+    let a = solve_paper(&t, &y, &[], Scaling::RowsByTk, Solver::Banded).unwrap();
+    let b = solve_paper(&t, &y, &[], Scaling::RowsByTk, Solver::Dense).unwrap();
+    assert!(rel_diff(&a, &b).iter().all(|e| *e < 1e-10));
+}
+
+#[test]
+fn c6_continuity_and_interpolation_at_knots() {
+    let (t, y) = random_case(200, 0.05, true, 99);
+    let p = minsnap::solve(&t, &y, &[]).unwrap();
+    let mut max = [0.0_f64; 7];
+    for i in 0..p.pieces() {
+        let d = p.eval_piece(i, t[i]);
+        for o in 0..7 {
+            max[o] = max[o].max(d[o].abs());
+        }
+    }
+    for i in 1..t.len() - 1 {
+        let (l, r) = (p.eval_piece(i - 1, t[i]), p.eval_piece(i, t[i]));
+        assert!((l[0] - y[i]).abs() < 1e-12 && (r[0] - y[i]).abs() < 1e-12, "interpolation at {i}");
+        for o in 1..7 {
+            assert!((l[o] - r[o]).abs() < 1e-9 * max[o], "jump of d{o} at knot {i}: {} vs {}", l[o], r[o]);
+        }
+        // the seventh derivative does jump (the spline is not a single polynomial)
+    }
+    let end = p.eval(t[t.len() - 1]);
+    let start = p.eval(t[0]);
+    for k in 1..4 {
+        assert!(start[k].abs() < 1e-9 * max[k] && end[k].abs() < 1e-9 * max[k]);
+    }
+}
+
+#[test]
+fn sequential_sampler_matches_binary_search() {
+    let (t, y) = random_case(300, 0.1, true, 5);
+    let rows: Vec<Vec<f64>> = y.iter().map(|v| vec![*v, 2.0 * v]).collect();
+    let tr = Trajectory::new(&t, &rows, &[]).unwrap();
+    let mut s = tr.sampler();
+    let mut out = [[0.0; 7]; 2];
+    let end = tr.end();
+    for k in 0..5000 {
+        let q = end * k as f64 / 4999.0;
+        s.eval_into(q, &mut out);
+        assert_eq!(out[0], tr.eval_axis(0, q));
+        assert_eq!(out[1], tr.eval_axis(1, q));
+    }
+    // backwards jump
+    s.eval_into(0.5, &mut out);
+    assert_eq!(out[0], tr.eval_axis(0, 0.5));
+}
+
+// ---------- bad input ----------
+
+#[test]
+fn bad_input_fewer_than_two_waypoints() {
+    for (t, y) in [(vec![], vec![]), (vec![1.0], vec![2.0])] {
+        let e = minsnap::solve(&t, &y, &[]).unwrap_err();
+        assert_eq!(e, GuidanceError::TooFewWaypoints { count: t.len() });
+        assert!(e.to_string().contains("at least 2 waypoints"), "{e}");
+    }
+}
+
+#[test]
+fn bad_input_times_not_strictly_increasing() {
+    for bad in [1.0, 0.5] {
+        let e = minsnap::solve(&[0.0, 1.0, bad, 3.0], &[0.0; 4], &[]).unwrap_err();
+        assert!(matches!(e, GuidanceError::TimesNotIncreasing { index: 2, prev_index: 1, .. }), "{e:?}");
+        let msg = e.to_string();
+        assert!(msg.contains("time[2]") && msg.contains(&format!("{bad}")), "{msg}");
+    }
+}
+
+#[test]
+fn bad_input_nan_and_infinity() {
+    let e = minsnap::solve(&[0.0, f64::NAN, 2.0], &[0.0; 3], &[]).unwrap_err();
+    assert!(matches!(&e, GuidanceError::NonFinite { what, index: 1, .. } if what == "times"), "{e:?}");
+    assert!(e.to_string().contains("times[1]"), "{e}");
+    let e = minsnap::solve(&[0.0, 1.0, 2.0], &[0.0, 1.0, f64::INFINITY], &[]).unwrap_err();
+    assert!(matches!(&e, GuidanceError::NonFinite { what, index: 2, .. } if what == "values"), "{e:?}");
+    let e = Trajectory::new(&[0.0, 1.0], &[vec![0.0, f64::NAN], vec![1.0, 1.0]], &[]).unwrap_err();
+    assert!(matches!(&e, GuidanceError::NonFinite { index: 0, .. }), "{e:?}");
+    let e = minsnap::rest_indices(&[0.0, 1.0], &[f64::NAN]).unwrap_err();
+    assert!(matches!(&e, GuidanceError::NonFinite { what, .. } if what == "rest_at"), "{e:?}");
+}
+
+#[test]
+fn bad_input_length_mismatch_and_ragged_rows() {
+    let e = minsnap::solve(&[0.0, 1.0, 2.0], &[0.0, 1.0], &[]).unwrap_err();
+    assert_eq!(e, GuidanceError::LengthMismatch { times: 3, values: 2 });
+    assert!(e.to_string().contains("values has 2 entries but times has 3"), "{e}");
+    let e = Trajectory::new(&[0.0, 1.0, 2.0], &[vec![0.0, 1.0], vec![1.0], vec![2.0, 2.0]], &[]).unwrap_err();
+    assert_eq!(e, GuidanceError::RaggedValues { index: 1, expected: 2, found: 1 });
+}
+
+#[test]
+fn bad_input_rest_at_not_a_waypoint() {
+    let e = Trajectory::new(&[0.0, 1.0, 2.0], &[vec![0.0], vec![1.0], vec![0.0]], &[1.0, 1.5]).unwrap_err();
+    assert_eq!(e, GuidanceError::RestNotWaypoint { index: 1, time: 1.5 });
+    assert!(e.to_string().contains("rest_at[1] = 1.5 s"), "{e}");
+    // an exact waypoint time is accepted
+    assert!(Trajectory::new(&[0.0, 1.0, 2.0], &[vec![0.0], vec![1.0], vec![0.0]], &[1.0]).is_ok());
+}
+
+#[test]
+fn bad_input_query_time_out_of_range() {
+    let p = minsnap::solve(&[0.0, 1.0, 2.0], &[0.0, 1.0, 0.0], &[]).unwrap();
+    let e = p.eval_checked(2.5).unwrap_err();
+    assert!(matches!(e, GuidanceError::QueryOutOfRange { time, start, end, .. } if time == 2.5 && start == 0.0 && end == 2.0));
+    assert!(e.to_string().contains("outside"), "{e}");
+    assert!(p.eval_checked(-0.1).is_err());
+    assert!(p.eval_checked(2.0).is_ok());
+    let e = check_query(3, f64::NAN, 0.0, 1.0).unwrap_err();
+    assert!(matches!(e, GuidanceError::NonFinite { index: 3, .. }));
+}
+
+// ---------- missions ----------
+
+#[test]
+fn paper_mission_reading_a_peaks() {
+    let m = Mission::paper_default();
+    assert_eq!(m.duration(), 30.0);
+    let pk = feasibility::peaks(m.trajectory(), 1e-3).unwrap();
+    // reading A: max |v| x 0.875, z 0.4375; |jerk| x 0.21; |a| x 0.30053
+    assert!((pk[0].vel.value - 0.875).abs() < 1e-12, "{:?}", pk[0]);
+    assert!((pk[0].vel.time - 15.0).abs() < 1e-9);
+    assert!((pk[2].vel.value - 0.4375).abs() < 1e-12);
+    assert!((pk[0].jerk.value - 0.21).abs() < 1e-9);
+    assert!((pk[0].acc.value - 0.300_527_536).abs() < 1e-6);
+    assert_eq!(pk[1].vel.value, 0.0);
+    // corners and holding
+    let s = m.sample(10.0);
+    assert!((s.pos[2] - 2.0).abs() < 1e-12 && s.vel.iter().all(|v| v.abs() < 1e-12));
+    let s = m.sample(25.0);
+    assert!((s.pos[0] - 4.0).abs() < 1e-12 && (s.pos[2] - 1.0).abs() < 1e-12);
+    assert_eq!(m.sample(100.0), m.sample(30.0));
+    assert_eq!(m.sample(-1.0), m.sample(0.0));
+    // sequential sampler equals sample()
+    let mut sm = m.sampler();
+    for k in 0..=3000 {
+        let t = k as f64 * 0.01;
+        assert_eq!(sm.sample(t), m.sample(t));
+    }
+}
+
+#[test]
+fn paper_mission_other_readings() {
+    let b = Mission::paper(Reading::SingleSpline);
+    let pb = feasibility::peaks(b.trajectory(), 1e-3).unwrap();
+    assert!((pb[0].vel.value - 0.520_131).abs() < 1e-5, "{:?}", pb[0]);
+    let zmax = (0..=30_000).map(|k| b.sample(k as f64 * 1e-3).pos[2]).fold(f64::MIN, f64::max);
+    assert!((zmax - 3.1805).abs() < 1e-3, "overshoot {zmax}");
+    let c = Mission::paper(Reading::PaperLinearSamples);
+    assert_eq!(c.trajectory().times().len(), 3 * 999 + 1);
+    let pc = feasibility::peaks(c.trajectory(), 1e-3).unwrap();
+    assert!(pc[0].acc.value > 140.0 && pc[0].acc.value < 150.0, "{:?}", pc[0]);
+    assert!(pc[2].acc.value > 70.0 && pc[2].acc.value < 76.0, "{:?}", pc[2]);
+}
+
+#[test]
+fn mission_toml_round_trip_and_errors() {
+    let text = r#"
+[trajectory]
+reading = "rest_at_corners"
+start = [0.0, 0.0, 0.0, 0.0]
+[[trajectory.waypoints]]
+duration = 10.0
+position = [0.0, 0.0, 2.0]
+psi = 0.0
+stop = true
+[[trajectory.waypoints]]
+time = 20.0
+position = [4.0, 0.0, 2.0]
+[[trajectory.waypoints]]
+duration = 10.0
+position = [4.0, 0.0, 0.0]
+"#;
+    let cfg = MissionConfig::from_toml_str(text).unwrap();
+    let m: Mission = Mission::try_from(&cfg).unwrap();
+    assert_eq!(m, Mission::paper_default());
+
+    let unknown = text.replace("psi = 0.0", "heading = 0.0");
+    let e = MissionConfig::from_toml_str(&unknown).unwrap_err();
+    assert!(e.contains("heading"), "{e}");
+
+    let both = text.replace("time = 20.0", "time = 20.0\nduration = 10.0");
+    let e = MissionConfig::from_toml_str(&both).unwrap().build().unwrap_err();
+    assert!(matches!(&e, GuidanceError::InvalidWaypoint { index: 1, reason } if reason.contains("not both")), "{e:?}");
+
+    let back = text.replace("time = 20.0", "time = 5.0");
+    let e = MissionConfig::from_toml_str(&back).unwrap().build().unwrap_err();
+    assert!(e.to_string().starts_with("waypoint 1: time = 5 s"), "{e}");
+
+    let neg = text.replacen("duration = 10.0", "duration = -1.0", 1);
+    let e = MissionConfig::from_toml_str(&neg).unwrap().build().unwrap_err();
+    assert!(matches!(e, GuidanceError::InvalidWaypoint { index: 0, .. }), "{e:?}");
+
+    let mut empty = cfg.clone();
+    empty.waypoints.clear();
+    assert!(matches!(empty.build(), Err(GuidanceError::TooFewWaypoints { .. })));
+}
+
+#[test]
+fn feasibility_reports_violations_with_axis_time_and_numbers() {
+    let m = Mission::paper_default();
+    // surge needs 1000 kg * 0.3005 m/s^2 = 300.5 N; allow only 100 N
+    let limits = ForceLimits {
+        force: [(-100.0, 100.0), (-1e4, 1e4), (-1e4, 1e4), (-1e4, 1e4), (-1e4, 1e4), (-1e4, 1e4)],
+        effective_mass: [1000.0; 6],
+    };
+    let r = feasibility::check_mission(&m, &limits, 0.01).unwrap();
+    assert!(!r.is_feasible());
+    assert_eq!(r.violations.len(), 1);
+    let v = r.violations[0];
+    assert_eq!(v.dof, 0);
+    assert!((v.required.abs() - 300.527_536).abs() < 1e-2, "{v:?}");
+    assert!(v.time > 10.0 && v.time < 20.0);
+    assert!(r.to_string().contains("INFEASIBLE: surge X"), "{r}");
+    let ok = ForceLimits { force: [(-1e4, 1e4); 6], effective_mass: [1000.0; 6] };
+    assert!(feasibility::check_mission(&m, &ok, 0.01).unwrap().is_feasible());
+    let bad = ForceLimits { effective_mass: [0.0; 6], ..ok };
+    assert!(matches!(feasibility::check_mission(&m, &bad, 0.01), Err(GuidanceError::InvalidParameter { .. })));
+    assert!(feasibility::peaks(m.trajectory(), 0.0).is_err());
+}
+
+// ---------- CLI ----------
+
+fn tmp(name: &str) -> PathBuf {
+    let d = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("guidance-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d.join(name)
+}
+
+fn hauv(args: &[&std::ffi::OsStr]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_hauv")).args(args).output().expect("run hauv")
+}
+
+#[test]
+fn cli_writes_csv_and_refuses_overwrite() {
+    let input = tmp("mission.json");
+    std::fs::write(
+        &input,
+        r#"{"times": [0, 10, 20, 30], "values": [[0,0],[0,2],[4,2],[4,0]], "rest_at": [10, 20],
+            "names": ["x", "z"]}"#,
+    )
+    .unwrap();
+    let out = tmp("mission.csv");
+    let _ = std::fs::remove_file(&out);
+    let o = hauv(&["trajectory".as_ref(), input.as_os_str(), "--dt".as_ref(), "0.5".as_ref(), "--out".as_ref(), out.as_os_str()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(stdout.contains("x: |v| 8.750000e-1"), "{stdout}");
+    let csv = std::fs::read_to_string(&out).unwrap();
+    let lines: Vec<&str> = csv.lines().collect();
+    assert_eq!(lines[0], "t,x,x_v,x_a,x_j,x_s,z,z_v,z_a,z_j,z_s");
+    assert_eq!(lines.len(), 1 + 61);
+    // t = 15 s: x = 2, v = 0.875
+    let row: Vec<f64> = lines[31].split(',').map(|s| s.parse().unwrap()).collect();
+    assert_eq!(row[0], 15.0);
+    assert!((row[1] - 2.0).abs() < 1e-12 && (row[2] - 0.875).abs() < 1e-12);
+    // at the stop time 10 s the piece that starts there is used: snap is +0.168 for z going 2->2
+    // (z constant) and +0.336 * ... for x starting to move: x_s = 4 * 35 * 24 / 10^4 = 0.336
+    let row: Vec<f64> = lines[21].split(',').map(|s| s.parse().unwrap()).collect();
+    assert_eq!(row[0], 10.0);
+    assert!((row[5] - 0.336).abs() < 1e-12, "{row:?}");
+    assert!(!tmp("mission.csv.tmp").exists());
+
+    // second run without --force is refused, with --force it works
+    let o = hauv(&["trajectory".as_ref(), input.as_os_str(), "--out".as_ref(), out.as_os_str()]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--force"));
+    let o = hauv(&["trajectory".as_ref(), input.as_os_str(), "--out".as_ref(), out.as_os_str(), "--force".as_ref()]);
+    assert!(o.status.success());
+}
+
+#[test]
+fn cli_query_times_to_stdout() {
+    let input = tmp("q.json");
+    std::fs::write(&input, r#"{"times": [0, 10], "values": [0, 2], "query_times": [5, 0, 10]}"#).unwrap();
+    let o = hauv(&["trajectory".as_ref(), input.as_os_str()]);
+    assert!(o.status.success());
+    let s = String::from_utf8_lossy(&o.stdout);
+    let lines: Vec<&str> = s.lines().collect();
+    assert_eq!(lines, ["t,q0,q0_v,q0_a,q0_j,q0_s", "5,1,0.4375,0,-0.10500000000000002,0", lines[2], lines[3]]);
+    assert!(lines[2].starts_with("0,0,0,0,0,"));
+    assert!(lines[3].starts_with("10,2,"));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("feasibility summary"));
+}
+
+#[test]
+fn cli_bad_inputs_exit_1_with_clear_messages() {
+    let cases = [
+        (r#"{"times": [0], "values": [1]}"#, "key `times`: need at least 2 waypoints"),
+        (r#"{"times": [0, 2, 1], "values": [1, 2, 3]}"#, "key `times[2]`: times must be strictly increasing"),
+        (r#"{"times": [0, 1, 2], "values": [1, 2]}"#, "key `values`: values has 2 entries but times has 3"),
+        (r#"{"times": [0, 1, 2], "values": [1, NaN, 3]}"#, "invalid JSON"),
+        (r#"{"times": [0, 1, 2], "values": [1, 2, 3], "rest_at": [1.5]}"#, "key `rest_at[0]`: rest_at[0] = 1.5 s is not a waypoint time"),
+        (r#"{"times": [0, 1, 2], "values": [1, 2, 3], "query_times": [0, 3]}"#, "key `query_times[1]`"),
+        (r#"{"times": [0, 1], "values": [[1, 2], [1]]}"#, "key `values[1]`"),
+        (r#"{"times": [0, 1], "values": [1, 2], "nmes": []}"#, "key `nmes`: unknown key"),
+        (r#"{"times": [0, 1], "values": [1, 2], "names": ["a", "b"]}"#, "key `names`"),
+        (r#"{"times": [0, "x"], "values": [1, 2]}"#, "key `times[1]`: must be a number"),
+    ];
+    for (i, (json, want)) in cases.iter().enumerate() {
+        let input = tmp(&format!("bad{i}.json"));
+        std::fs::write(&input, json).unwrap();
+        let o = hauv(&["trajectory".as_ref(), input.as_os_str()]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(1), "case {i}: {err}");
+        assert!(err.starts_with("error: "), "case {i}: {err}");
+        assert!(err.contains(&format!("bad{i}.json")), "case {i} must name the file: {err}");
+        assert!(err.contains(want), "case {i}: expected `{want}` in: {err}");
+        assert!(!err.contains("panicked"), "case {i}: {err}");
+    }
+    // missing file
+    let o = hauv(&["trajectory".as_ref(), tmp("does-not-exist.json").as_os_str()]);
+    assert_eq!(o.status.code(), Some(1));
+    // bad --dt
+    let input = tmp("bad0.json");
+    std::fs::write(&input, r#"{"times": [0, 1], "values": [1, 2]}"#).unwrap();
+    let o = hauv(&["trajectory".as_ref(), input.as_os_str(), "--dt=0".as_ref()]);
+    assert_eq!(o.status.code(), Some(1), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--dt"));
+}
