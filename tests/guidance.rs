@@ -473,3 +473,15 @@ fn cli_bad_inputs_exit_1_with_clear_messages() {
     assert_eq!(o.status.code(), Some(1), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(String::from_utf8_lossy(&o.stderr).contains("--dt"));
 }
+
+#[test]
+fn solve_into_reuses_buffers_and_matches_solve() {
+    let (t, y) = random_case(50, 0.1, true, 3);
+    let mut ws = minsnap::Workspace::default();
+    let mut out = minsnap::solve(&[0.0, 1.0], &[0.0, 1.0], &[]).unwrap();
+    minsnap::solve_into(&t, &y, &[7], &mut ws, &mut out).unwrap();
+    assert_eq!(out, minsnap::solve(&t, &y, &[7]).unwrap());
+    let before = out.clone();
+    assert!(minsnap::solve_into(&t, &y[..10], &[], &mut ws, &mut out).is_err());
+    assert_eq!(out, before, "unchanged on error");
+}

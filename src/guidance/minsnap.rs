@@ -12,8 +12,8 @@
 //! spline is the minimiser of the snap energy over this space of C3 piecewise septics (which
 //! contains it), so its knot derivatives solve the stationarity equations: a **block-tridiagonal
 //! system with 3x3 blocks** (symmetric positive definite up to row scaling). It is solved by block
-//! Gaussian elimination (Thomas algorithm) with partial pivoting inside each 3x3 block, in
-//! O(N) time and 12 N numbers of work memory.
+//! Gaussian elimination (block Thomas algorithm, no pivoting needed for SPD), each 3x3 pivot
+//! block by Cramer's rule, in O(N) time and 12 N numbers of work memory.
 //!
 //! Scaling: the unknowns at knot `j` are `tau_j^k d^k y / dt^k` and its equations are multiplied
 //! by `tau_j^7`, with `tau_j` the mean of the adjacent interval lengths, so entries are O(1) for
@@ -133,17 +133,41 @@ pub fn solve_with(
 ) -> Result<PiecewisePoly, GuidanceError> {
     check_times(times)?;
     check_values(times, values)?;
+    let mut coeffs = vec![[0.0; NCOEF]; times.len() - 1];
+    solve_parts(times, values, stops, ws, &mut coeffs);
+    Ok(PiecewisePoly::from_parts(times.to_vec(), coeffs))
+}
+
+/// [`solve`] into an existing polynomial, reusing its memory (for repeated planning: no
+/// allocation once the buffers are large enough). On error `out` is left unchanged.
+pub fn solve_into(
+    times: &[f64],
+    values: &[f64],
+    stops: &[usize],
+    ws: &mut Workspace,
+    out: &mut PiecewisePoly,
+) -> Result<(), GuidanceError> {
+    check_times(times)?;
+    check_values(times, values)?;
+    let (t_buf, c_buf) = out.buffers_mut();
+    t_buf.clear();
+    t_buf.extend_from_slice(times);
+    c_buf.resize(times.len() - 1, [0.0; NCOEF]);
+    solve_parts(times, values, stops, ws, c_buf);
+    Ok(())
+}
+
+/// Splits at the stops and solves every clamped part (validated input).
+fn solve_parts(times: &[f64], values: &[f64], stops: &[usize], ws: &mut Workspace, coeffs: &mut [[f64; NCOEF]]) {
     let n = times.len();
+    let mut lo = 0;
     let mut cuts: Vec<usize> = stops.iter().copied().filter(|&s| s > 0 && s + 1 < n).collect();
     cuts.sort_unstable();
     cuts.dedup();
-    let mut coeffs = vec![[0.0; NCOEF]; n - 1];
-    let mut lo = 0;
     for &c in cuts.iter().chain(std::iter::once(&(n - 1))) {
         solve_clamped(&times[lo..=c], &values[lo..=c], &mut coeffs[lo..c], ws);
         lo = c;
     }
-    Ok(PiecewisePoly::from_parts(times.to_vec(), coeffs))
 }
 
 /// Time scale of knot `j` (see the module doc).
@@ -169,75 +193,47 @@ fn solve_clamped(t: &[f64], y: &[f64], out: &mut [[f64; NCOEF]], ws: &mut Worksp
         ws.z.resize(ni, [0.0; 3]);
     }
     // Forward sweep: assemble knot rows j = 1..=n-2 (block index b = j - 1) and eliminate.
+    // The previous block's multipliers stay in registers (`xp`, `zp`); for b = 0 they are zero,
+    // which is exactly the clamped start (x_0 = 0).
+    let mut xp = [0.0; 9];
+    let mut zp = [0.0; 3];
+    // Rolling interval lengths, knot time scales and their reciprocals (2 divisions per knot).
+    let mut hl = h(0);
+    let mut inv_hl = 1.0 / hl;
+    let mut inv_tl = 1.0 / tau(h, 0, n);
+    let mut tj = tau(h, 1, n);
+    let mut inv_tj = 1.0 / tj;
     for b in 0..ni {
         let j = b + 1;
-        let tj = tau(h, j, n);
-        let tl = tau(h, j - 1, n);
+        let hr = h(j);
+        let inv_hr = 1.0 / hr;
         let tr = tau(h, j + 1, n);
-        let (hl, hr) = (h(j - 1), h(j));
-        // left interval (j-1, j): knot j is its right end, Hermite slots 4..8
-        let wl = (tj / hl).powi(7);
-        let rl_left = hl / tl; // ratio at knot j-1
-        let rl_right = hl / tj; // ratio at knot j
-        // right interval (j, j+1): knot j is its left end, slots 0..4
-        let wr = (tj / hr).powi(7);
-        let rr_left = hr / tj;
-        let rr_right = hr / tr;
-        let rho_l = [1.0, rl_left, rl_left * rl_left, rl_left * rl_left * rl_left];
-        let rho_lr = [1.0, rl_right, rl_right * rl_right, rl_right * rl_right * rl_right];
-        let rho_rl = [1.0, rr_left, rr_left * rr_left, rr_left * rr_left * rr_left];
-        let rho_r = [1.0, rr_right, rr_right * rr_right, rr_right * rr_right * rr_right];
-        let mut a = [[0.0; 3]; 3];
-        let mut lo = [[0.0; 3]; 3];
-        let mut up = [[0.0; 3]; 3];
+        let inv_tr = 1.0 / tr;
+        let asm = assemble(hl, inv_hl, inv_tl, tj, inv_tj, hr, inv_hr, inv_tr);
+        (hl, inv_hl, inv_tl, tj, inv_tj) = (hr, inv_hr, inv_tj, tr, inv_tr);
+        let lo = &asm.lo;
         let mut r = [0.0; 3];
-        for k in 1..4 {
-            // left interval row a = 4 + k
-            let ra = 4 + k;
-            let fl = wl * rho_lr[k];
-            r[k - 1] -= fl * (K[ra][0] * y[j - 1] + K[ra][4] * y[j]);
-            // right interval row a = k
-            let fr = wr * rho_rl[k];
-            r[k - 1] -= fr * (K[k][0] * y[j] + K[k][4] * y[j + 1]);
-            for m in 1..4 {
-                lo[k - 1][m - 1] = fl * K[ra][m] * rho_l[m];
-                a[k - 1][m - 1] = fl * K[ra][4 + m] * rho_lr[m] + fr * K[k][m] * rho_rl[m];
-                up[k - 1][m - 1] = fr * K[k][4 + m] * rho_r[m];
+        let mut a = asm.a;
+        for p in 0..3 {
+            r[p] = asm.rc[p][0] * y[j - 1] + asm.rc[p][1] * y[j] + asm.rc[p][2] * y[j + 1]
+                - (lo[p][0] * zp[0] + lo[p][1] * zp[1] + lo[p][2] * zp[2]);
+            for q in 0..3 {
+                a[p][q] -= lo[p][0] * xp[q] + lo[p][1] * xp[3 + q] + lo[p][2] * xp[6 + q];
             }
         }
-        if b > 0 {
-            let xp = &ws.x[b - 1];
-            let zp = &ws.z[b - 1];
-            for p in 0..3 {
-                for q in 0..3 {
-                    a[p][q] -= lo[p][0] * xp[q] + lo[p][1] * xp[3 + q] + lo[p][2] * xp[6 + q];
-                }
-                r[p] -= lo[p][0] * zp[0] + lo[p][1] * zp[1] + lo[p][2] * zp[2];
-            }
-        }
-        if b + 1 == ni {
-            up = [[0.0; 3]; 3];
-        }
-        let (xb, zb) = solve3(a, up, r);
+        let up = if b + 1 == ni { [[0.0; 3]; 3] } else { asm.up };
+        let (xb, zb) = solve3(&a, &up, &r);
         ws.x[b] = xb;
         ws.z[b] = zb;
+        xp = xb;
+        zp = zb;
     }
-    // Back substitution: z[b] becomes the unknowns of block b.
-    for b in (0..ni.saturating_sub(1)).rev() {
-        let nx = ws.z[b + 1];
-        let xb = ws.x[b];
-        let zb = &mut ws.z[b];
-        for p in 0..3 {
-            zb[p] -= xb[3 * p] * nx[0] + xb[3 * p + 1] * nx[1] + xb[3 * p + 2] * nx[2];
-        }
-    }
-    // Coefficients of every piece.
-    for (i, c) in out.iter_mut().enumerate() {
+    // Back substitution fused with the coefficients of every piece: piece i uses the unknowns
+    // of knots i and i + 1 (zero at the clamped ends).
+    let piece = |i: usize, inv_tau_l: f64, inv_tau_r: f64, dl: [f64; 3], dr: [f64; 3], c: &mut [f64; NCOEF]| {
         let hi = h(i);
-        let dl = if i == 0 { [0.0; 3] } else { ws.z[i - 1] };
-        let dr = if i + 1 == n - 1 { [0.0; 3] } else { ws.z[i] };
-        let rl = hi / tau(h, i, n);
-        let rr = hi / tau(h, i + 1, n);
+        let rl = hi * inv_tau_l;
+        let rr = hi * inv_tau_r;
         let u = [
             y[i],
             rl * dl[0],
@@ -251,58 +247,107 @@ fn solve_clamped(t: &[f64], y: &[f64], out: &mut [[f64; NCOEF]], ws: &mut Worksp
         c[0] = u[0];
         c[1] = u[1];
         c[2] = 0.5 * u[2];
-        c[3] = u[3] / 6.0;
+        c[3] = u[3] * (1.0 / 6.0);
         for (row, cj) in P.iter().zip(c[4..].iter_mut()) {
             *cj = row.iter().zip(u.iter()).map(|(p, v)| p * v).sum();
         }
+    };
+    let mut next = [0.0; 3]; // unknowns at knot b + 2
+    let mut inv_tau_next = 1.0 / tau(h, n - 1, n);
+    for b in (0..ni).rev() {
+        let inv_tau_cur = 1.0 / tau(h, b + 1, n);
+        let xb = &ws.x[b];
+        let zb = &ws.z[b];
+        let mut cur = [0.0; 3];
+        for p in 0..3 {
+            cur[p] = zb[p] - (xb[3 * p] * next[0] + xb[3 * p + 1] * next[1] + xb[3 * p + 2] * next[2]);
+        }
+        // piece b + 1 spans knots b + 1 (unknowns `cur`) and b + 2 (`next`)
+        piece(b + 1, inv_tau_cur, inv_tau_next, cur, next, &mut out[b + 1]);
+        next = cur;
+        inv_tau_next = inv_tau_cur;
     }
+    piece(0, 1.0 / tau(h, 0, n), inv_tau_next, [0.0; 3], next, &mut out[0]);
 }
 
-/// Solves `a [X | z] = [up | r]` for a 3x3 `a` by Gaussian elimination with partial pivoting.
+/// The blocks of one knot row: `a` (diagonal), `lo` (coupling to the previous knot), `up`
+/// (to the next knot) and `rc`, the right-hand side as a combination of `y[j-1], y[j], y[j+1]`.
+#[derive(Debug, Default, Clone, Copy)]
+struct Assembled {
+    a: [[f64; 3]; 3],
+    lo: [[f64; 3]; 3],
+    up: [[f64; 3]; 3],
+    rc: [[f64; 3]; 3],
+}
+
+/// Assembles the row blocks of knot `j` from the lengths of its intervals (`hl`, `hr`) and the
+/// time scales of knots `j - 1, j, j + 1` (given as `1/tau_l`, `tau_j` and `1/tau_j`, `1/tau_r`).
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn assemble(hl: f64, inv_hl: f64, inv_tl: f64, tj: f64, inv_tj: f64, hr: f64, inv_hr: f64, inv_tr: f64) -> Assembled {
+    // left interval (j-1, j): knot j is its right end, Hermite slots 4..8
+    let ql = tj * inv_hl;
+    let wl = {
+        let q2 = ql * ql;
+        q2 * q2 * q2 * ql
+    };
+    let rl_left = hl * inv_tl; // ratio at knot j-1
+    let rl_right = hl * inv_tj; // ratio at knot j
+    // right interval (j, j+1): knot j is its left end, slots 0..4
+    let qr = tj * inv_hr;
+    let wr = {
+        let q2 = qr * qr;
+        q2 * q2 * q2 * qr
+    };
+    let rr_left = hr * inv_tj;
+    let rr_right = hr * inv_tr;
+    let rho_l = [1.0, rl_left, rl_left * rl_left, rl_left * rl_left * rl_left];
+    let rho_lr = [1.0, rl_right, rl_right * rl_right, rl_right * rl_right * rl_right];
+    let rho_rl = [1.0, rr_left, rr_left * rr_left, rr_left * rr_left * rr_left];
+    let rho_r = [1.0, rr_right, rr_right * rr_right, rr_right * rr_right * rr_right];
+    let mut o = Assembled::default();
+    for k in 1..4 {
+        // left interval row 4 + k, right interval row k
+        let ra = 4 + k;
+        let fl = wl * rho_lr[k];
+        let fr = wr * rho_rl[k];
+        o.rc[k - 1] = [-fl * K[ra][0], -fl * K[ra][4] - fr * K[k][0], -fr * K[k][4]];
+        for m in 1..4 {
+            o.lo[k - 1][m - 1] = fl * K[ra][m] * rho_l[m];
+            o.a[k - 1][m - 1] = fl * K[ra][4 + m] * rho_lr[m] + fr * K[k][m] * rho_rl[m];
+            o.up[k - 1][m - 1] = fr * K[k][4 + m] * rho_r[m];
+        }
+    }
+    o
+}
+
+/// Solves `a [X | z] = [up | r]` for a 3x3 block `a` by Cramer's rule (cofactors over the
+/// determinant: one division, short dependency chain). The blocks are Schur complements of a
+/// row-scaled symmetric positive definite matrix, so they are well conditioned.
 /// Returns `X` row-major and `z`.
 #[inline]
-fn solve3(a: [[f64; 3]; 3], up: [[f64; 3]; 3], r: [f64; 3]) -> ([f64; 9], [f64; 3]) {
-    let mut m = [[0.0; 7]; 3];
-    for p in 0..3 {
-        m[p][..3].copy_from_slice(&a[p]);
-        m[p][3..6].copy_from_slice(&up[p]);
-        m[p][6] = r[p];
-    }
-    for c in 0..3 {
-        let mut piv = c;
-        for p in c + 1..3 {
-            if m[p][c].abs() > m[piv][c].abs() {
-                piv = p;
-            }
-        }
-        m.swap(c, piv);
-        let inv = 1.0 / m[c][c];
-        for p in c + 1..3 {
-            let f = m[p][c] * inv;
-            if f != 0.0 {
-                for q in c..7 {
-                    m[p][q] -= f * m[c][q];
-                }
-            }
-        }
-    }
+fn solve3(a: &[[f64; 3]; 3], up: &[[f64; 3]; 3], r: &[f64; 3]) -> ([f64; 9], [f64; 3]) {
+    let c00 = a[1][1] * a[2][2] - a[1][2] * a[2][1];
+    let c01 = a[1][2] * a[2][0] - a[1][0] * a[2][2];
+    let c02 = a[1][0] * a[2][1] - a[1][1] * a[2][0];
+    let c10 = a[0][2] * a[2][1] - a[0][1] * a[2][2];
+    let c11 = a[0][0] * a[2][2] - a[0][2] * a[2][0];
+    let c12 = a[0][1] * a[2][0] - a[0][0] * a[2][1];
+    let c20 = a[0][1] * a[1][2] - a[0][2] * a[1][1];
+    let c21 = a[0][2] * a[1][0] - a[0][0] * a[1][2];
+    let c22 = a[0][0] * a[1][1] - a[0][1] * a[1][0];
+    let det = a[0][0] * c00 + a[0][1] * c01 + a[0][2] * c02;
+    let id = 1.0 / det;
+    // adj(a) = cofactor matrix transposed: row p of adj is (c0p, c1p, c2p)
+    let adj = [[c00, c10, c20], [c01, c11, c21], [c02, c12, c22]];
     let mut x = [0.0; 9];
     let mut z = [0.0; 3];
-    for p in (0..3).rev() {
-        let inv = 1.0 / m[p][p];
-        for col in 0..4 {
-            let mut s = m[p][3 + col];
-            for q in p + 1..3 {
-                let v = if col < 3 { x[3 * q + col] } else { z[q] };
-                s -= m[p][q] * v;
-            }
-            let v = s * inv;
-            if col < 3 {
-                x[3 * p + col] = v;
-            } else {
-                z[p] = v;
-            }
+    for p in 0..3 {
+        let w = [adj[p][0] * id, adj[p][1] * id, adj[p][2] * id];
+        for q in 0..3 {
+            x[3 * p + q] = w[0] * up[0][q] + w[1] * up[1][q] + w[2] * up[2][q];
         }
+        z[p] = w[0] * r[0] + w[1] * r[1] + w[2] * r[2];
     }
     (x, z)
 }

@@ -59,6 +59,12 @@ impl PiecewisePoly {
         Self { times, coeffs }
     }
 
+    /// Mutable access to the buffers for in-place solvers (keeps the invariant up to the
+    /// caller: `coeffs.len() + 1 == times.len()`, times validated).
+    pub(crate) fn buffers_mut(&mut self) -> (&mut Vec<f64>, &mut Vec<[f64; NCOEF]>) {
+        (&mut self.times, &mut self.coeffs)
+    }
+
     /// Knot times, s.
     pub fn times(&self) -> &[f64] {
         &self.times
