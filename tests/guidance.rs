@@ -161,8 +161,8 @@ fn c6_continuity_and_interpolation_at_knots() {
     let (t, y) = random_case(200, 0.05, true, 99);
     let p = minsnap::solve(&t, &y, &[]).unwrap();
     let mut max = [0.0_f64; 7];
-    for i in 0..p.pieces() {
-        let d = p.eval_piece(i, t[i]);
+    for (i, &ti) in t.iter().enumerate().take(p.pieces()) {
+        let d = p.eval_piece(i, ti);
         for o in 0..7 {
             max[o] = max[o].max(d[o].abs());
         }
@@ -257,7 +257,9 @@ fn bad_input_rest_at_not_a_waypoint() {
 fn bad_input_query_time_out_of_range() {
     let p = minsnap::solve(&[0.0, 1.0, 2.0], &[0.0, 1.0, 0.0], &[]).unwrap();
     let e = p.eval_checked(2.5).unwrap_err();
-    assert!(matches!(e, GuidanceError::QueryOutOfRange { time, start, end, .. } if time == 2.5 && start == 0.0 && end == 2.0));
+    assert!(
+        matches!(e, GuidanceError::QueryOutOfRange { time, start, end, .. } if time == 2.5 && start == 0.0 && end == 2.0)
+    );
     assert!(e.to_string().contains("outside"), "{e}");
     assert!(p.eval_checked(-0.1).is_err());
     assert!(p.eval_checked(2.0).is_ok());
@@ -397,7 +399,14 @@ fn cli_writes_csv_and_refuses_overwrite() {
     .unwrap();
     let out = tmp("mission.csv");
     let _ = std::fs::remove_file(&out);
-    let o = hauv(&["trajectory".as_ref(), input.as_os_str(), "--dt".as_ref(), "0.5".as_ref(), "--out".as_ref(), out.as_os_str()]);
+    let o = hauv(&[
+        "trajectory".as_ref(),
+        input.as_os_str(),
+        "--dt".as_ref(),
+        "0.5".as_ref(),
+        "--out".as_ref(),
+        out.as_os_str(),
+    ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let stdout = String::from_utf8_lossy(&o.stdout);
     assert!(stdout.contains("x: |v| 8.750000e-1"), "{stdout}");
@@ -445,7 +454,10 @@ fn cli_bad_inputs_exit_1_with_clear_messages() {
         (r#"{"times": [0, 2, 1], "values": [1, 2, 3]}"#, "key `times[2]`: times must be strictly increasing"),
         (r#"{"times": [0, 1, 2], "values": [1, 2]}"#, "key `values`: values has 2 entries but times has 3"),
         (r#"{"times": [0, 1, 2], "values": [1, NaN, 3]}"#, "invalid JSON"),
-        (r#"{"times": [0, 1, 2], "values": [1, 2, 3], "rest_at": [1.5]}"#, "key `rest_at[0]`: rest_at[0] = 1.5 s is not a waypoint time"),
+        (
+            r#"{"times": [0, 1, 2], "values": [1, 2, 3], "rest_at": [1.5]}"#,
+            "key `rest_at[0]`: rest_at[0] = 1.5 s is not a waypoint time",
+        ),
         (r#"{"times": [0, 1, 2], "values": [1, 2, 3], "query_times": [0, 3]}"#, "key `query_times[1]`"),
         (r#"{"times": [0, 1], "values": [[1, 2], [1]]}"#, "key `values[1]`"),
         (r#"{"times": [0, 1], "values": [1, 2], "nmes": []}"#, "key `nmes`: unknown key"),

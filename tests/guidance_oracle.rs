@@ -73,13 +73,12 @@ fn check_case(case: &Value) -> f64 {
         assert_eq!(exp.len(), q.len());
         let scale = exp.iter().flatten().fold(0.0_f64, |m, v| m.max(v.abs())).max(1e-300);
         for (i, &t) in q.iter().enumerate() {
-            for a in 0..d {
+            for (a, &want) in exp[i].iter().enumerate().take(d) {
                 let got = traj.eval_axis(a, t)[k];
-                let rel = (got - exp[i][a]).abs() / scale;
+                let rel = (got - want).abs() / scale;
                 assert!(
                     rel <= RTOL,
-                    "{name}: derivative {k} axis {a} at t = {t}: got {got}, expected {} (rel {rel:.3e})",
-                    exp[i][a]
+                    "{name}: derivative {k} axis {a} at t = {t}: got {got}, expected {want} (rel {rel:.3e})"
                 );
                 worst = worst.max(rel);
             }

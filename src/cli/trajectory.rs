@@ -68,21 +68,12 @@ fn numbers(file: &Path, key: &str, v: &Value) -> Result<Vec<f64>, Error> {
 /// Parses the JSON text of a waypoints file.
 fn parse(file: &Path, text: &str) -> Result<Input, Error> {
     let root: Value = serde_json::from_str(text).map_err(|e| {
-        cfg(
-            file,
-            "",
-            format!("invalid JSON: {e} (NaN and Infinity are not valid JSON numbers)"),
-        )
-        .map_line(e.line())
+        cfg(file, "", format!("invalid JSON: {e} (NaN and Infinity are not valid JSON numbers)")).map_line(e.line())
     })?;
     let obj = root.as_object().ok_or_else(|| cfg(file, "", "top level must be a JSON object"))?;
     for k in obj.keys() {
         if !["times", "values", "rest_at", "names", "query_times"].contains(&k.as_str()) {
-            return Err(cfg(
-                file,
-                k.clone(),
-                "unknown key (expected times, values, rest_at, names, query_times)",
-            ));
+            return Err(cfg(file, k.clone(), "unknown key (expected times, values, rest_at, names, query_times)"));
         }
     }
     let times = numbers(file, "times", obj.get("times").ok_or_else(|| cfg(file, "times", "missing"))?)?;
@@ -92,9 +83,9 @@ fn parse(file: &Path, text: &str) -> Result<Input, Error> {
     let scalar = arr.first().is_some_and(Value::is_number);
     for (i, v) in arr.iter().enumerate() {
         if scalar {
-            let x = v
-                .as_f64()
-                .ok_or_else(|| cfg(file, format!("values[{i}]"), format!("must be a number like values[0], got {v}")))?;
+            let x = v.as_f64().ok_or_else(|| {
+                cfg(file, format!("values[{i}]"), format!("must be a number like values[0], got {v}"))
+            })?;
             values.push(vec![x]);
         } else {
             values.push(numbers(file, &format!("values[{i}]"), v)?);

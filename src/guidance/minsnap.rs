@@ -94,10 +94,8 @@ pub fn rest_indices(times: &[f64], rest_at: &[f64]) -> Result<Vec<usize>, Guidan
         }
         let k = times.partition_point(|&x| x < t);
         let tol = 1e-9 * t.abs().max(1.0);
-        let hit = [k.checked_sub(1), Some(k)]
-            .into_iter()
-            .flatten()
-            .find(|&j| j < times.len() && (times[j] - t).abs() <= tol);
+        let hit =
+            [k.checked_sub(1), Some(k)].into_iter().flatten().find(|&j| j < times.len() && (times[j] - t).abs() <= tol);
         match hit {
             Some(j) => out.push(j),
             None => return Err(GuidanceError::RestNotWaypoint { index: i, time: t }),

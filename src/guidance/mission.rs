@@ -107,6 +107,9 @@ pub struct MissionFile {
     pub trajectory: MissionConfig,
 }
 
+/// Validated corners of a mission: times (s), states `[x, y, z, psi]`, stop flags.
+type Corners = (Vec<f64>, Vec<[f64; 4]>, Vec<bool>);
+
 impl MissionConfig {
     /// The paper's mission in the given reading: start at rest at the origin, dive to z = 2 m in
     /// 10 s, advance x to 4 m in 10 s, return to z = 0 m in 10 s; psi = 0.
@@ -134,7 +137,7 @@ impl MissionConfig {
     }
 
     /// Corner times (s), corner states `[x, y, z, psi]` and stop flags, validated.
-    fn corners(&self) -> Result<(Vec<f64>, Vec<[f64; 4]>, Vec<bool>), GuidanceError> {
+    fn corners(&self) -> Result<Corners, GuidanceError> {
         if self.waypoints.is_empty() {
             return Err(GuidanceError::TooFewWaypoints { count: 1 });
         }
@@ -336,10 +339,10 @@ impl MissionSampler<'_> {
         let mut d = [[0.0; MAX_DERIV + 1]; 4];
         self.inner.eval_into(t, &mut d);
         let mut out = DesiredState::default();
-        for a in 0..4 {
-            out.pos[a] = d[a][0];
-            out.vel[a] = d[a][1];
-            out.acc[a] = d[a][2];
+        for (a, da) in d.iter().enumerate() {
+            out.pos[a] = da[0];
+            out.vel[a] = da[1];
+            out.acc[a] = da[2];
         }
         out
     }

@@ -9,7 +9,7 @@
 //! - [`mission`]: multi-axis missions (x, y, z, psi), the paper's mission and its readings, the
 //!   TOML `[trajectory]` table.
 //! - [`feasibility`]: peak velocity / acceleration / jerk and the force check.
-//! - [`error`]: [`GuidanceError`].
+//! - [`error`]: the error type [`GuidanceError`].
 
 pub mod banded;
 pub mod error;

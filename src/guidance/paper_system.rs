@@ -90,8 +90,7 @@ impl PaperSystem {
             if i + 1 < m {
                 // eqs. 1.13, 1.14: continuity of d^k/dt^k at S_{i+1}
                 for k in 1..7 {
-                    let mut row: Vec<(usize, f64)> =
-                        (k..NCOEF).map(|j| (c0 + j, falling(j, k) * sc(i, k))).collect();
+                    let mut row: Vec<(usize, f64)> = (k..NCOEF).map(|j| (c0 + j, falling(j, k) * sc(i, k))).collect();
                     let right = match scaling {
                         Scaling::Literal => falling(k, k) / t(i + 1).powi(k as i32),
                         Scaling::RowsByTk => falling(k, k) * (t(i) / t(i + 1)).powi(k as i32),
