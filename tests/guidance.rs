@@ -497,3 +497,23 @@ fn solve_into_reuses_buffers_and_matches_solve() {
     assert!(minsnap::solve_into(&t, &y[..10], &[], &mut ws, &mut out).is_err());
     assert_eq!(out, before, "unchanged on error");
 }
+
+#[test]
+fn strongly_nonuniform_times_still_match_literal_system() {
+    // Short intervals next to long ones (neighbour ratio up to `ratio`). The error grows with the
+    // ratio (measured 2.5e-11 at 10x, 3.9e-10 at 100x; see docs/guidance.md).
+    for (ratio, tol) in [(10.0, 1e-10), (100.0, 1e-9)] {
+        let mut rng = Rng(2024);
+        let mut t = vec![0.0];
+        for i in 1..25 {
+            let h = if i % 3 == 0 { 1.0 } else { (1.0 + 4.0 * rng.next()) / ratio * 0.2 };
+            t.push(t[i - 1] + h);
+        }
+        let y: Vec<f64> = (0..25).map(|_| rng.normal()).collect();
+        let fast = minsnap::solve(&t, &y, &[]).unwrap();
+        let lit = solve_paper(&t, &y, &[], Scaling::RowsByTk, Solver::Dense).unwrap();
+        let r = rel_diff(&fast, &lit);
+        println!("neighbour ratio up to {ratio}: {r:?}");
+        assert!(r.iter().all(|e| *e < tol), "ratio {ratio}: {r:?}");
+    }
+}

@@ -12,12 +12,13 @@
 //! spline is the minimiser of the snap energy over this space of C3 piecewise septics (which
 //! contains it), so its knot derivatives solve the stationarity equations: a **block-tridiagonal
 //! system with 3x3 blocks** (symmetric positive definite up to row scaling). It is solved by block
-//! Gaussian elimination (block Thomas algorithm, no pivoting needed for SPD), each 3x3 pivot
-//! block by Cramer's rule, in O(N) time and 12 N numbers of work memory.
+//! Gaussian elimination (block Thomas algorithm: no pivoting across blocks, which the positive
+//! definiteness allows), each 3x3 pivot block by LU without pivoting, in O(N) time and 12 N
+//! numbers of work memory.
 //!
-//! Scaling: the unknowns at knot `j` are `tau_j^k d^k y / dt^k` and its equations are multiplied
-//! by `tau_j^7`, with `tau_j` the mean of the adjacent interval lengths, so entries are O(1) for
-//! any time scale (the same effect as scaling the paper's continuity rows by `T_i^k`).
+//! Scaling: the unknowns at knot `j` are `T_j^k d^k y / dt^k` and its equations are multiplied
+//! by `T_j^7`, with `T_j` the length of the interval that starts at knot `j`, so entries are
+//! O(1) for any time scale (the same effect as scaling the paper's continuity rows by `T_i^k`).
 //!
 //! ## Stops
 //! A waypoint marked as a stop gets `v = a = j = 0`: the problem splits there into independent
@@ -110,8 +111,8 @@ pub fn rest_indices(times: &[f64], rest_at: &[f64]) -> Result<Vec<usize>, Guidan
 /// allocate again).
 #[derive(Debug, Default, Clone)]
 pub struct Workspace {
-    x: Vec<[f64; 9]>,
-    z: Vec<[f64; 3]>,
+    /// Per interior knot: the 3x3 multipliers `X` (row-major) then the reduced right-hand side.
+    xz: Vec<[f64; 12]>,
 }
 
 /// Solves the 1-D clamped minimum-snap spline through `(times[i], values[i])` (s, any unit),
@@ -168,80 +169,76 @@ fn solve_parts(times: &[f64], values: &[f64], stops: &[usize], ws: &mut Workspac
     }
 }
 
-/// Time scale of knot `j` (see the module doc).
-#[inline]
-fn tau(h: impl Fn(usize) -> f64, j: usize, n: usize) -> f64 {
-    if j == 0 {
-        h(0)
-    } else if j + 1 == n {
-        h(n - 2)
-    } else {
-        0.5 * (h(j - 1) + h(j))
-    }
-}
-
 /// Solves one clamped system on validated input (`t.len() >= 2`), writing `t.len() - 1`
 /// coefficient blocks.
+///
+/// Knot `j` uses the time scale `T_j = t_{j+1} - t_j` (the interval that starts there): its
+/// unknowns are `x_jk = T_j^k y^(k)(t_j)` and its equations are multiplied by `T_j^7`. With
+/// `g = T_{j-1} / T_j` the blocks are then `lo = g^(k-7) K_RL`, `a = g^(k+m-7) K_RR + K_LL`,
+/// `up = K_LR g'^m` (`g' = T_j / T_{j+1}`): few operations and O(1) entries for any time scale.
 fn solve_clamped(t: &[f64], y: &[f64], out: &mut [[f64; NCOEF]], ws: &mut Workspace) {
     let n = t.len();
     let h = |i: usize| t[i + 1] - t[i];
     let ni = n - 2; // interior knots = unknown blocks
-    if ws.x.len() < ni {
-        ws.x.resize(ni, [0.0; 9]);
-        ws.z.resize(ni, [0.0; 3]);
+    if ws.xz.len() < ni {
+        ws.xz.resize(ni, [0.0; 12]);
     }
-    // Forward sweep: assemble knot rows j = 1..=n-2 (block index b = j - 1) and eliminate.
-    // The previous block's multipliers stay in registers (`xp`, `zp`); for b = 0 they are zero,
-    // which is exactly the clamped start (x_0 = 0).
+    // Forward sweep over knot rows j = 1..=n-2 (block b = j - 1). The previous block's
+    // multipliers stay in registers (`xp`, `zp`); for b = 0 they are zero: the clamped start.
     let mut xp = [0.0; 9];
     let mut zp = [0.0; 3];
-    // Rolling interval lengths, knot time scales and their reciprocals (2 divisions per knot).
-    let mut hl = h(0);
-    let mut inv_hl = 1.0 / hl;
-    let mut inv_tl = 1.0 / tau(h, 0, n);
-    let mut tj = tau(h, 1, n);
-    let mut inv_tj = 1.0 / tj;
+    let mut inv_hl = 1.0 / h(0);
     for b in 0..ni {
         let j = b + 1;
         let hr = h(j);
+        let last = b + 1 == ni;
+        let ig = hr * inv_hl; // 1 / g
         let inv_hr = 1.0 / hr;
-        let tr = tau(h, j + 1, n);
-        let inv_tr = 1.0 / tr;
-        let asm = assemble(hl, inv_hl, inv_tl, tj, inv_tj, hr, inv_hr, inv_tr);
-        (hl, inv_hl, inv_tl, tj, inv_tj) = (hr, inv_hr, inv_tj, tr, inv_tr);
-        let lo = &asm.lo;
+        // g' = T_j / T_{j+1}; unused (up = 0) at the last interior knot
+        let gn = if last { 1.0 } else { hr / h(j + 1) };
+        let ig2 = ig * ig;
+        let ig4 = ig2 * ig2;
+        // ipow[e] = g^-e, e = 0..=7
+        let ipow = [1.0, ig, ig2, ig2 * ig, ig4, ig4 * ig, ig4 * ig2, ig4 * ig2 * ig];
+        let gp = [gn, gn * gn, gn * gn * gn];
+        let mut a = [[0.0; 3]; 3];
         let mut r = [0.0; 3];
-        let mut a = asm.a;
         for p in 0..3 {
-            r[p] = asm.rc[p][0] * y[j - 1] + asm.rc[p][1] * y[j] + asm.rc[p][2] * y[j + 1]
-                - (lo[p][0] * zp[0] + lo[p][1] * zp[1] + lo[p][2] * zp[2]);
+            let k = p + 1;
+            let fl = ipow[7 - k];
+            let lo = [fl * K[4 + k][1], fl * K[4 + k][2], fl * K[4 + k][3]];
+            r[p] = -fl * K[4 + k][0] * y[j - 1]
+                - (fl * K[4 + k][4] + K[k][0]) * y[j]
+                - K[k][4] * y[j + 1]
+                - (lo[0] * zp[0] + lo[1] * zp[1] + lo[2] * zp[2]);
             for q in 0..3 {
-                a[p][q] -= lo[p][0] * xp[q] + lo[p][1] * xp[3 + q] + lo[p][2] * xp[6 + q];
+                let m = q + 1;
+                // a = g^(k+m-7) K_RR + K_LL, minus the Schur term lo * X_prev
+                a[p][q] = ipow[7 - k - m] * K[4 + k][4 + m] + K[k][m]
+                    - (lo[0] * xp[q] + lo[1] * xp[3 + q] + lo[2] * xp[6 + q]);
             }
         }
-        let up = if b + 1 == ni { [[0.0; 3]; 3] } else { asm.up };
+        let mut up = [[0.0; 3]; 3];
+        if !last {
+            for p in 0..3 {
+                for q in 0..3 {
+                    up[p][q] = K[p + 1][5 + q] * gp[q];
+                }
+            }
+        }
         let (xb, zb) = solve3(&a, &up, &r);
-        ws.x[b] = xb;
-        ws.z[b] = zb;
+        let slot = &mut ws.xz[b];
+        slot[..9].copy_from_slice(&xb);
+        slot[9..].copy_from_slice(&zb);
         xp = xb;
         zp = zb;
+        inv_hl = inv_hr;
     }
-    // Back substitution fused with the coefficients of every piece: piece i uses the unknowns
-    // of knots i and i + 1 (zero at the clamped ends).
-    let piece = |i: usize, inv_tau_l: f64, inv_tau_r: f64, dl: [f64; 3], dr: [f64; 3], c: &mut [f64; NCOEF]| {
-        let hi = h(i);
-        let rl = hi * inv_tau_l;
-        let rr = hi * inv_tau_r;
-        let u = [
-            y[i],
-            rl * dl[0],
-            rl * rl * dl[1],
-            rl * rl * rl * dl[2],
-            y[i + 1],
-            rr * dr[0],
-            rr * rr * dr[1],
-            rr * rr * rr * dr[2],
-        ];
+    // Back substitution fused with the coefficients of every piece. Piece i uses the unknowns of
+    // knots i (scale T_i: ratio 1) and i + 1 (scale T_{i+1}: ratio T_i / T_{i+1}), zero at the
+    // clamped ends.
+    let piece = |i: usize, rr: f64, dl: [f64; 3], dr: [f64; 3], c: &mut [f64; NCOEF]| {
+        let u = [y[i], dl[0], dl[1], dl[2], y[i + 1], rr * dr[0], rr * rr * dr[1], rr * rr * rr * dr[2]];
         c[0] = u[0];
         c[1] = u[1];
         c[2] = 0.5 * u[2];
@@ -251,101 +248,62 @@ fn solve_clamped(t: &[f64], y: &[f64], out: &mut [[f64; NCOEF]], ws: &mut Worksp
         }
     };
     let mut next = [0.0; 3]; // unknowns at knot b + 2
-    let mut inv_tau_next = 1.0 / tau(h, n - 1, n);
+    let mut h_next = h(n - 2); // T_{b+2} (any value at the end: its unknowns are zero)
     for b in (0..ni).rev() {
-        let inv_tau_cur = 1.0 / tau(h, b + 1, n);
-        let xb = &ws.x[b];
-        let zb = &ws.z[b];
+        let xz = &ws.xz[b];
         let mut cur = [0.0; 3];
         for p in 0..3 {
-            cur[p] = zb[p] - (xb[3 * p] * next[0] + xb[3 * p + 1] * next[1] + xb[3 * p + 2] * next[2]);
+            cur[p] = xz[9 + p] - (xz[3 * p] * next[0] + xz[3 * p + 1] * next[1] + xz[3 * p + 2] * next[2]);
         }
+        let hb = h(b + 1);
         // piece b + 1 spans knots b + 1 (unknowns `cur`) and b + 2 (`next`)
-        piece(b + 1, inv_tau_cur, inv_tau_next, cur, next, &mut out[b + 1]);
+        piece(b + 1, hb / h_next, cur, next, &mut out[b + 1]);
         next = cur;
-        inv_tau_next = inv_tau_cur;
+        h_next = hb;
     }
-    piece(0, 1.0 / tau(h, 0, n), inv_tau_next, [0.0; 3], next, &mut out[0]);
+    piece(0, h(0) / h_next, [0.0; 3], next, &mut out[0]);
 }
 
-/// The blocks of one knot row: `a` (diagonal), `lo` (coupling to the previous knot), `up`
-/// (to the next knot) and `rc`, the right-hand side as a combination of `y[j-1], y[j], y[j+1]`.
-#[derive(Debug, Default, Clone, Copy)]
-struct Assembled {
-    a: [[f64; 3]; 3],
-    lo: [[f64; 3]; 3],
-    up: [[f64; 3]; 3],
-    rc: [[f64; 3]; 3],
-}
-
-/// Assembles the row blocks of knot `j` from the lengths of its intervals (`hl`, `hr`) and the
-/// time scales of knots `j - 1, j, j + 1` (given as `1/tau_l`, `tau_j` and `1/tau_j`, `1/tau_r`).
-#[allow(clippy::too_many_arguments)]
-#[inline]
-fn assemble(hl: f64, inv_hl: f64, inv_tl: f64, tj: f64, inv_tj: f64, hr: f64, inv_hr: f64, inv_tr: f64) -> Assembled {
-    // left interval (j-1, j): knot j is its right end, Hermite slots 4..8
-    let ql = tj * inv_hl;
-    let wl = {
-        let q2 = ql * ql;
-        q2 * q2 * q2 * ql
-    };
-    let rl_left = hl * inv_tl; // ratio at knot j-1
-    let rl_right = hl * inv_tj; // ratio at knot j
-    // right interval (j, j+1): knot j is its left end, slots 0..4
-    let qr = tj * inv_hr;
-    let wr = {
-        let q2 = qr * qr;
-        q2 * q2 * q2 * qr
-    };
-    let rr_left = hr * inv_tj;
-    let rr_right = hr * inv_tr;
-    let rho_l = [1.0, rl_left, rl_left * rl_left, rl_left * rl_left * rl_left];
-    let rho_lr = [1.0, rl_right, rl_right * rl_right, rl_right * rl_right * rl_right];
-    let rho_rl = [1.0, rr_left, rr_left * rr_left, rr_left * rr_left * rr_left];
-    let rho_r = [1.0, rr_right, rr_right * rr_right, rr_right * rr_right * rr_right];
-    let mut o = Assembled::default();
-    for k in 1..4 {
-        // left interval row 4 + k, right interval row k
-        let ra = 4 + k;
-        let fl = wl * rho_lr[k];
-        let fr = wr * rho_rl[k];
-        o.rc[k - 1] = [-fl * K[ra][0], -fl * K[ra][4] - fr * K[k][0], -fr * K[k][4]];
-        for m in 1..4 {
-            o.lo[k - 1][m - 1] = fl * K[ra][m] * rho_l[m];
-            o.a[k - 1][m - 1] = fl * K[ra][4 + m] * rho_lr[m] + fr * K[k][m] * rho_rl[m];
-            o.up[k - 1][m - 1] = fr * K[k][4 + m] * rho_r[m];
-        }
-    }
-    o
-}
-
-/// Solves `a [X | z] = [up | r]` for a 3x3 block `a` by Cramer's rule (cofactors over the
-/// determinant: one division, short dependency chain). The blocks are Schur complements of a
-/// row-scaled symmetric positive definite matrix, so they are well conditioned.
-/// Returns `X` row-major and `z`.
+/// Solves `a [X | z] = [up | r]` for a 3x3 block `a` by Gaussian elimination without pivoting,
+/// which is backward stable here: `a` is a Schur complement of a diagonally scaled symmetric
+/// positive definite matrix, and elimination without pivoting is insensitive to diagonal scaling.
+/// (Cramer's rule was measured to lose up to 30x accuracy when neighbouring intervals differ by
+/// 10x.) Returns `X` row-major and `z`.
 #[inline]
 fn solve3(a: &[[f64; 3]; 3], up: &[[f64; 3]; 3], r: &[f64; 3]) -> ([f64; 9], [f64; 3]) {
-    let c00 = a[1][1] * a[2][2] - a[1][2] * a[2][1];
-    let c01 = a[1][2] * a[2][0] - a[1][0] * a[2][2];
-    let c02 = a[1][0] * a[2][1] - a[1][1] * a[2][0];
-    let c10 = a[0][2] * a[2][1] - a[0][1] * a[2][2];
-    let c11 = a[0][0] * a[2][2] - a[0][2] * a[2][0];
-    let c12 = a[0][1] * a[2][0] - a[0][0] * a[2][1];
-    let c20 = a[0][1] * a[1][2] - a[0][2] * a[1][1];
-    let c21 = a[0][2] * a[1][0] - a[0][0] * a[1][2];
-    let c22 = a[0][0] * a[1][1] - a[0][1] * a[1][0];
-    let det = a[0][0] * c00 + a[0][1] * c01 + a[0][2] * c02;
-    let id = 1.0 / det;
-    // adj(a) = cofactor matrix transposed: row p of adj is (c0p, c1p, c2p)
-    let adj = [[c00, c10, c20], [c01, c11, c21], [c02, c12, c22]];
+    // augmented rows [a | up | r]
+    let mut m = [[0.0; 7]; 3];
+    for p in 0..3 {
+        m[p][..3].copy_from_slice(&a[p]);
+        m[p][3..6].copy_from_slice(&up[p]);
+        m[p][6] = r[p];
+    }
+    let mut inv = [0.0; 3];
+    for c in 0..3 {
+        inv[c] = 1.0 / m[c][c];
+        for p in c + 1..3 {
+            let f = m[p][c] * inv[c];
+            for q in c + 1..7 {
+                m[p][q] -= f * m[c][q];
+            }
+        }
+    }
+    // back substitution on the 4 right-hand columns
+    let mut sol = [[0.0; 4]; 3];
+    for p in (0..3).rev() {
+        for col in 0..4 {
+            let mut s = m[p][3 + col];
+            for q in p + 1..3 {
+                s -= m[p][q] * sol[q][col];
+            }
+            sol[p][col] = s * inv[p];
+        }
+    }
     let mut x = [0.0; 9];
     let mut z = [0.0; 3];
     for p in 0..3 {
-        let w = [adj[p][0] * id, adj[p][1] * id, adj[p][2] * id];
-        for q in 0..3 {
-            x[3 * p + q] = w[0] * up[0][q] + w[1] * up[1][q] + w[2] * up[2][q];
-        }
-        z[p] = w[0] * r[0] + w[1] * r[1] + w[2] * r[2];
+        x[3 * p..3 * p + 3].copy_from_slice(&sol[p][..3]);
+        z[p] = sol[p][3];
     }
     (x, z)
 }
