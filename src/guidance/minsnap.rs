@@ -281,10 +281,11 @@ fn solve3(a: &[[f64; 3]; 3], up: &[[f64; 3]; 3], r: &[f64; 3]) -> ([f64; 9], [f6
     let mut inv = [0.0; 3];
     for c in 0..3 {
         inv[c] = 1.0 / m[c][c];
-        for p in c + 1..3 {
-            let f = m[p][c] * inv[c];
-            for q in c + 1..7 {
-                m[p][q] -= f * m[c][q];
+        let pivot_row = m[c];
+        for row in m.iter_mut().skip(c + 1) {
+            let f = row[c] * inv[c];
+            for (v, &pv) in row[c + 1..].iter_mut().zip(&pivot_row[c + 1..]) {
+                *v -= f * pv;
             }
         }
     }
