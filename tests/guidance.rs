@@ -368,6 +368,7 @@ fn feasibility_reports_violations_with_axis_time_and_numbers() {
     assert_eq!(v.dof, 0);
     assert!((v.required.abs() - 300.527_536).abs() < 1e-2, "{v:?}");
     assert!(v.time > 10.0 && v.time < 20.0);
+    println!("{r}");
     assert!(r.to_string().contains("INFEASIBLE: surge X"), "{r}");
     let ok = ForceLimits { force: [(-1e4, 1e4); 6], effective_mass: [1000.0; 6] };
     assert!(feasibility::check_mission(&m, &ok, 0.01).unwrap().is_feasible());
