@@ -53,6 +53,9 @@ struct Input {
 /// Largest number of output rows accepted from `--dt` (protects against `--dt 1e-12`).
 const MAX_ROWS: f64 = 1e8;
 
+/// Largest number of grid samples used for the feasibility summary.
+const MAX_PEAK_SAMPLES: f64 = 1e7;
+
 fn cfg(file: &Path, key: impl Into<String>, reason: impl Into<String>) -> Error {
     Error::Config(ConfigError::new(file, key, reason))
 }
@@ -214,7 +217,9 @@ pub fn execute(args: &TrajectoryArgs) -> Result<(), Error> {
         input.names.clone()
     };
     let times = output_times(file, &input, &traj, args.dt)?;
-    let peak_dt = if args.dt.is_finite() && args.dt > 0.0 { args.dt } else { 0.01 };
+    // Peaks on the --dt grid (plus every knot), at most MAX_PEAK_SAMPLES grid points.
+    let span = traj.end() - traj.start();
+    let peak_dt = if args.dt.is_finite() && args.dt > 0.0 { args.dt } else { 0.01 }.max(span / MAX_PEAK_SAMPLES);
     let peaks = feasibility::peaks(&traj, peak_dt).map_err(|e| guidance_err(file, e))?;
     let mut summary = String::from("feasibility summary (peak absolute values):\n");
     for p in &peaks {
