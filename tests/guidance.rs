@@ -92,6 +92,7 @@ fn single_rest_to_rest_segment_is_closed_form_septic() {
 
 #[test]
 fn linear_solver_matches_literal_dense_system_random_nonuniform() {
+    let mut worst: f64 = 0.0;
     for (n, seed) in [(2, 1), (3, 2), (5, 3), (12, 4), (40, 5)] {
         for nonuniform in [false, true] {
             for dt in [0.01, 1.0] {
@@ -100,6 +101,7 @@ fn linear_solver_matches_literal_dense_system_random_nonuniform() {
                 for scaling in [Scaling::RowsByTk, Scaling::Literal] {
                     let lit = solve_paper(&t, &y, &[], scaling, Solver::Dense).unwrap();
                     let r = rel_diff(&fast, &lit);
+                    worst = r.iter().fold(worst, |m, e| m.max(*e));
                     for (o, e) in r.iter().enumerate() {
                         assert!(*e < 1e-9, "N={n} nonuniform={nonuniform} dt={dt} {scaling:?} d{o}: {e:.3e}");
                     }
@@ -107,6 +109,7 @@ fn linear_solver_matches_literal_dense_system_random_nonuniform() {
             }
         }
     }
+    println!("worst relative difference, O(N) vs literal dense: {worst:.2e}");
 }
 
 #[test]
