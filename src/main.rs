@@ -20,6 +20,8 @@ enum Command {
     Body(cli::body::BodyArgs),
     /// Print the thruster allocation matrix T_a, its rank, T_a^+ and the attainable wrench.
     Allocation(cli::allocation::AllocationArgs),
+    /// Minimum-snap trajectory through waypoints from a JSON file, sampled to CSV.
+    Trajectory(cli::trajectory::TrajectoryArgs),
 }
 
 fn main() {
@@ -28,6 +30,7 @@ fn main() {
         Some(Command::Run(a)) => cli::run::execute(&a),
         Some(Command::Body(a)) => cli::body::execute(&a),
         Some(Command::Allocation(a)) => cli::allocation::execute(&a),
+        Some(Command::Trajectory(a)) => cli::trajectory::execute(&a),
         None => cli::run::execute(&cli::run::RunArgs { scenario: None, out: None, force: false }),
     };
     if let Err(e) = result {

@@ -4,3 +4,4 @@
 pub mod allocation;
 pub mod body;
 pub mod run;
+pub mod trajectory;
