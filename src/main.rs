@@ -28,13 +28,17 @@ fn main() {
     let cli = Cli::parse();
     let result = match cli.command {
         Some(Command::Run(a)) => cli::run::execute(&a),
-        Some(Command::Body(a)) => cli::body::execute(&a),
-        Some(Command::Allocation(a)) => cli::allocation::execute(&a),
-        Some(Command::Trajectory(a)) => cli::trajectory::execute(&a),
-        None => cli::run::execute(&cli::run::RunArgs { scenario: None, out: None, force: false }),
+        Some(Command::Body(a)) => cli::body::execute(&a).map(|_| true),
+        Some(Command::Allocation(a)) => cli::allocation::execute(&a).map(|_| true),
+        Some(Command::Trajectory(a)) => cli::trajectory::execute(&a).map(|_| true),
+        None => cli::run::execute(&cli::run::RunArgs::default()),
     };
-    if let Err(e) = result {
-        eprintln!("error: {e}");
-        std::process::exit(1);
+    match result {
+        Ok(true) => {}
+        Ok(false) => std::process::exit(2),
+        Err(e) => {
+            eprintln!("error: {e}");
+            std::process::exit(1);
+        }
     }
 }

@@ -1,2 +1,5 @@
 //! Analysis: metrics and requirement verdicts of a run.
+pub mod bang_bang;
+pub mod feasibility;
 pub mod metrics;
+pub mod summary;

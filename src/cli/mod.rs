@@ -3,5 +3,6 @@
 
 pub mod allocation;
 pub mod body;
+pub mod progress;
 pub mod run;
 pub mod trajectory;

@@ -30,14 +30,17 @@ use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
 
+use crate::control::{DerivativeSource, Feedforward, GainsConfig};
 use crate::error::ConfigError;
+use crate::guidance::mission::{Mission, MissionConfig};
 use crate::math::{Vector3, Vector6, Vector12};
 use crate::model::composition::{ComposedBody, compose};
 use crate::model::dynamics::BodyModel;
+use crate::propulsion::{AllocationConfig, Propulsion, ThrusterCommandConfig};
 use crate::scenario::assembly::{Assembly, parse_assembly_with};
 use crate::scenario::body::BodyConfig;
 use crate::scenario::check::{Checker, toml_error};
-use crate::scenario::param::ParamLog;
+use crate::scenario::param::{Param, ParamLog};
 
 /// Name under which the built-in default scenario reports errors.
 pub const BUILTIN_NAME: &str = "<built-in paper-trajectory>";
@@ -63,6 +66,21 @@ struct ScenarioFile {
     #[serde(default)]
     environment: EnvironmentFile,
     control: ControlFile,
+    #[serde(default)]
+    trajectory: Option<MissionConfig>,
+    #[serde(default)]
+    allocation: Option<AllocationConfig>,
+    #[serde(default)]
+    propulsion: Option<PropulsionFile>,
+}
+
+/// `[propulsion]`: scenario-level changes to the thrusters of the parameter file.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct PropulsionFile {
+    /// Replace every thruster's shaft-speed limit `n_max`, rev/s (with its provenance).
+    #[serde(default)]
+    max_shaft_speed: Option<Param<f64>>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -81,7 +99,7 @@ fn default_dt() -> f64 {
 #[serde(deny_unknown_fields)]
 struct InitialFile {
     #[serde(default)]
-    eta: [f64; 6],
+    eta: Option<[f64; 6]>,
     #[serde(default)]
     nu: [f64; 6],
 }
@@ -96,7 +114,74 @@ struct EnvironmentFile {
 #[derive(Debug, Deserialize)]
 #[serde(tag = "mode", rename_all = "snake_case", deny_unknown_fields)]
 enum ControlFile {
-    OpenLoop { tau: [f64; 6] },
+    OpenLoop {
+        #[serde(default)]
+        tau: Option<[f64; 6]>,
+        #[serde(default)]
+        thrusters: Option<ThrusterCommandConfig>,
+    },
+    ClosedLoop(Box<ClosedLoopFile>),
+}
+
+/// What the closed loop tracks.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ReferenceKind {
+    /// The `[trajectory]` mission (minimum snap).
+    #[default]
+    Trajectory,
+    /// A fixed target `setpoint` from the start (the paper's Figure 4).
+    Setpoint,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ClosedLoopFile {
+    #[serde(default)]
+    reference: ReferenceKind,
+    #[serde(default)]
+    setpoint: Option<[f64; 4]>,
+    #[serde(default)]
+    rate: Option<f64>,
+    #[serde(default)]
+    derivative: DerivativeSource,
+    #[serde(default)]
+    feedforward: Feedforward,
+    gains: GainsConfig,
+    #[serde(default = "default_tolerance")]
+    tolerance: f64,
+    #[serde(default = "default_attitude_limit")]
+    attitude_limit_deg: f64,
+}
+
+fn default_tolerance() -> f64 {
+    0.05
+}
+
+fn default_attitude_limit() -> f64 {
+    10.0
+}
+
+/// The closed-loop settings of a scenario.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ClosedLoopConfig {
+    /// Trajectory or set-point tracking.
+    pub reference: ReferenceKind,
+    /// Set-point `[x, y, z, psi]` (m, rad) for [`ReferenceKind::Setpoint`].
+    pub setpoint: [f64; 4],
+    /// Controller updates per integration step: the controller runs every `ctrl_every` steps
+    /// (zero-order hold in between).
+    pub ctrl_every: usize,
+    /// Where the derivative term comes from.
+    pub derivative: DerivativeSource,
+    /// Feedforward switches.
+    pub feedforward: Feedforward,
+    /// PID gains.
+    pub gains: GainsConfig,
+    /// Tracking tolerance as a fraction of each axis's travel (0.05 = the paper's +-5%).
+    pub tolerance: f64,
+    /// Largest |roll| and |pitch| accepted as "attitude stable", deg.
+    pub attitude_limit_deg: f64,
 }
 
 /// How the body is driven.
@@ -107,6 +192,10 @@ pub enum Control {
         /// `[X, Y, Z, K, M, N]`, N and N m.
         tau: Vector6,
     },
+    /// Constant per-thruster commands (force, shaft speed or voltage), through the thruster model.
+    Thrusters(ThrusterCommandConfig),
+    /// The centralized tracking controller.
+    ClosedLoop(Box<ClosedLoopConfig>),
 }
 
 /// The body a scenario simulates, with its provenance.
@@ -158,6 +247,14 @@ pub struct Scenario {
     pub control: Control,
     /// Provenance of every parameter read.
     pub params: ParamLog,
+    /// Thrusters and `T_a` (composed bodies with thrusters).
+    pub propulsion: Option<Propulsion>,
+    /// `[allocation]` (defaults: the paper's pseudo-inverse).
+    pub allocation: AllocationConfig,
+    /// The `[trajectory]` mission, if any.
+    pub mission: Option<Mission>,
+    /// The scenario file's text (for the report).
+    pub text: String,
 }
 
 impl Scenario {
@@ -245,7 +342,16 @@ fn parse(path: &Path, text: &str, origin: Origin) -> Result<Scenario, ConfigErro
     if dt > duration {
         return Err(c.error("simulation.dt", format!("step {dt} s is longer than the duration {duration} s")));
     }
-    let eta = vec_checked(&c, "initial.eta", raw.initial.eta)?;
+    let mission = match &raw.trajectory {
+        Some(m) => Some(m.build().map_err(|e| c.error("trajectory", e.to_string()))?),
+        None => None,
+    };
+    let eta0 = match (raw.initial.eta, &raw.trajectory) {
+        (Some(e), _) => e,
+        (None, Some(m)) => [m.start[0], m.start[1], m.start[2], 0.0, 0.0, m.start[3]],
+        (None, None) => [0.0; 6],
+    };
+    let eta = vec_checked(&c, "initial.eta", eta0)?;
     let nu = vec_checked(&c, "initial.nu", raw.initial.nu)?;
     if crate::model::kinematics::euler_singular(eta[4]) {
         return Err(c.error("initial.eta[4]", "pitch at +-90 deg: zyx Euler angles are singular there"));
@@ -255,21 +361,133 @@ fn parse(path: &Path, text: &str, origin: Origin) -> Result<Scenario, ConfigErro
     initial.fixed_rows_mut::<6>(6).copy_from(&nu);
     let current_ned = vec_checked(&c, "environment.current_ned", raw.environment.current_ned)?;
     let mut params = ParamLog::default();
-    let body = match &raw.body {
-        BodyConfig::Explicit(e) => Body::Explicit(Box::new(e.build(&c, &mut params)?)),
+    let (body, propulsion) = match &raw.body {
+        BodyConfig::Explicit(e) => (Body::Explicit(Box::new(e.build(&c, &mut params)?)), None),
         BodyConfig::Composed(cfg) => {
-            let file = path.parent().unwrap_or(Path::new("")).join(&cfg.file);
+            let file = normalize(&path.parent().unwrap_or(Path::new("")).join(&cfg.file));
             let ptext = read(origin, &file, Some((path, "body.file")))?;
             let reader = |p: &Path| read(origin, p, Some((file.as_path(), "models_from")));
-            let assembly = parse_assembly_with(&file, &ptext, &reader)?;
+            let mut assembly = parse_assembly_with(&file, &ptext, &reader)?;
             params.records.extend(assembly.log.records.iter().cloned());
+            if let Some(n) = raw.propulsion.as_ref().and_then(|p| p.max_shaft_speed.as_ref()) {
+                let v =
+                    c.positive("propulsion.max_shaft_speed", params.take("propulsion.max_shaft_speed (override)", n))?;
+                for veh in &mut assembly.vehicles {
+                    for t in &mut veh.thrusters {
+                        t.max_shaft_speed = n.clone();
+                        t.max_shaft_speed.value = v;
+                    }
+                }
+            }
             let composed = compose(assembly.parts.clone(), cfg.coupling)
                 .map_err(|e| ConfigError::new(&file, "", format!("the composed body is refused: {e}")))?;
-            Body::Composed { body: Box::new(composed), assembly: Box::new(assembly), file }
+            let propulsion = if assembly.vehicles.iter().any(|v| !v.thrusters.is_empty()) {
+                Some(Propulsion::from_assembly(&assembly, assembly.environment.rho).map_err(|e| {
+                    let key = e.key();
+                    ConfigError::new(&file, key, e.to_string())
+                })?)
+            } else {
+                None
+            };
+            (Body::Composed { body: Box::new(composed), assembly: Box::new(assembly), file }, propulsion)
         }
     };
+    let allocation = raw.allocation.clone().unwrap_or_default();
+    let needs_thrusters = |what: &str| -> Result<&Propulsion, ConfigError> {
+        propulsion.as_ref().ok_or_else(|| {
+            c.error(
+                "control.mode",
+                format!("{what} needs thrusters: use a composed body whose vehicles have thrusters"),
+            )
+        })
+    };
+    if let Some(p) = &propulsion {
+        p.allocator(&allocation).map_err(|e| e.into_config_error(path, "allocation"))?;
+    } else if raw.allocation.is_some() {
+        return Err(c.error("allocation", "this body has no thrusters to allocate to"));
+    }
     let control = match raw.control {
-        ControlFile::OpenLoop { tau } => Control::OpenLoop { tau: vec_checked(&c, "control.tau", tau)? },
+        ControlFile::OpenLoop { tau: Some(_), thrusters: Some(_) } => {
+            return Err(c.error("control.thrusters", "give either `tau` or `thrusters`, not both"));
+        }
+        ControlFile::OpenLoop { tau: Some(tau), thrusters: None } => {
+            Control::OpenLoop { tau: vec_checked(&c, "control.tau", tau)? }
+        }
+        ControlFile::OpenLoop { tau: None, thrusters: Some(t) } => {
+            needs_thrusters("`control.thrusters`")?
+                .commands(&t)
+                .map_err(|e| e.into_config_error(path, "control.thrusters"))?;
+            Control::Thrusters(t)
+        }
+        ControlFile::OpenLoop { tau: None, thrusters: None } => {
+            return Err(
+                c.error("control.tau", "missing: give `tau = [X, Y, Z, K, M, N]` or a `[control.thrusters]` table")
+            );
+        }
+        ControlFile::ClosedLoop(cl) => {
+            needs_thrusters("`mode = \"closed_loop\"`")?;
+            for (name, g) in [
+                ("x", Some(&cl.gains.x)),
+                ("y", Some(&cl.gains.y)),
+                ("z", Some(&cl.gains.z)),
+                ("psi", Some(&cl.gains.psi)),
+                ("roll", cl.gains.roll.as_ref()),
+                ("pitch", cl.gains.pitch.as_ref()),
+            ] {
+                if let Some(g) = g {
+                    g.validate().map_err(|r| c.error(&format!("control.gains.{name}"), r))?;
+                }
+            }
+            let setpoint = match (cl.reference, cl.setpoint) {
+                (ReferenceKind::Setpoint, Some(sp)) => {
+                    c.all_finite("control.setpoint", &sp)?;
+                    sp
+                }
+                (ReferenceKind::Setpoint, None) => {
+                    return Err(c.error(
+                        "control.setpoint",
+                        "missing: `reference = \"setpoint\"` needs `setpoint = [x, y, z, psi]`",
+                    ));
+                }
+                (ReferenceKind::Trajectory, Some(_)) => {
+                    return Err(c.error("control.setpoint", "only used with `reference = \"setpoint\"`"));
+                }
+                (ReferenceKind::Trajectory, None) => {
+                    if mission.is_none() {
+                        return Err(
+                            c.error("trajectory", "missing: `reference = \"trajectory\"` needs a [trajectory] table")
+                        );
+                    }
+                    [0.0; 4]
+                }
+            };
+            let ctrl_every = match cl.rate {
+                None => 1,
+                Some(r) => {
+                    let r = c.positive("control.rate", r)?;
+                    let k = (1.0 / (r * dt)).round();
+                    if k < 1.0 || ((1.0 / r) - k * dt).abs() > 1e-9 * (1.0 / r) {
+                        return Err(c.error(
+                            "control.rate",
+                            format!("{r} Hz is not 1/dt divided by a whole number (dt = {dt} s)"),
+                        ));
+                    }
+                    k as usize
+                }
+            };
+            let tolerance = c.positive("control.tolerance", cl.tolerance)?;
+            let attitude_limit_deg = c.positive("control.attitude_limit_deg", cl.attitude_limit_deg)?;
+            Control::ClosedLoop(Box::new(ClosedLoopConfig {
+                reference: cl.reference,
+                setpoint,
+                ctrl_every,
+                derivative: cl.derivative,
+                feedforward: cl.feedforward,
+                gains: cl.gains,
+                tolerance,
+                attitude_limit_deg,
+            }))
+        }
     };
     let name = raw.name.unwrap_or_else(|| {
         path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "scenario".into())
@@ -285,5 +503,9 @@ fn parse(path: &Path, text: &str, origin: Origin) -> Result<Scenario, ConfigErro
         current_ned,
         control,
         params,
+        propulsion,
+        allocation,
+        mission,
+        text: text.to_string(),
     })
 }

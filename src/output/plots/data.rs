@@ -84,15 +84,16 @@ pub(crate) fn min_max(values: impl IntoIterator<Item = f64>) -> Option<(f64, f64
 }
 
 /// A drawable range around the finite values: 5% padding on each side; a single value or a
-/// constant gets a band of +-5% of its magnitude (at least +-0.5); no finite value gives
-/// `[-1, 1]`. Never NaN, never empty.
+/// (numerically) constant series, whose span is below `1e-6 * max(|value|, 1)` (round-off such
+/// as 1e-10 m of sway on a symmetric mission), gets a band of +-5% of its magnitude (at least
+/// +-0.5), so tick labels stay readable; no finite value gives `[-1, 1]`. Never NaN, never empty.
 pub(crate) fn padded_range(values: impl IntoIterator<Item = f64>) -> (f64, f64) {
     match min_max(values) {
         None => (-1.0, 1.0),
         Some((a, b)) => {
             let span = b - a;
             let mag = a.abs().max(b.abs());
-            if !span.is_finite() || span <= 1e-9 * mag.max(1e-300) || span < 1e-12 {
+            if !span.is_finite() || span <= 1e-6 * mag.max(1.0) {
                 let pad = (0.05 * mag).max(0.5);
                 let mid = 0.5 * (a + b);
                 (mid - pad, mid + pad)

@@ -1,0 +1,136 @@
+//! Can the thrusters fly this mission? The generalized force needed to follow the desired
+//! trajectory exactly, from the nominal model, against the attainable wrench per DOF.
+//!
+//! Along the mission (zero roll and pitch, heading `psi_d`) the body must produce
+//! `tau_req = M nu_dot_d + C(nu_d) nu_d + D(nu_d) nu_d + g(eta_d)` (body axes). Each DOF's demand is
+//! compared with the range that DOF can get with the others held at zero
+//! ([`crate::propulsion::Propulsion::attainable`]). A demand outside the range is a certain
+//! violation for exact tracking; the closed loop may still stay within tolerance when the excess
+//! is short, which the run itself then shows. (The guidance module's own check,
+//! [`crate::guidance::feasibility`], uses the inertial term alone.)
+
+use serde::Serialize;
+
+use crate::guidance::mission::Mission;
+use crate::math::{Vector3, Vector6};
+use crate::model::dynamics::BodyModel;
+use crate::model::kinematics::rzyx;
+use crate::propulsion::DofRange;
+
+/// DOF labels `X ... N`.
+pub const DOF_LABELS: [&str; 6] = ["X (surge)", "Y (sway)", "Z (heave)", "K (roll)", "M (pitch)", "N (yaw)"];
+
+/// The worst demand on one DOF.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct DofDemand {
+    /// DOF label.
+    pub dof: String,
+    /// Largest demand, N or N m, and its time.
+    pub max_required: f64,
+    /// Time of the largest demand, s.
+    pub time_of_max: f64,
+    /// Smallest (most negative) demand and its time.
+    pub min_required: f64,
+    /// Time of the smallest demand, s.
+    pub time_of_min: f64,
+    /// Attainable range.
+    pub attainable_min: f64,
+    /// Attainable range.
+    pub attainable_max: f64,
+    /// Largest `required / attainable` in the direction of the demand (> 1: infeasible).
+    pub utilisation: f64,
+}
+
+/// Feasibility of a mission.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct MissionFeasibility {
+    /// Per DOF.
+    pub dofs: Vec<DofDemand>,
+    /// `true` when every demand lies within the attainable range.
+    pub feasible: bool,
+}
+
+impl MissionFeasibility {
+    /// One line per violated DOF: axis, time and numbers.
+    pub fn violations(&self) -> Vec<String> {
+        self.dofs
+            .iter()
+            .filter(|d| d.utilisation > 1.0)
+            .map(|d| {
+                let (req, t) = if d.max_required > d.attainable_max {
+                    (d.max_required, d.time_of_max)
+                } else {
+                    (d.min_required, d.time_of_min)
+                };
+                format!(
+                    "{} needs {req:.1} at t = {t:.2} s but the thrusters can give [{:.1}, {:.1}] ({:.0}% of capacity)",
+                    d.dof,
+                    d.attainable_min,
+                    d.attainable_max,
+                    d.utilisation * 100.0
+                )
+            })
+            .collect()
+    }
+}
+
+/// Check `mission` for `model` against `attainable`, sampling every `dt` s.
+pub fn mission_feasibility(
+    mission: &Mission,
+    model: &BodyModel,
+    attainable: &[DofRange; 6],
+    dt: f64,
+) -> MissionFeasibility {
+    let mut sampler = mission.sampler();
+    let (t0, t1) = (mission.start_time(), mission.end_time());
+    let steps = ((t1 - t0) / dt).ceil().max(1.0) as usize;
+    let mut maxv = [(f64::NEG_INFINITY, 0.0); 6];
+    let mut minv = [(f64::INFINITY, 0.0); 6];
+    for k in 0..=steps {
+        let t = (t0 + k as f64 * dt).min(t1);
+        let d = sampler.sample(t);
+        let psi = d.pos[3];
+        let r = rzyx(0.0, 0.0, psi);
+        let rt = r.transpose();
+        let v = rt * Vector3::new(d.vel[0], d.vel[1], d.vel[2]);
+        let omega = Vector3::new(0.0, 0.0, d.vel[3]);
+        let a = rt * Vector3::new(d.acc[0], d.acc[1], d.acc[2]) - omega.cross(&v);
+        let nu = Vector6::new(v.x, v.y, v.z, 0.0, 0.0, d.vel[3]);
+        let nu_dot = Vector6::new(a.x, a.y, a.z, 0.0, 0.0, d.acc[3]);
+        let eta = Vector6::new(d.pos[0], d.pos[1], d.pos[2], 0.0, 0.0, psi);
+        let tau = model.mass_matrix() * nu_dot + model.passive_forces(&eta, &nu, &Vector3::zeros());
+        for i in 0..6 {
+            if tau[i] > maxv[i].0 {
+                maxv[i] = (tau[i], t);
+            }
+            if tau[i] < minv[i].0 {
+                minv[i] = (tau[i], t);
+            }
+        }
+    }
+    let mut feasible = true;
+    let dofs = (0..6)
+        .map(|i| {
+            let (lo, hi) = (attainable[i].min, attainable[i].max);
+            let up = if maxv[i].0 > 0.0 { if hi > 0.0 { maxv[i].0 / hi } else { f64::INFINITY } } else { 0.0 };
+            let down = if minv[i].0 < 0.0 { if lo < 0.0 { minv[i].0 / lo } else { f64::INFINITY } } else { 0.0 };
+            // a demand below 1e-6 of the scale is numerical noise (e.g. roll on a planar mission)
+            let tiny = maxv[i].0.abs().max(minv[i].0.abs()) < 1e-6;
+            let utilisation = if tiny { 0.0 } else { up.max(down) };
+            if utilisation > 1.0 {
+                feasible = false;
+            }
+            DofDemand {
+                dof: DOF_LABELS[i].to_string(),
+                max_required: maxv[i].0,
+                time_of_max: maxv[i].1,
+                min_required: minv[i].0,
+                time_of_min: minv[i].1,
+                attainable_min: lo,
+                attainable_max: hi,
+                utilisation,
+            }
+        })
+        .collect();
+    MissionFeasibility { dofs, feasible }
+}
