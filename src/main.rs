@@ -22,6 +22,8 @@ enum Command {
     Allocation(cli::allocation::AllocationArgs),
     /// Minimum-snap trajectory through waypoints from a JSON file, sampled to CSV.
     Trajectory(cli::trajectory::TrajectoryArgs),
+    /// Re-run a closed-loop scenario on perturbed plants (hydrodynamics +-20%, payload mass +-10%).
+    Robustness(cli::robustness::RobustnessArgs),
 }
 
 fn main() {
@@ -31,6 +33,7 @@ fn main() {
         Some(Command::Body(a)) => cli::body::execute(&a).map(|_| true),
         Some(Command::Allocation(a)) => cli::allocation::execute(&a).map(|_| true),
         Some(Command::Trajectory(a)) => cli::trajectory::execute(&a).map(|_| true),
+        Some(Command::Robustness(a)) => cli::robustness::execute(&a),
         None => cli::run::execute(&cli::run::RunArgs::default()),
     };
     match result {

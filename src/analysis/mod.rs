@@ -2,4 +2,5 @@
 pub mod bang_bang;
 pub mod feasibility;
 pub mod metrics;
+pub mod robustness;
 pub mod summary;

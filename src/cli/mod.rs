@@ -4,5 +4,6 @@
 pub mod allocation;
 pub mod body;
 pub mod progress;
+pub mod robustness;
 pub mod run;
 pub mod trajectory;

@@ -31,7 +31,6 @@
 use serde::Deserialize;
 
 use super::error::GuidanceError;
-use super::spline::MAX_DERIV;
 use super::trajectory::{Sampler, Trajectory};
 
 /// How waypoints are turned into a trajectory; also sets the default of each waypoint's `stop`.
@@ -336,8 +335,8 @@ impl MissionSampler<'_> {
     #[inline]
     pub fn sample(&mut self, t: f64) -> DesiredState {
         let t = if t.is_nan() { self.start } else { t.clamp(self.start, self.end) };
-        let mut d = [[0.0; MAX_DERIV + 1]; 4];
-        self.inner.eval_into(t, &mut d);
+        let mut d = [[0.0; 3]; 4];
+        self.inner.eval_pva_into(t, &mut d);
         let mut out = DesiredState::default();
         for (a, da) in d.iter().enumerate() {
             out.pos[a] = da[0];

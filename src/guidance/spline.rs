@@ -111,6 +111,16 @@ impl PiecewisePoly {
         taylor(&self.coeffs[i], s, 1.0 / h)
     }
 
+    /// Position, velocity and acceleration only (3 Horner passes instead of 7): what a
+    /// controller samples every step.
+    #[inline]
+    pub fn eval_piece_pva(&self, i: usize, t: f64) -> [f64; 3] {
+        let t0 = self.times[i];
+        let h = self.times[i + 1] - t0;
+        let s = (t - t0) / h;
+        taylor_n::<3>(&self.coeffs[i], s, 1.0 / h)
+    }
+
     /// Derivative of order `k` (0..=6, larger orders give 0) at time `t` (s) on piece `i`,
     /// by Horner's scheme on the differentiated coefficients. No allocation.
     #[inline]
@@ -165,17 +175,24 @@ pub fn check_query(index: usize, t: f64, start: f64, end: f64) -> Result<(), Gui
 /// by repeated synthetic division (Horner), no allocation.
 #[inline]
 fn taylor(c: &[f64; NCOEF], s: f64, inv_h: f64) -> [f64; MAX_DERIV + 1] {
+    taylor_n::<{ MAX_DERIV + 1 }>(c, s, inv_h)
+}
+
+/// Derivatives `0..N` by `N` passes of synthetic division (Horner's scheme for the Taylor
+/// coefficients); `N <= NCOEF`.
+#[inline]
+fn taylor_n<const N: usize>(c: &[f64; NCOEF], s: f64, inv_h: f64) -> [f64; N] {
     let mut b = *c;
     // After pass k, b[k] = g^(k)(s) / k!.
-    for k in 0..=MAX_DERIV {
+    for k in 0..N {
         for j in (k + 1..NCOEF).rev() {
             b[j - 1] += s * b[j];
         }
     }
-    let mut out = [0.0; MAX_DERIV + 1];
+    let mut out = [0.0; N];
     let mut scale = 1.0;
-    for k in 0..=MAX_DERIV {
-        out[k] = b[k] * fact(k) * scale;
+    for (k, o) in out.iter_mut().enumerate() {
+        *o = b[k] * fact(k) * scale;
         scale *= inv_h;
     }
     out
@@ -226,6 +243,19 @@ impl Cursor<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn pva_matches_full_evaluation() {
+        let c = [0.3, -1.0, 2.0, 0.5, -0.25, 1.5, -0.7, 0.2];
+        let p = PiecewisePoly::from_parts(vec![1.0, 3.0], vec![c]);
+        for t in [1.0, 1.7, 2.9] {
+            let all = p.eval(t);
+            let pva = p.eval_piece_pva(0, t);
+            for k in 0..3 {
+                assert!((all[k] - pva[k]).abs() <= 1e-13 * all[k].abs().max(1.0));
+            }
+        }
+    }
 
     #[test]
     fn taylor_matches_direct_horner() {

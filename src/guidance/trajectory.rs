@@ -151,4 +151,13 @@ impl Sampler<'_> {
             *o = ax.eval_piece(i, t);
         }
     }
+
+    /// Position, velocity and acceleration of every axis at `t` (s) into `out` (one `[p, v, a]`
+    /// per axis): the controller's per-step query.
+    pub fn eval_pva_into(&mut self, t: f64, out: &mut [[f64; 3]]) {
+        let i = self.seek(t);
+        for (o, ax) in out.iter_mut().zip(&self.traj.axes) {
+            *o = ax.eval_piece_pva(i, t);
+        }
+    }
 }

@@ -152,6 +152,22 @@ struct ClosedLoopFile {
     tolerance: f64,
     #[serde(default = "default_attitude_limit")]
     attitude_limit_deg: f64,
+    #[serde(default)]
+    thrust_map: ThrustMap,
+}
+
+/// How the controller turns a thrust demand into a shaft-speed command.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ThrustMap {
+    /// The static bollard curve `n = sign(f) sqrt(|f| / (theta K_T(0) rho D^4))`, as a DP system's
+    /// thrust-to-rpm map: the plant's thrust then falls off with the advance ratio, a real
+    /// disturbance the feedback must handle.
+    #[default]
+    Bollard,
+    /// The exact inverse of eq. 1.7 at the thruster's current advance speed (an ideal thruster
+    /// controller that knows `V_a`).
+    Advance,
 }
 
 fn default_tolerance() -> f64 {
@@ -182,6 +198,8 @@ pub struct ClosedLoopConfig {
     pub tolerance: f64,
     /// Largest |roll| and |pitch| accepted as "attitude stable", deg.
     pub attitude_limit_deg: f64,
+    /// Thrust-to-shaft-speed map of the thruster controllers.
+    pub thrust_map: ThrustMap,
 }
 
 /// How the body is driven.
@@ -486,6 +504,7 @@ fn parse(path: &Path, text: &str, origin: Origin) -> Result<Scenario, ConfigErro
                 gains: cl.gains,
                 tolerance,
                 attitude_limit_deg,
+                thrust_map: cl.thrust_map,
             }))
         }
     };

@@ -20,6 +20,7 @@ use crate::model::member_state::member_state;
 use crate::model::part::{Part, Pose};
 use crate::output::TimeSeries;
 use crate::propulsion::{Allocator, Propulsion, ThrusterState};
+use crate::scenario::ThrustMap;
 use crate::sim::open_loop::{STATE_COLUMNS, TAU_COLUMNS};
 use crate::sim::step::{DivergenceBounds, step_body};
 
@@ -74,6 +75,8 @@ pub struct ClosedLoop<'a> {
     pub ctrl_every: usize,
     /// Tolerance band half-widths `[x, y, z, psi]` recorded as `tol_*` columns.
     pub tolerance_band: [f64; 4],
+    /// Thrust-to-shaft-speed map.
+    pub thrust_map: ThrustMap,
 }
 
 /// Events during a run.
@@ -134,7 +137,7 @@ impl ClosedLoop<'_> {
         let n = self.propulsion.len();
         let names = self.propulsion.names();
         let mut motors: ThrusterState = self.propulsion.thrust_state();
-        let (mut f_cmd, mut f) = (vec![0.0; n], vec![0.0; n]);
+        let (mut f_cmd, mut f, mut n_cmd) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
         let part_dyn: Vec<PartDynamics> =
             if record { self.parts.iter().map(PartDynamics::from_part).collect() } else { Vec::new() };
         let mut part_w = vec![Vector6::zeros(); part_dyn.len()];
@@ -201,7 +204,17 @@ impl ClosedLoop<'_> {
                 }
             }
             let current_body = rzyx(eta[3], eta[4], eta[5]).transpose() * self.current_ned;
-            motors.step(&f_cmd, &nu, &current_body, self.dt, &mut f);
+            match self.thrust_map {
+                ThrustMap::Advance => motors.step(&f_cmd, &nu, &current_body, self.dt, &mut f),
+                ThrustMap::Bollard => {
+                    if k % self.ctrl_every == 0 {
+                        for (i, th) in self.propulsion.thrusters().iter().enumerate() {
+                            n_cmd[i] = th.model.shaft_speed_for_thrust(f_cmd[i], 0.0);
+                        }
+                    }
+                    motors.step_shaft_speed(&n_cmd, &nu, &current_body, self.dt, &mut f);
+                }
+            }
             let tau = self.propulsion.wrench(&f);
             if record {
                 self.record(

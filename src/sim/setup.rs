@@ -178,5 +178,6 @@ pub fn closed_loop<'a>(s: &'a Scenario, plant: &'a Plant, propulsion: &'a Propul
         steps: s.steps(),
         ctrl_every: cfg.ctrl_every,
         tolerance_band,
+        thrust_map: cfg.thrust_map,
     })
 }

@@ -1,0 +1,80 @@
+//! `hauv robustness [SCENARIO] [--random N] [--seed S] [--hydro F] [--mass F] [--out DIR]`.
+
+use std::path::PathBuf;
+
+use crate::analysis::robustness::{StudyConfig, robustness_study};
+use crate::error::{Error, Result};
+use crate::output::OutputDir;
+use crate::scenario;
+
+/// Arguments of `hauv robustness`.
+#[derive(Debug, Clone, clap::Args)]
+#[command(
+    after_help = "Example:\n  hauv robustness scenarios/paper-trajectory.toml --random 16 --seed 1 --hydro 0.2 --mass 0.1"
+)]
+pub struct RobustnessArgs {
+    /// Closed-loop scenario file (default: the built-in paper-trajectory scenario).
+    pub scenario: Option<PathBuf>,
+    /// Random draws besides the 4 corners of the uncertainty box.
+    #[arg(long, default_value_t = 8)]
+    pub random: usize,
+    /// First seed of the random draws.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Relative half-range of every hydrodynamic coefficient (0.2 = +-20%).
+    #[arg(long, default_value_t = 0.2)]
+    pub hydro: f64,
+    /// Relative half-range of the payload mass (0.1 = +-10%).
+    #[arg(long, default_value_t = 0.1)]
+    pub mass: f64,
+    /// Output directory for robustness.json (default: a new `results/<scenario>-robustness-<n>`).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Write into an existing non-empty output directory.
+    #[arg(long)]
+    pub force: bool,
+    /// Exit with status 2 when a perturbed run fails a requirement.
+    #[arg(long)]
+    pub strict: bool,
+    /// Print nothing but errors.
+    #[arg(long, short)]
+    pub quiet: bool,
+}
+
+/// Run `hauv robustness`.
+pub fn execute(a: &RobustnessArgs) -> Result<bool> {
+    for (name, v) in [("--hydro", a.hydro), ("--mass", a.mass)] {
+        if !(v.is_finite() && (0.0..1.0).contains(&v)) {
+            return Err(Error::Refused(format!("{name} must be in [0, 1), got {v}")));
+        }
+    }
+    let s = scenario::load_or_default(a.scenario.as_deref())?;
+    crate::sim::setup::closed_loop_config(&s)?;
+    let dir = OutputDir::choose(a.out.as_deref(), &format!("{}-robustness", s.name), a.force)?;
+    let cfg = StudyConfig { hydro: a.hydro, mass: a.mass, random: a.random, seed: a.seed };
+    let bar = crate::cli::progress::Stages::with_style(
+        a.quiet,
+        (4 + a.random) as u64,
+        "{prefix:>10} [{bar:30}] {pos}/{len} runs",
+    );
+    let result = robustness_study(&s, &cfg, &|| bar.inc())?;
+    bar.finish();
+    dir.create()?;
+    let text = serde_json::to_string_pretty(&result).map_err(|e| Error::Refused(e.to_string()))?;
+    dir.write("robustness.json", text.as_bytes())?;
+    if !a.quiet {
+        eprintln!(
+            "{}: {}/{} perturbed runs meet every requirement (hydro +-{:.0}%, payload mass +-{:.0}%); worst tolerance use {}, worst connection utilisation {:.0}%, worst attitude {:.2} deg; wrote {}",
+            s.name,
+            result.passed,
+            result.runs.len(),
+            a.hydro * 100.0,
+            a.mass * 100.0,
+            result.worst_tolerance_use,
+            result.worst_connection_utilisation * 100.0,
+            result.worst_attitude_deg,
+            dir.path().join("robustness.json").display()
+        );
+    }
+    Ok(!(a.strict && result.passed < result.runs.len()))
+}
