@@ -6,7 +6,12 @@ use hauv::cli;
 /// Cooperative underwater transportation by several HAUVs rigidly carrying one payload:
 /// Fossen 6-DOF simulation, thrust allocation, minimum-snap guidance, centralized control.
 #[derive(Debug, Parser)]
-#[command(name = "hauv", version, about, after_help = "Run `hauv <command> --help` for examples.")]
+#[command(
+    name = "hauv",
+    version,
+    about,
+    after_help = "Without a command, `hauv` runs the built-in default scenario (the paper's mission) like `hauv run`.\n\nExamples:\n  hauv run                                   # paper mission -> results/paper-trajectory-<n>/\n  hauv validate scenarios/improved-trajectory.toml\n  hauv body --json\n  hauv allocation --json\n  hauv robustness --random 16\n\nRun `hauv <command> --help` for each command's options and examples."
+)]
 struct Cli {
     #[command(subcommand)]
     command: Option<Command>,
@@ -24,6 +29,8 @@ enum Command {
     Trajectory(cli::trajectory::TrajectoryArgs),
     /// Re-run a closed-loop scenario on perturbed plants (hydrodynamics +-20%, payload mass +-10%).
     Robustness(cli::robustness::RobustnessArgs),
+    /// Check a scenario file (keys, body, thrusters, allocation, mission feasibility) without running it.
+    Validate(cli::validate::ValidateArgs),
 }
 
 fn main() {
@@ -34,6 +41,7 @@ fn main() {
         Some(Command::Allocation(a)) => cli::allocation::execute(&a).map(|_| true),
         Some(Command::Trajectory(a)) => cli::trajectory::execute(&a).map(|_| true),
         Some(Command::Robustness(a)) => cli::robustness::execute(&a),
+        Some(Command::Validate(a)) => cli::validate::execute(&a).map(|_| true),
         None => cli::run::execute(&cli::run::RunArgs::default()),
     };
     match result {

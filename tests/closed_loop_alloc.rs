@@ -27,7 +27,7 @@ fn closed_loop_steps_allocate_nothing() {
         let mut s = hauv::scenario::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios").join(file)).unwrap();
         let p = hauv::sim::setup::plant(&s, None).unwrap();
         let prop = s.propulsion.clone().unwrap();
-        let mut count = |steps: f64, s: &mut hauv::scenario::Scenario| {
+        let count = |steps: f64, s: &mut hauv::scenario::Scenario| {
             s.duration = steps * s.dt;
             let lp = hauv::sim::setup::closed_loop(s, &p, &prop).unwrap();
             let before = ALLOCS.load(Ordering::SeqCst);

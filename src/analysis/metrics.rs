@@ -262,7 +262,7 @@ mod tests {
         for k in 0..=200 {
             let t = k as f64 * 0.1;
             let xd = if t < 10.0 { 0.4 * t } else { 4.0 };
-            let x = xd - 0.1 * (t * 0.5).sin() + if t > 12.0 { 0.0 } else { 0.0 };
+            let x = xd - 0.1 * (t * 0.5).sin();
             ts.push(&[t, x, xd, xd - x, 3.0, 4.0, 0.0, 0.0, 0.0, 12.0, if k % 2 == 0 { 100.0 } else { 50.0 }]);
         }
         ts

@@ -7,3 +7,4 @@ pub mod progress;
 pub mod robustness;
 pub mod run;
 pub mod trajectory;
+pub mod validate;

@@ -26,6 +26,9 @@ use crate::guidance::trajectory::Trajectory;
 
 /// Arguments of `hauv trajectory`.
 #[derive(Debug, Clone, clap::Args)]
+#[command(
+    after_help = "Example:\n  echo '{\"times\": [0, 10, 20, 30], \"values\": [[0, 0], [0, 2], [4, 2], [4, 0]], \"rest_at\": [10, 20], \"names\": [\"x\", \"z\"]}' > mission.json\n  hauv trajectory mission.json --dt 0.01 --out mission.csv"
+)]
 pub struct TrajectoryArgs {
     /// Waypoints JSON file (keys `times`, `values`, optional `rest_at`, `names`, `query_times`).
     pub waypoints: PathBuf,

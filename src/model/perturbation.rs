@@ -126,7 +126,7 @@ mod tests {
         let m = a[0].mass / 130.0;
         assert!((0.9..1.1).contains(&m));
         assert_eq!(a[0].buoyancy, s.buoyancy);
-        let u = perturb_parts(&[s.clone()], &Perturbation::Uniform { hydro_factor: 1.2, mass_factor: 0.9 });
+        let u = perturb_parts(std::slice::from_ref(&s), &Perturbation::Uniform { hydro_factor: 1.2, mass_factor: 0.9 });
         assert!((u[0].hydro.quadratic_damping[(2, 2)] / s.hydro.quadratic_damping[(2, 2)] - 1.2).abs() < 1e-12);
         assert!((u[0].mass - 117.0).abs() < 1e-9);
     }

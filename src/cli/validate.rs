@@ -1,0 +1,77 @@
+//! `hauv validate SCENARIO`: check a scenario without running it.
+
+use std::path::PathBuf;
+
+use crate::error::{Error, Result};
+use crate::scenario::{self, Body, Control};
+use crate::sim::run::feasibility;
+
+/// Arguments of `hauv validate`.
+#[derive(Debug, Clone, clap::Args)]
+#[command(
+    after_help = "Example:\n  hauv validate scenarios/paper-trajectory.toml\n\nChecks the file (keys, types, values), the composed body (mass matrix positive definite), the\nthrusters (T_a, rank, controlled DOFs), the allocation settings and the mission's feasibility\nagainst the attainable wrench. Exit status 0 when the scenario can be run, 1 otherwise."
+)]
+pub struct ValidateArgs {
+    /// Scenario file.
+    pub scenario: PathBuf,
+}
+
+/// Run `hauv validate`; prints what was checked.
+pub fn execute(a: &ValidateArgs) -> Result<()> {
+    let s = scenario::load(&a.scenario)?;
+    let m = s.body.model();
+    println!("{}: valid scenario `{}`", a.scenario.display(), s.name);
+    println!("  simulation: {} s in {} steps of {} s", s.duration, s.steps(), s.dt);
+    match &s.body {
+        Body::Composed { body, file, .. } => println!(
+            "  body: composed from {} parts in {} ({:?} couplings), mass {:.2} kg, W - B {:+.2} N",
+            body.parts.len(),
+            file.display(),
+            body.coupling,
+            m.mass,
+            m.weight - m.buoyancy
+        ),
+        Body::Explicit(_) => println!("  body: explicit, mass {:.2} kg, W - B {:+.2} N", m.mass, m.weight - m.buoyancy),
+    }
+    if let Some(p) = &s.propulsion {
+        let att = p.attainable();
+        println!("  thrusters: {} ({}), T_a rank {}", p.len(), p.names().join(", "), p.rank());
+        let labels = ["X", "Y", "Z", "K", "M", "N"];
+        let ranges: Vec<String> =
+            att.iter().zip(labels).map(|(r, l)| format!("{l} [{:.0}, {:.0}]", r.min, r.max)).collect();
+        println!("  attainable wrench (N, N m): {}", ranges.join(", "));
+        println!("  allocation: {:?}, {} failure(s) scheduled", s.allocation.method, s.allocation.failures.len());
+    }
+    let control = match &s.control {
+        Control::OpenLoop { .. } => "open loop, constant tau".to_string(),
+        Control::Thrusters(t) => format!("open loop, constant thruster commands ({:?})", t.kind),
+        Control::ClosedLoop(c) => {
+            format!("closed loop, {:?} reference, controller every {} step(s)", c.reference, c.ctrl_every)
+        }
+    };
+    println!("  control: {control}");
+    if let Some(f) = feasibility(&s) {
+        for d in &f.dofs {
+            if d.utilisation > 0.0 {
+                println!(
+                    "  mission needs {}: [{:.1}, {:.1}] of [{:.1}, {:.1}] ({:.0}% of capacity)",
+                    d.dof,
+                    d.min_required,
+                    d.max_required,
+                    d.attainable_min,
+                    d.attainable_max,
+                    d.utilisation * 100.0
+                );
+            }
+        }
+        if !f.feasible {
+            return Err(Error::Refused(format!(
+                "{}: the mission cannot be flown with these thrusters: {}",
+                a.scenario.display(),
+                f.violations().join("; ")
+            )));
+        }
+        println!("  mission: feasible");
+    }
+    Ok(())
+}

@@ -1,0 +1,290 @@
+//! A catalogue of broken scenarios, parameter files, waypoint files and command lines. Each must
+//! give a non-zero exit (never 101, a panic), one clear message on stderr that names the file and
+//! the key or line and says what is wrong, and leave no output behind.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+const SCENARIO: &str = include_str!("../scenarios/paper-trajectory.toml");
+const PARAMS: &str = include_str!("../params/minerva.toml");
+
+struct Case {
+    name: &'static str,
+    scenario: Option<String>,
+    params: Option<String>,
+    json: Option<&'static str>,
+    args: Vec<String>,
+    needles: Vec<&'static str>,
+}
+
+fn case(name: &'static str) -> Case {
+    Case { name, scenario: None, params: None, json: None, args: vec![], needles: vec![] }
+}
+
+fn dir(tag: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("hauv-bad-{}-{tag}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(d.join("scenarios")).unwrap();
+    std::fs::create_dir_all(d.join("params")).unwrap();
+    d
+}
+
+fn replace(text: &str, from: &str, to: &str) -> String {
+    assert!(text.contains(from), "test setup: `{from}` not found");
+    text.replacen(from, to, 1)
+}
+
+fn run_case(c: &Case) -> Result<(), String> {
+    let d = dir(c.name);
+    std::fs::write(d.join("scenarios/s.toml"), c.scenario.as_deref().unwrap_or(SCENARIO)).unwrap();
+    std::fs::write(d.join("params/minerva.toml"), c.params.as_deref().unwrap_or(PARAMS)).unwrap();
+    if let Some(j) = c.json {
+        std::fs::write(d.join("w.json"), j).unwrap();
+    }
+    std::fs::write(d.join("a-file"), "not a directory").unwrap();
+    let before: Vec<_> = walk(&d);
+    let out = Command::new(env!("CARGO_BIN_EXE_hauv")).args(&c.args).current_dir(&d).output().unwrap();
+    let code = out.status.code().unwrap_or(-1);
+    let err = String::from_utf8_lossy(&out.stderr).to_string();
+    let after: Vec<_> = walk(&d);
+    let _ = std::fs::remove_dir_all(&d);
+    if std::env::var_os("HAUV_SHOW_MESSAGES").is_some() {
+        eprintln!("{:<40} exit {code}: {}", c.name, err.trim());
+    }
+    let fail = |m: String| Err(format!("{}: {m}\n  stderr: {}", c.name, err.trim()));
+    if code == 0 {
+        return fail("accepted".into());
+    }
+    if code == 101 {
+        return fail("panicked".into());
+    }
+    let lines: Vec<&str> = err.trim().lines().collect();
+    if lines.len() != 1 || !lines[0].starts_with("error: ") {
+        return fail("expected exactly one `error: ...` line".into());
+    }
+    for n in &c.needles {
+        if !err.contains(n) {
+            return fail(format!("message lacks `{n}`"));
+        }
+    }
+    if before != after {
+        return fail("files were left behind".into());
+    }
+    Ok(())
+}
+
+fn walk(d: &Path) -> Vec<PathBuf> {
+    let mut v = Vec::new();
+    let mut stack = vec![d.to_path_buf()];
+    while let Some(p) = stack.pop() {
+        if let Ok(rd) = std::fs::read_dir(&p) {
+            for e in rd.flatten() {
+                let path = e.path();
+                if path.is_dir() {
+                    stack.push(path.clone());
+                }
+                v.push(path);
+            }
+        }
+    }
+    v.sort();
+    v
+}
+
+fn run(scenario: String, needles: Vec<&'static str>, name: &'static str) -> Case {
+    Case {
+        scenario: Some(scenario),
+        args: vec!["run".into(), "scenarios/s.toml".into(), "--out".into(), "out".into()],
+        needles,
+        ..case(name)
+    }
+}
+
+fn run_params(params: String, needles: Vec<&'static str>, name: &'static str) -> Case {
+    Case {
+        params: Some(params),
+        args: vec!["run".into(), "scenarios/s.toml".into(), "--out".into(), "out".into()],
+        needles,
+        ..case(name)
+    }
+}
+
+fn traj(json: &'static str, needles: Vec<&'static str>, name: &'static str) -> Case {
+    Case {
+        json: Some(json),
+        args: vec!["trajectory".into(), "w.json".into(), "--out".into(), "w.csv".into()],
+        needles,
+        ..case(name)
+    }
+}
+
+fn catalogue() -> Vec<Case> {
+    let s = SCENARIO;
+    let p = PARAMS;
+    vec![
+        run(
+            replace(s, "[simulation]", "speed = 1.0\n[simulation]"),
+            vec!["s.toml", "speed", "unknown field"],
+            "unknown top-level key",
+        ),
+        run(
+            replace(s, "reference = \"trajectory\"", "reference = \"trajectory\"\nkp_x = 3.0"),
+            vec!["s.toml", "kp_x", "unknown field"],
+            "unknown control key",
+        ),
+        run(
+            replace(s, "duration = 40.0", "duration = \"long\""),
+            vec!["s.toml", "duration", "expected f64", ":"],
+            "wrong type",
+        ),
+        run(
+            replace(s, "duration = 40.0          # s: the 30 s mission plus 10 s of holding at the end\n", ""),
+            vec!["s.toml", "duration", "missing"],
+            "missing key",
+        ),
+        run(replace(s, "dt = 0.01", "dt = nan"), vec!["s.toml", "simulation.dt", "finite"], "NaN step"),
+        run(
+            replace(s, "gains.x = { kp = 10641,", "gains.x = { kp = -10641,"),
+            vec!["s.toml", "control.gains.x", "kp"],
+            "negative gain",
+        ),
+        run(
+            replace(
+                s,
+                "[[trajectory.waypoints]]\nduration = 10.0\nposition = [4.0, 0.0, 2.0]",
+                "[[trajectory.waypoints]]\nduration = -10.0\nposition = [4.0, 0.0, 2.0]",
+            ),
+            vec!["s.toml", "trajectory", "waypoint"],
+            "waypoint times not increasing",
+        ),
+        run(
+            s.replace("duration = 10.0\n", "duration = 2.0\n"),
+            vec!["s.toml", "cannot be flown", "X (surge)", "--allow-infeasible"],
+            "infeasible mission",
+        ),
+        run(
+            replace(s, "method = \"pseudo_inverse\"", "method = \"magic\""),
+            vec!["s.toml", "method", "magic"],
+            "unknown allocation method",
+        ),
+        run(
+            replace(
+                s,
+                "method = \"pseudo_inverse\"",
+                "method = \"pseudo_inverse\"\n[[allocation.failures]]\nthruster = \"V9.lat\"\ntime = 3.0",
+            ),
+            vec!["s.toml", "allocation.failures[0].thruster", "V9.lat", "V1.lat"],
+            "unknown failed thruster",
+        ),
+        run(
+            replace(s, "reference = \"trajectory\"", "reference = \"trajectory\"\nrate = 33.0"),
+            vec!["s.toml", "control.rate", "33"],
+            "controller rate not a divisor",
+        ),
+        run(
+            replace(s, "reference = \"trajectory\"", "reference = \"setpoint\""),
+            vec!["s.toml", "control.setpoint", "missing"],
+            "set point missing",
+        ),
+        run(replace(s, "dt = 0.01", "dt = = 0.01"), vec!["s.toml", ":10:", "dt"], "TOML syntax error"),
+        run(
+            replace(s, "file = \"../params/minerva.toml\"", "file = \"../params/nope.toml\""),
+            vec!["s.toml", "body.file", "nope.toml"],
+            "missing parameter file",
+        ),
+        run_params(
+            replace(p, "radius = { value = 0.30,", "radius = { value = -0.30,"),
+            vec!["minerva.toml", "payload.radius", "positive"],
+            "negative dimension",
+        ),
+        run_params(
+            replace(p, "diameter = { value = 0.19,", "diameter = { value = 0.0,"),
+            vec!["minerva.toml", "thrusters[0].diameter"],
+            "zero thruster diameter",
+        ),
+        run_params(
+            p.replace("direction = { value = [0.0, 1.0, 0.0]", "direction = { value = [1.0, 0.0, 0.0]")
+                .replace("direction = { value = [0.0, 0.0, 1.0]", "direction = { value = [1.0, 0.0, 0.0]")
+                .replace("direction = { value = [0.984808, -0.173648, 0.0]", "direction = { value = [1.0, 0.0, 0.0]")
+                .replace("direction = { value = [0.984808, 0.173648, 0.0]", "direction = { value = [1.0, 0.0, 0.0]"),
+            vec!["s.toml", "allocation", "Y"],
+            "all thrusters parallel",
+        ),
+        run_params(
+            replace(p, "mass = { value = 460.0,", "mass = { value = -460.0,"),
+            vec!["minerva.toml", "vehicle_models.minerva.mass", "positive"],
+            "negative vehicle mass",
+        ),
+        run_params(
+            replace(p, "model = \"minerva\"", "model = \"minervaa\""),
+            vec!["minerva.toml", "vehicles[0].model", "minervaa"],
+            "unknown vehicle model",
+        ),
+        run_params(
+            replace(p, "inertia_factor = { value = 0.4,", "inertia_factor = { value = 0.9,"),
+            vec!["minerva.toml", "payload.inertia_factor", "2/3"],
+            "impossible sphere inertia",
+        ),
+        run_params(
+            replace(p, "inertia = { value = [50.31, 104.02, 105.26]", "inertia = { value = [50.31, 104.02, 300.0]"),
+            vec!["minerva.toml", "inertia", "triangle"],
+            "inertia violates triangle inequality",
+        ),
+        Case {
+            args: vec!["run".into(), "missing.toml".into()],
+            needles: vec!["missing.toml", "cannot read"],
+            ..case("missing scenario file")
+        },
+        Case {
+            args: vec!["run".into(), "scenarios/s.toml".into(), "--out".into(), "a-file/sub".into()],
+            needles: vec!["a-file"],
+            ..case("unwritable output directory")
+        },
+        Case {
+            args: vec!["run".into(), "scenarios/s.toml".into(), "--out".into(), "scenarios".into()],
+            needles: vec!["scenarios", "not empty", "--force"],
+            ..case("existing output without --force")
+        },
+        Case {
+            args: vec!["robustness".into(), "scenarios/s.toml".into(), "--hydro".into(), "1.5".into()],
+            needles: vec!["--hydro", "1.5"],
+            ..case("robustness range")
+        },
+        Case {
+            scenario: Some(replace(s, "mode = \"closed_loop\"", "mode = \"open_loop\"")),
+            args: vec!["validate".into(), "scenarios/s.toml".into()],
+            needles: vec!["s.toml", "unknown field"],
+            ..case("closed-loop keys in open-loop mode")
+        },
+        traj(
+            r#"{"times": [0, 10, 5], "values": [0, 1, 2]}"#,
+            vec!["w.json", "times", "strictly increasing"],
+            "JSON times not increasing",
+        ),
+        traj(
+            r#"{"times": [0, 10, 20], "values": [0, 1, 2], "rest_at": [7]}"#,
+            vec!["w.json", "rest_at", "not a waypoint"],
+            "JSON rest_at not a waypoint",
+        ),
+        traj(
+            r#"{"times": [0, 10, 20], "values": [0, 1, 2], "query_times": [25]}"#,
+            vec!["w.json", "query_times", "outside"],
+            "JSON query time out of range",
+        ),
+        traj(r#"{"times": [0, 10, 20], "values": [0, 1]}"#, vec!["w.json", "values"], "JSON length mismatch"),
+        traj(r#"{"times": [0], "values": [0]}"#, vec!["w.json", "at least 2"], "JSON one waypoint"),
+        Case {
+            args: vec!["trajectory".into(), "nope.json".into()],
+            needles: vec!["nope.json"],
+            ..case("missing waypoint file")
+        },
+    ]
+}
+
+#[test]
+fn every_broken_input_is_refused_clearly() {
+    let cases = catalogue();
+    assert!(cases.len() >= 20, "{} cases", cases.len());
+    let failures: Vec<String> = cases.iter().filter_map(|c| run_case(c).err()).collect();
+    assert!(failures.is_empty(), "{} of {} cases failed:\n{}", failures.len(), cases.len(), failures.join("\n"));
+}
