@@ -207,7 +207,7 @@ fn catalogue() -> Vec<Case> {
                 .replace("direction = { value = [0.0, 0.0, 1.0]", "direction = { value = [1.0, 0.0, 0.0]")
                 .replace("direction = { value = [0.984808, -0.173648, 0.0]", "direction = { value = [1.0, 0.0, 0.0]")
                 .replace("direction = { value = [0.984808, 0.173648, 0.0]", "direction = { value = [1.0, 0.0, 0.0]"),
-            vec!["s.toml", "allocation", "Y"],
+            vec!["minerva.toml", "vehicle_models.minerva.thrusters", "rank 2", "Y (sway force)"],
             "all thrusters parallel",
         ),
         run_params(

@@ -2,15 +2,22 @@
 //! often as a run of 300 (setup only), counted with a global allocator.
 
 use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
 use std::path::Path;
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 struct Counting;
-static ALLOCS: AtomicUsize = AtomicUsize::new(0);
+thread_local! {
+    // per thread: the test harness's other threads allocate too
+    static ALLOCS: Cell<usize> = const { Cell::new(0) };
+}
+
+fn allocs() -> usize {
+    ALLOCS.with(|c| c.get())
+}
 
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::SeqCst);
+        ALLOCS.with(|c| c.set(c.get() + 1));
         unsafe { System.alloc(l) }
     }
     unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
@@ -30,9 +37,9 @@ fn closed_loop_steps_allocate_nothing() {
         let count = |steps: f64, s: &mut hauv::scenario::Scenario| {
             s.duration = steps * s.dt;
             let lp = hauv::sim::setup::closed_loop(s, &p, &prop).unwrap();
-            let before = ALLOCS.load(Ordering::SeqCst);
+            let before = allocs();
             let r = lp.run(false).unwrap();
-            let n = ALLOCS.load(Ordering::SeqCst) - before;
+            let n = allocs() - before;
             drop(r);
             n
         };

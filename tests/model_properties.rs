@@ -59,7 +59,14 @@ proptest! {
         x.fixed_rows_mut::<6>(6).copy_from(&Vector6::from(nu0));
         let mut e_prev = model.kinetic_energy(&Vector6::from(nu0));
         for k in 0..300 {
-            x = step_body(&model, &x, &Vector6::zeros(), &Vector3::zeros(), k as f64 * 0.01, 0.01, &DivergenceBounds::default()).unwrap();
+            // a free tumble may reach theta = 90 deg, where the Euler kinematics stop the run
+            x = match step_body(&model, &x, &Vector6::zeros(), &Vector3::zeros(), k as f64 * 0.01, 0.01, &DivergenceBounds::default()) {
+                Ok(x) => x,
+                Err(e) => {
+                    prop_assert_eq!(e.kind, hauv::sim::SimErrorKind::EulerSingularity);
+                    break;
+                }
+            };
             let e = model.kinetic_energy(&x.fixed_rows::<6>(6).into_owned());
             prop_assert!(e <= e_prev * (1.0 + 1e-12) + 1e-15, "energy grew at step {k}: {e_prev} -> {e}");
             e_prev = e;

@@ -28,8 +28,11 @@ impl Rng {
     }
 }
 
+/// The two-Minerva layout with the thrusters as found in the source (n_max = 20 rev/s); the
+/// default scenario raises n_max for the paper's mission.
 fn default_propulsion() -> Propulsion {
-    let s = hauv::scenario::builtin_default().expect("default scenario");
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/paper-trajectory-s1-limits.toml");
+    let s = hauv::scenario::load(std::path::Path::new(path)).expect("S1-limits scenario");
     Propulsion::from_scenario(&s).expect("default propulsion")
 }
 

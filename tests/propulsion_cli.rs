@@ -6,6 +6,8 @@
 use std::path::PathBuf;
 use std::process::Command;
 
+const S1_SCENARIO: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/paper-trajectory-s1-limits.toml");
+
 fn hauv() -> Command {
     Command::new(env!("CARGO_BIN_EXE_hauv"))
 }
@@ -28,7 +30,8 @@ fn scenario_with_params(tag: &str, edit: impl Fn(&str) -> String) -> (PathBuf, P
 
 #[test]
 fn allocation_json_reports_the_default_layout() {
-    let out = hauv().args(["allocation", "--json"]).output().unwrap();
+    // the thrusters as found in the Minerva source (the default scenario raises n_max)
+    let out = hauv().args(["allocation", S1_SCENARIO, "--json"]).output().unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     let cols: Vec<&str> = v["columns"].as_array().unwrap().iter().map(|c| c.as_str().unwrap()).collect();
@@ -69,7 +72,7 @@ fn allocation_json_reports_the_default_layout() {
 
 #[test]
 fn allocation_text_names_rows_and_columns() {
-    let out = hauv().arg("allocation").output().unwrap();
+    let out = hauv().args(["allocation", S1_SCENARIO]).output().unwrap();
     assert!(out.status.success());
     let s = String::from_utf8_lossy(&out.stdout);
     for w in ["V1.lat", "V2.axial_stbd", "rank 6", "T_a^+", "X (surge force)", "N (yaw moment)"] {

@@ -420,7 +420,17 @@ fn parse(path: &Path, text: &str, origin: Origin) -> Result<Scenario, ConfigErro
         })
     };
     if let Some(p) = &propulsion {
-        p.allocator(&allocation).map_err(|e| e.into_config_error(path, "allocation"))?;
+        if let Err(e) = p.allocator(&allocation) {
+            // A layout that cannot span the controlled DOFs is a fault of the thruster tables
+            // when T_a itself is rank-deficient; otherwise of the [allocation] settings.
+            if let (Err(rank), Body::Composed { file, assembly, .. }) = (p.check_full_rank(), &body) {
+                let mut keys: Vec<String> =
+                    assembly.vehicles.iter().map(|v| format!("vehicle_models.{}.thrusters", v.model)).collect();
+                keys.dedup();
+                return Err(ConfigError::new(file, keys.join(", "), format!("{rank}; {e}")));
+            }
+            return Err(e.into_config_error(path, "allocation"));
+        }
     } else if raw.allocation.is_some() {
         return Err(c.error("allocation", "this body has no thrusters to allocate to"));
     }
