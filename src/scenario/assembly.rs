@@ -349,6 +349,15 @@ fn vehicle_part(
         }
         log.take(&format!("{tk}.kt_forward"), &t.kt_forward);
         log.take(&format!("{tk}.kt_reverse"), &t.kt_reverse);
+        log.take(&format!("{tk}.wake_fraction"), &t.wake_fraction);
+        if let Some(v) = &t.max_voltage {
+            log.take(&format!("{tk}.max_voltage"), v);
+        }
+        for (field, table) in [("kt_forward_table", &t.kt_forward_table), ("kt_reverse_table", &t.kt_reverse_table)] {
+            if let Some(tb) = table {
+                log.take(&format!("{tk}.{field}"), tb);
+            }
+        }
     }
     let hydro = Hydrodynamics::from_sname_diagonal(am, dl, dq);
     let hydro_origin = Vector3::from(ho);
