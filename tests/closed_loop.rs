@@ -149,3 +149,17 @@ fn slower_controller_rate_holds_the_command() {
     assert!(!changes.is_empty() && changes.iter().all(|r| *r == 0), "{:?}", &changes[..changes.len().min(10)]);
     assert_eq!(out.summary["requirements"]["tracking_within_5pct"]["pass"], Value::Bool(true));
 }
+
+#[test]
+fn three_vehicles_carry_a_cube_along_the_paper_mission() {
+    let s = scenario("three-vehicles-box.toml");
+    let prop = s.propulsion.as_ref().unwrap();
+    assert_eq!(prop.len(), 15);
+    assert_eq!(prop.rank(), 6);
+    let out = run_scenario(&s, &RunOptions::default()).unwrap();
+    assert_eq!(out.requirements_pass, Some(true), "{:#}", out.summary["requirements"]);
+    for arm in ["arm1", "arm2", "arm3"] {
+        assert!(out.summary["requirements"]["connection_intact"][arm]["peak_force_N"].as_f64().unwrap() > 10.0);
+    }
+    assert!(out.series.index("V3.axial_stbd").is_some() && out.series.index("V3.psi").is_some());
+}
