@@ -18,11 +18,18 @@
 //!   `M nu_dot + C(nu) nu + D(nu) nu + g(eta) = tau` (Fossen 2021, eq. 7.190).
 //!
 //! ## Layout (GNC split)
-//! - [`model`]: kinematics, rigid body, hydrodynamics, hydrostatics, shapes, composition.
-//! - [`sim`]: integrator and run loops.
+//! - [`model`]: kinematics, rigid body, hydrodynamics, hydrostatics, shapes, composition, member
+//!   states, connection loads, perturbation.
+//! - [`propulsion`]: thrusters, allocation matrix, thrust model, allocation, attainable wrench.
+//! - [`guidance`]: minimum-snap trajectories and missions.
+//! - [`control`]: PID and the centralized controller.
+//! - [`sim`]: integrator, open and closed loops, run orchestration.
 //! - [`scenario`]: TOML scenario and parameter files.
-//! - [`output`]: CSV / JSON writers.
+//! - [`analysis`]: metrics, requirements, feasibility, bang-bang bound, robustness.
+//! - [`output`]: CSV, atomic files, plots, report.
 //! - [`cli`]: the command-line front end used by the `hauv` binary.
+
+#![warn(missing_docs)]
 
 pub mod analysis;
 pub mod cli;
