@@ -1,32 +1,11 @@
 //! The closed loop's per-step work does not touch the heap: a run of 3000 steps allocates as
 //! often as a run of 300 (setup only), counted with a global allocator.
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
 use std::path::Path;
 
-struct Counting;
-thread_local! {
-    // per thread: the test harness's other threads allocate too
-    static ALLOCS: Cell<usize> = const { Cell::new(0) };
-}
-
-fn allocs() -> usize {
-    ALLOCS.with(|c| c.get())
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        ALLOCS.with(|c| c.set(c.get() + 1));
-        unsafe { System.alloc(l) }
-    }
-    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
-        unsafe { System.dealloc(p, l) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
+#[path = "common/counting_alloc.rs"]
+mod counting_alloc;
+use counting_alloc::allocations;
 
 #[test]
 fn closed_loop_steps_allocate_nothing() {
@@ -37,9 +16,9 @@ fn closed_loop_steps_allocate_nothing() {
         let count = |steps: f64, s: &mut hauv::scenario::Scenario| {
             s.duration = steps * s.dt;
             let lp = hauv::sim::setup::closed_loop(s, &p, &prop).unwrap();
-            let before = allocs();
+            let before = allocations();
             let r = lp.run(false).unwrap();
-            let n = allocs() - before;
+            let n = allocations() - before;
             drop(r);
             n
         };

@@ -19,7 +19,8 @@ fn scenario_with(kind: &str, values: &str) -> hauv::scenario::Scenario {
 
 #[test]
 fn voltage_commands_give_thrust_that_falls_with_speed() {
-    let s = hauv::scenario::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/open-loop-thrusters.toml")).unwrap();
+    let s = hauv::scenario::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/open-loop-thrusters.toml"))
+        .unwrap();
     let out = run_scenario(&s, &RunOptions::default()).unwrap();
     let f = out.series.column("V2.axial_port").unwrap();
     let u = out.series.column("u").unwrap();

@@ -3,6 +3,7 @@
 
 pub mod allocation;
 pub mod body;
+pub mod output_args;
 pub mod progress;
 pub mod robustness;
 pub mod run;

@@ -3,6 +3,7 @@
 use std::path::PathBuf;
 
 use crate::analysis::robustness::{StudyConfig, robustness_study};
+use crate::cli::output_args::OutputArgs;
 use crate::error::{Error, Result};
 use crate::output::OutputDir;
 use crate::scenario;
@@ -27,18 +28,10 @@ pub struct RobustnessArgs {
     /// Relative half-range of the payload mass (0.1 = +-10%).
     #[arg(long, default_value_t = 0.1)]
     pub mass: f64,
-    /// Output directory for robustness.json (default: a new `results/<scenario>-robustness-<n>`).
-    #[arg(long)]
-    pub out: Option<PathBuf>,
-    /// Write into an existing non-empty output directory.
-    #[arg(long)]
-    pub force: bool,
-    /// Exit with status 2 when a perturbed run fails a requirement.
-    #[arg(long)]
-    pub strict: bool,
-    /// Print nothing but errors.
-    #[arg(long, short)]
-    pub quiet: bool,
+    /// Output options (`--out` is the directory for robustness.json; `--strict` exits with
+    /// status 2 when a perturbed run fails a requirement).
+    #[command(flatten)]
+    pub output: OutputArgs,
 }
 
 /// Run `hauv robustness`.
@@ -50,10 +43,10 @@ pub fn execute(a: &RobustnessArgs) -> Result<bool> {
     }
     let s = scenario::load_or_default(a.scenario.as_deref())?;
     crate::sim::setup::closed_loop_config(&s)?;
-    let dir = OutputDir::choose(a.out.as_deref(), &format!("{}-robustness", s.name), a.force)?;
+    let dir = OutputDir::choose(a.output.out.as_deref(), &format!("{}-robustness", s.name), a.output.force)?;
     let cfg = StudyConfig { hydro: a.hydro, mass: a.mass, random: a.random, seed: a.seed };
     let bar = crate::cli::progress::Stages::with_style(
-        a.quiet,
+        a.output.quiet,
         (4 + a.random) as u64,
         "{prefix:>10} [{bar:30}] {pos}/{len} runs",
     );
@@ -62,7 +55,7 @@ pub fn execute(a: &RobustnessArgs) -> Result<bool> {
     dir.create()?;
     let text = serde_json::to_string_pretty(&result).map_err(|e| Error::Refused(e.to_string()))?;
     dir.write("robustness.json", text.as_bytes())?;
-    if !a.quiet {
+    if !a.output.quiet {
         eprintln!(
             "{}: {}/{} perturbed runs meet every requirement (hydro +-{:.0}%, payload mass +-{:.0}%); worst tolerance use {}, worst connection utilisation {:.0}%, worst attitude {:.2} deg; wrote {}",
             s.name,
@@ -76,5 +69,5 @@ pub fn execute(a: &RobustnessArgs) -> Result<bool> {
             dir.path().join("robustness.json").display()
         );
     }
-    Ok(!(a.strict && result.passed < result.runs.len()))
+    Ok(!(a.output.strict && result.passed < result.runs.len()))
 }

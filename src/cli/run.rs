@@ -3,6 +3,7 @@
 use std::path::PathBuf;
 use std::time::Instant;
 
+use crate::cli::output_args::OutputArgs;
 use crate::error::{Error, Result};
 use crate::output::OutputDir;
 use crate::output::plots::render_all;
@@ -18,18 +19,9 @@ use crate::sim::run::{RunOptions, run_scenario};
 pub struct RunArgs {
     /// Scenario file (default: the built-in paper-trajectory scenario).
     pub scenario: Option<PathBuf>,
-    /// Output directory (default: a new `results/<scenario>-<n>`).
-    #[arg(long)]
-    pub out: Option<PathBuf>,
-    /// Write into an existing non-empty output directory.
-    #[arg(long)]
-    pub force: bool,
-    /// Exit with status 2 when a requirement fails.
-    #[arg(long)]
-    pub strict: bool,
-    /// Print nothing but errors.
-    #[arg(long, short)]
-    pub quiet: bool,
+    /// Output options.
+    #[command(flatten)]
+    pub output: OutputArgs,
     /// Simulate a mission that the feasibility check says the thrusters cannot fly.
     #[arg(long)]
     pub allow_infeasible: bool,
@@ -42,8 +34,8 @@ pub struct RunArgs {
 pub fn execute(args: &RunArgs) -> Result<bool> {
     let start = Instant::now();
     let s = scenario::load_or_default(args.scenario.as_deref())?;
-    let dir = OutputDir::choose(args.out.as_deref(), &s.name, args.force)?;
-    let progress = crate::cli::progress::Stages::new(args.quiet, 3 + usize::from(!args.no_plots) * 2);
+    let dir = OutputDir::choose(args.output.out.as_deref(), &s.name, args.output.force)?;
+    let progress = crate::cli::progress::Stages::new(args.output.quiet, 3 + usize::from(!args.no_plots) * 2);
     progress.stage("simulating");
     let outcome = run_scenario(&s, &RunOptions { perturbation: None, allow_infeasible: args.allow_infeasible })?;
     let summary_text = serde_json::to_string_pretty(&outcome.summary).map_err(|e| Error::Refused(e.to_string()))?;
@@ -79,7 +71,7 @@ pub fn execute(args: &RunArgs) -> Result<bool> {
         dir.write("report.html", html.as_bytes())?;
     }
     progress.finish();
-    if !args.quiet {
+    if !args.output.quiet {
         eprintln!(
             "wrote {} ({} steps of {} s, {:.2} s wall)",
             dir.path().display(),
@@ -91,5 +83,5 @@ pub fn execute(args: &RunArgs) -> Result<bool> {
             eprintln!("{}", crate::cli::progress::verdict_lines(&outcome.summary, pass));
         }
     }
-    Ok(!(args.strict && outcome.requirements_pass == Some(false)))
+    Ok(!(args.output.strict && outcome.requirements_pass == Some(false)))
 }

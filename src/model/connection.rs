@@ -16,72 +16,46 @@
 //! `w_j` (vehicle) and `w_k` (the arm itself), with the moment taken about the root point. It is
 //! reported as the force/moment the payload side applies to the arm-plus-vehicle, in body axes.
 
-use crate::math::{Matrix6, Vector3, Vector6};
+use crate::math::{Vector3, Vector6};
 use crate::model::composition::part_hydrodynamics_at_o;
-use crate::model::hydrodynamics::Hydrodynamics;
-use crate::model::hydrostatics::restoring_force;
-use crate::model::kinematics::rzyx;
+use crate::model::dynamics::{BodyModel, ModelError};
 use crate::model::part::Part;
-use crate::model::rigid_body::{coriolis_force, rigid_body_mass};
+use crate::model::rigid_body::rigid_body_mass;
 
-/// One part's dynamics about `O`.
+/// One part's dynamics about `O`: the part alone as a [`BodyModel`] (its own `M_RB`, `M_A`,
+/// damping and hydrostatics carried to `O`), so that its wrench uses exactly the equations of
+/// the combined body.
 #[derive(Debug, Clone)]
 pub struct PartDynamics {
     /// Part name.
     pub name: String,
-    /// `M_RB,i` about `O`.
-    pub m_rb: Matrix6,
-    /// Hydrodynamics about `O`.
-    pub hydro: Hydrodynamics,
-    /// Weight, N.
-    pub weight: f64,
-    /// Buoyancy, N.
-    pub buoyancy: f64,
-    /// CG in `O`, m.
-    pub r_g: Vector3,
-    /// CB in `O`, m.
-    pub r_b: Vector3,
+    /// The part's terms about `O`.
+    pub model: BodyModel,
 }
 
 impl PartDynamics {
-    /// The part's terms carried to `O`.
-    pub fn from_part(p: &Part) -> Self {
+    /// The part's terms carried to `O` (refused like any body whose mass matrix is not positive
+    /// definite).
+    pub fn from_part(p: &Part) -> Result<Self, ModelError> {
         let r = p.pose.rotation;
         let cg = p.pose.transform_point(&p.cg);
         let inertia = r * p.inertia_cg * r.transpose();
-        Self {
-            name: p.name.clone(),
-            m_rb: rigid_body_mass(p.mass, &cg, &inertia),
-            hydro: part_hydrodynamics_at_o(p),
-            weight: p.weight,
-            buoyancy: p.buoyancy,
-            r_g: cg,
-            r_b: p.pose.transform_point(&p.cb),
-        }
+        let model = BodyModel::new(
+            p.mass,
+            rigid_body_mass(p.mass, &cg, &inertia),
+            part_hydrodynamics_at_o(p),
+            p.weight,
+            p.buoyancy,
+            cg,
+            p.pose.transform_point(&p.cb),
+        )?;
+        Ok(Self { name: p.name.clone(), model })
     }
 
-    /// `M_i nu_dot + C_i(nu) nu + D_i(nu_r) nu_r + g_i(eta)` (without thrust), about `O`.
+    /// `M_i nu_dot + C_i(nu) nu + D_i(nu_r) nu_r + g_i(eta)` (without thrust), about `O`, with a
+    /// constant NED current (see [`BodyModel::passive_forces`]).
     pub fn wrench(&self, eta: &Vector6, nu: &Vector6, nu_dot: &Vector6, current_ned: &Vector3) -> Vector6 {
-        let g = restoring_force(self.weight, self.buoyancy, &self.r_g, &self.r_b, eta[3], eta[4]);
-        let rigid = self.m_rb * nu_dot + coriolis_force(&self.m_rb, nu);
-        if current_ned.iter().all(|c| *c == 0.0) {
-            return rigid
-                + self.hydro.added_mass * nu_dot
-                + coriolis_force(&self.hydro.added_mass, nu)
-                + self.hydro.damping_force(nu)
-                + g;
-        }
-        let rm = rzyx(eta[3], eta[4], eta[5]);
-        let vc = rm.transpose() * current_ned;
-        let omega = Vector3::new(nu[3], nu[4], nu[5]);
-        let wx = omega.cross(&vc);
-        let nu_r = Vector6::new(nu[0] - vc.x, nu[1] - vc.y, nu[2] - vc.z, nu[3], nu[4], nu[5]);
-        let nu_r_dot = nu_dot + Vector6::new(wx.x, wx.y, wx.z, 0.0, 0.0, 0.0);
-        rigid
-            + self.hydro.added_mass * nu_r_dot
-            + coriolis_force(&self.hydro.added_mass, &nu_r)
-            + self.hydro.damping_force(&nu_r)
-            + g
+        self.model.mass_matrix() * nu_dot + self.model.passive_forces(eta, nu, current_ned)
     }
 }
 

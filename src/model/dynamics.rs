@@ -19,7 +19,7 @@ use nalgebra::Cholesky;
 
 use crate::math::{Matrix6, Vector3, Vector6, Vector12, all_finite};
 use crate::model::hydrodynamics::Hydrodynamics;
-use crate::model::hydrostatics::restoring_force;
+use crate::model::hydrostatics::{restoring_force, restoring_force_sc};
 #[cfg(doc)]
 use crate::model::kinematics::eta_dot;
 use crate::model::kinematics::rzyx;
@@ -220,19 +220,7 @@ impl BodyModel {
         let thd = cph * q - sph * r;
         let psid = (sph * q + cph * r) / cth;
         // g(eta) with the same sines and cosines
-        let wb = self.weight - self.buoyancy;
-        let (rg, rb) = (&self.r_g, &self.r_b);
-        let mx = rg.x * self.weight - rb.x * self.buoyancy;
-        let my = rg.y * self.weight - rb.y * self.buoyancy;
-        let mz = rg.z * self.weight - rb.z * self.buoyancy;
-        let g = Vector6::new(
-            wb * sth,
-            -wb * cth * sph,
-            -wb * cth * cph,
-            -my * cth * cph + mz * cth * sph,
-            mz * sth + mx * cth * cph,
-            -mx * cth * sph - my * sth,
-        );
+        let g = restoring_force_sc(self.weight, self.buoyancy, &self.r_g, &self.r_b, (sph, cph), (sth, cth));
         let passive = if current_ned.iter().all(|c| *c == 0.0) {
             coriolis_force(&self.m_total, &nu) + self.hydro.damping_force(&nu) + g
         } else {

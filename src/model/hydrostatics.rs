@@ -14,6 +14,15 @@ use crate::math::{Vector3, Vector6};
 pub fn restoring_force(w: f64, b: f64, r_g: &Vector3, r_b: &Vector3, phi: f64, theta: f64) -> Vector6 {
     let (sph, cph) = phi.sin_cos();
     let (sth, cth) = theta.sin_cos();
+    restoring_force_sc(w, b, r_g, r_b, (sph, cph), (sth, cth))
+}
+
+/// [`restoring_force`] from the sines and cosines of roll and pitch, `(sin phi, cos phi)` and
+/// `(sin theta, cos theta)`, for callers that have them already (the integrator's inner loop).
+#[inline]
+pub fn restoring_force_sc(w: f64, b: f64, r_g: &Vector3, r_b: &Vector3, phi: (f64, f64), theta: (f64, f64)) -> Vector6 {
+    let (sph, cph) = phi;
+    let (sth, cth) = theta;
     let wb = w - b;
     let mx = r_g.x * w - r_b.x * b;
     let my = r_g.y * w - r_b.y * b;

@@ -138,8 +138,15 @@ impl ClosedLoop<'_> {
         let names = self.propulsion.names();
         let mut motors: ThrusterState = self.propulsion.thrust_state();
         let (mut f_cmd, mut f, mut n_cmd) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-        let part_dyn: Vec<PartDynamics> =
-            if record { self.parts.iter().map(PartDynamics::from_part).collect() } else { Vec::new() };
+        let part_dyn: Vec<PartDynamics> = if record {
+            self.parts
+                .iter()
+                .map(PartDynamics::from_part)
+                .collect::<Result<_, _>>()
+                .map_err(|e| Error::Model(format!("a part of the plant: {e}")))?
+        } else {
+            Vec::new()
+        };
         let mut part_w = vec![Vector6::zeros(); part_dyn.len()];
         let mut vehicle_thrust = vec![Vector6::zeros(); self.vehicles.len()];
         let columns = if record { self.columns() } else { Vec::new() };
