@@ -235,7 +235,11 @@ pub fn execute(args: &TrajectoryArgs) -> Result<(), Error> {
         None => {
             let stdout = std::io::stdout();
             let mut w = std::io::BufWriter::new(stdout.lock());
-            write_csv(&mut w, &names, &traj, &times).map_err(|e| Error::io("<stdout>", e))?;
+            match write_csv(&mut w, &names, &traj, &times).and_then(|_| std::io::Write::flush(&mut w)) {
+                // the reader went away (e.g. `| head`): not an error of ours
+                Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => return Ok(()),
+                r => r.map_err(|e| Error::io("<stdout>", e))?,
+            }
             eprint!("{summary}");
         }
         Some(out) => {
@@ -251,8 +255,10 @@ pub fn execute(args: &TrajectoryArgs) -> Result<(), Error> {
             }
             drop(w);
             std::fs::rename(&tmp, out).map_err(|e| Error::io(out, e))?;
-            print!("{summary}");
-            println!("wrote {} rows to {}", times.len(), out.display());
+            // stdout may be a closed pipe: the summary is informative, ignore write errors
+            let mut o = std::io::stdout().lock();
+            let _ = std::io::Write::write_all(&mut o, summary.as_bytes());
+            let _ = writeln!(o, "wrote {} rows to {}", times.len(), out.display());
         }
     }
     Ok(())

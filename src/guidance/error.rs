@@ -82,7 +82,7 @@ pub enum GuidanceError {
         reason: String,
     },
     /// A parameter outside its valid range (e.g. a non-positive mass or sample count).
-    #[error("parameter `{name}` = {value}: {reason}")]
+    #[error("parameter `{name}` = {}: {reason}", short_number(*value))]
     InvalidParameter {
         /// Parameter name.
         name: String,
@@ -97,4 +97,9 @@ pub enum GuidanceError {
         /// Row (0-based) where elimination broke down.
         row: usize,
     },
+}
+
+/// A number for messages: plain when moderate, scientific when tiny or huge.
+fn short_number(v: f64) -> String {
+    if v != 0.0 && (v.abs() < 1e-4 || v.abs() >= 1e9) { format!("{v:e}") } else { format!("{v}") }
 }

@@ -62,6 +62,14 @@ fn visit(traj: &Trajectory, dt: f64, mut f: impl FnMut(usize, f64)) -> Result<()
     for i in 0..times.len() - 1 {
         let (a, b) = (times[i], times[i + 1]);
         f(i, a);
+        // Pieces shorter than a few grid steps also get their own interior samples, so that a
+        // coarse `dt` cannot miss a peak inside a piece (a degree-7 piece has at most 6 extrema
+        // per derivative; 16 points per piece resolve them to a few percent).
+        if b - a < PIECE_SAMPLES as f64 * dt {
+            for k in 1..PIECE_SAMPLES {
+                f(i, a + (b - a) * k as f64 / PIECE_SAMPLES as f64);
+            }
+        }
         let mut k = ((a - t0) / dt).floor() as u64 + 1;
         loop {
             let t = t0 + k as f64 * dt;
@@ -78,7 +86,11 @@ fn visit(traj: &Trajectory, dt: f64, mut f: impl FnMut(usize, f64)) -> Result<()
     Ok(())
 }
 
-/// Peak |v|, |a|, |j| of every axis of `traj`, on a grid of step `dt` (s, > 0) plus the knots.
+/// Interior samples per piece for pieces shorter than `PIECE_SAMPLES * dt`.
+const PIECE_SAMPLES: usize = 16;
+
+/// Peak |v|, |a|, |j| of every axis of `traj`, on a grid of step `dt` (s, > 0) plus the knots
+/// (and 16 interior points of every piece shorter than 16 grid steps).
 pub fn peaks(traj: &Trajectory, dt: f64) -> Result<Vec<AxisPeaks>, GuidanceError> {
     let mut out: Vec<AxisPeaks> = (0..traj.dims()).map(|axis| AxisPeaks { axis, ..Default::default() }).collect();
     visit(traj, dt, |i, t| {

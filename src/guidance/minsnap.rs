@@ -68,8 +68,26 @@ pub fn check_times(times: &[f64]) -> Result<(), GuidanceError> {
             });
         }
     }
+    // Intervals far below the span make the degree-7 pieces overflow (T^-7): refuse them.
+    let span = times[times.len() - 1] - times[0];
+    for i in 1..times.len() {
+        let h = times[i] - times[i - 1];
+        if h < MIN_RELATIVE_INTERVAL * span {
+            return Err(GuidanceError::InvalidParameter {
+                name: format!("times[{i}]"),
+                value: times[i],
+                reason: format!(
+                    "the interval {h:e} s from times[{}] is shorter than {MIN_RELATIVE_INTERVAL:e} of the whole span ({span} s)",
+                    i - 1
+                ),
+            });
+        }
+    }
     Ok(())
 }
+
+/// Shortest interval between waypoints accepted, as a fraction of the trajectory's span.
+pub const MIN_RELATIVE_INTERVAL: f64 = 1e-9;
 
 /// Checks that `values` (one number per waypoint) matches `times` and is finite.
 pub fn check_values(times: &[f64], values: &[f64]) -> Result<(), GuidanceError> {

@@ -94,6 +94,9 @@ pub struct MissionConfig {
     pub waypoints: Vec<WaypointConfig>,
 }
 
+/// Largest `samples_per_segment` accepted (the samples are held in memory).
+pub const MAX_SAMPLES_PER_SEGMENT: usize = 1_000_000;
+
 fn default_samples() -> usize {
     1000
 }
@@ -213,11 +216,11 @@ impl MissionConfig {
             }
             Reading::PaperLinearSamples => {
                 let n = self.samples_per_segment;
-                if n < 2 {
+                if !(2..=MAX_SAMPLES_PER_SEGMENT).contains(&n) {
                     return Err(GuidanceError::InvalidParameter {
                         name: "samples_per_segment".into(),
                         value: n as f64,
-                        reason: "need at least 2 samples per segment (both ends)".into(),
+                        reason: format!("need 2 to {MAX_SAMPLES_PER_SEGMENT} samples per segment (both ends included)"),
                     });
                 }
                 let mut t_all = vec![times[0]];

@@ -42,6 +42,10 @@ use crate::scenario::body::BodyConfig;
 use crate::scenario::check::{Checker, toml_error};
 use crate::scenario::param::{Param, ParamLog};
 
+/// Most integration steps a scenario may ask for (10 million: 28 h at dt = 0.01 s); the time series
+/// of a run is held in memory.
+pub const MAX_STEPS: usize = 10_000_000;
+
 /// Name under which the built-in default scenario reports errors.
 pub const BUILTIN_NAME: &str = "<built-in paper-trajectory>";
 
@@ -359,6 +363,12 @@ fn parse(path: &Path, text: &str, origin: Origin) -> Result<Scenario, ConfigErro
     let dt = c.positive("simulation.dt", raw.simulation.dt)?;
     if dt > duration {
         return Err(c.error("simulation.dt", format!("step {dt} s is longer than the duration {duration} s")));
+    }
+    if duration / dt > MAX_STEPS as f64 {
+        return Err(c.error(
+            "simulation.duration",
+            format!("{duration:e} s in steps of {dt:e} s is {:.3e} steps, more than the {MAX_STEPS} a run may take", duration / dt),
+        ));
     }
     let mission = match &raw.trajectory {
         Some(m) => Some(m.build().map_err(|e| c.error("trajectory", e.to_string()))?),

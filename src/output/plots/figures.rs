@@ -11,8 +11,13 @@ const MAX_POINTS: usize = 1600;
 const PATH_TOL: f64 = 0.0015;
 /// Width of every figure, px.
 const WIDTH: u32 = 1400;
-/// Suffixes of per-vehicle columns that are not thrusters.
+/// Suffixes of per-vehicle columns that are not thrusters (pose and velocity); accelerations
+/// (`*_dot`) and the vehicle's own thrust wrench (`tau_*`) are not thrusters either.
 const NON_THRUSTER: [&str; 12] = ["x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r"];
+
+fn is_vehicle_state(suffix: &str) -> bool {
+    NON_THRUSTER.contains(&suffix) || suffix.ends_with("_dot") || suffix.starts_with("tau_")
+}
 
 /// Every figure the columns allow.
 pub(crate) fn build_all(ts: &TimeSeries, spec: &PlotSpec) -> Vec<FigureSpec> {
@@ -337,7 +342,7 @@ fn thrusters(c: &Cols) -> Option<FigureSpec> {
         let prefix = format!("{veh}.");
         for name in c.ts.names() {
             if let Some(s) = name.strip_prefix(&prefix)
-                && !NON_THRUSTER.contains(&s)
+                && !is_vehicle_state(s)
                 && !list.iter().any(|(_, col, _)| col == name)
             {
                 list.push((s.to_string(), name.clone(), None));
