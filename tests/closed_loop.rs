@@ -27,7 +27,10 @@ fn paper_trajectory_meets_all_three_requirements() {
         assert!((a["tolerance"].as_f64().unwrap() - band).abs() < 1e-6);
         assert!(a["max_abs_error"].as_f64().unwrap() < band);
     }
-    assert!(r["tracking_within_5pct"].get("y").is_none(), "y does not move");
+    // y and psi do not move: they must hold within the hold bands (0.10 m, 5 deg)
+    assert_eq!(r["tracking_within_5pct"]["y"]["moving"], Value::Bool(false));
+    assert!((r["tracking_within_5pct"]["y"]["tolerance"].as_f64().unwrap() - 0.1).abs() < 1e-6);
+    assert!((r["tracking_within_5pct"]["psi"]["tolerance"].as_f64().unwrap() - 5f64.to_radians()).abs() < 1e-12);
     for arm in ["arm1", "arm2"] {
         let c = &r["connection_intact"][arm];
         assert!(c["peak_force_N"].as_f64().unwrap() < c["rated_force_N"].as_f64().unwrap());
@@ -96,9 +99,11 @@ fn thruster_failure_mid_mission_is_survived_and_its_cost_reported() {
     let out = run_scenario(&s, &RunOptions::default()).unwrap();
     assert_eq!(out.requirements_pass, Some(true), "{:#}", out.summary["requirements"]);
     let ev = out.summary["events"].as_array().unwrap();
-    assert_eq!(ev.len(), 1);
-    assert!(ev[0]["what"].as_str().unwrap().contains("V1.vert_a"));
-    assert!((ev[0]["time"].as_f64().unwrap() - 22.0).abs() < 1e-9);
+    assert_eq!(ev.len(), 2, "{ev:?}");
+    for e in ev {
+        assert!(e["what"].as_str().unwrap().contains("V1.vert_a"));
+        assert!((e["time"].as_f64().unwrap() - 22.0).abs() < 1e-9);
+    }
     // the failed thruster gives no thrust afterwards
     let f = out.series.column("V1.vert_a").unwrap();
     let t = out.series.column("t").unwrap();
@@ -162,4 +167,37 @@ fn three_vehicles_carry_a_cube_along_the_paper_mission() {
         assert!(out.summary["requirements"]["connection_intact"][arm]["peak_force_N"].as_f64().unwrap() > 10.0);
     }
     assert!(out.series.index("V3.axial_stbd").is_some() && out.series.index("V3.psi").is_some());
+}
+
+#[test]
+fn failure_at_start_is_logged_and_a_slow_controller_learns_of_it_late() {
+    let mut s = scenario("failure-trajectory.toml");
+    s.allocation.failures[0].time = 0.0;
+    let out = run_scenario(&s, &RunOptions::default()).unwrap();
+    let ev = out.summary["events"].as_array().unwrap();
+    assert_eq!(ev.len(), 2, "{ev:?}");
+    assert!(out.series.column("V1.vert_a").unwrap().iter().all(|f| *f == 0.0));
+    // 10 Hz controller: the plant loses the thruster at 22.03 s, the allocation at the next tick
+    let mut s = scenario("failure-trajectory.toml");
+    s.allocation.failures[0].time = 22.03;
+    if let hauv::scenario::Control::ClosedLoop(c) = &mut s.control {
+        c.ctrl_every = 10;
+    }
+    let out = run_scenario(&s, &RunOptions::default()).unwrap();
+    let times: Vec<f64> =
+        out.summary["events"].as_array().unwrap().iter().map(|e| e["time"].as_f64().unwrap()).collect();
+    assert!((times[0] - 22.03).abs() < 1e-9 && (times[1] - 22.1).abs() < 1e-9, "{times:?}");
+    let t = out.series.column("t").unwrap();
+    let f = out.series.column("V1.vert_a").unwrap();
+    assert!(t.iter().zip(&f).filter(|(t, _)| **t >= 22.03 - 1e-9).all(|(_, f)| *f == 0.0));
+}
+
+#[test]
+fn setpoint_with_the_papers_allocation_loses_depth_and_fails() {
+    // pseudo-inverse + clipping under saturation: the body pitches and sinks; the verdict says so
+    let out = run_scenario(&scenario("paper-setpoint.toml"), &RunOptions::default()).unwrap();
+    let r = &out.summary["requirements"];
+    assert_eq!(r["attitude_stable"]["pass"], Value::Bool(false), "{r:#}");
+    assert_eq!(r["tracking_within_5pct"]["z"]["pass"], Value::Bool(false), "{r:#}");
+    assert!(r["attitude_stable"]["max_abs_pitch_deg"].as_f64().unwrap() > 20.0);
 }

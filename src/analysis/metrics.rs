@@ -5,9 +5,11 @@
 //! **travel** is the largest single-segment change of its desired value (paper mission: 2 m in z,
 //! 4 m in x). The tolerance band is `5% x travel`, constant over the whole run (0.10 m in z and
 //! 0.20 m in x for the paper's mission), and the requirement holds when `|eta_d - eta|` stays
-//! inside it at every sample on every moving axis. Axes that never move are reported but not judged.
-//! For a set-point run (no trajectory) the error is judged only after the settling time, against
-//! the band around the target.
+//! inside it at every sample on every moving axis. Axes that do not move must **hold**: their
+//! error stays within a hold band (default: the smallest band of the moving translational axes for
+//! x, y, z, 5 deg for psi; `hold_tolerance_m`, `hold_tolerance_rad` in the scenario), so a drift
+//! in sway or heading fails the requirement too. For a set-point run (no trajectory) a moving
+//! axis must settle into its band before the end of the run and stay there; the other axes hold.
 
 use serde::Serialize;
 
@@ -35,6 +37,8 @@ pub struct AxisSpec {
     pub unit: String,
     /// Segments in which the axis moves.
     pub segments: Vec<Segment>,
+    /// Band half-width for an axis that does not move (same unit).
+    pub hold_band: f64,
 }
 
 impl AxisSpec {
@@ -43,9 +47,10 @@ impl AxisSpec {
         self.segments.iter().map(|s| (s.to - s.from).abs()).fold(0.0, f64::max)
     }
 
-    /// Tolerance band half-width, `fraction x travel`.
+    /// Tolerance band half-width: `fraction x travel` for a moving axis, the hold band otherwise.
     pub fn tolerance(&self, fraction: f64) -> f64 {
-        fraction * self.travel()
+        let t = self.travel();
+        if t > 0.0 { fraction * t } else { self.hold_band }
     }
 }
 
@@ -60,7 +65,7 @@ pub struct AxisMetrics {
     pub moving: bool,
     /// Largest single-segment travel.
     pub travel: f64,
-    /// Tolerance band half-width (5% of travel).
+    /// Tolerance band half-width (5% of travel, or the hold band).
     pub tolerance: f64,
     /// max |e| (after settling for set-point runs).
     pub max_abs_error: f64,
@@ -99,7 +104,7 @@ pub fn axis_metrics(ts: &TimeSeries, spec: &AxisSpec, fraction: f64, setpoint: b
         Some(_) => None,
     };
     let settling_time = settled_at.map(|s| (s - t_end).max(0.0));
-    let judge_from = if setpoint { settled_at.unwrap_or(f64::INFINITY) } else { f64::NEG_INFINITY };
+    let judge_from = if setpoint && moving { settled_at.unwrap_or(f64::INFINITY) } else { f64::NEG_INFINITY };
     let (mut max_e, mut t_max) = (0.0, 0.0);
     let mut sq = 0.0;
     for i in 0..t.len() {
@@ -123,7 +128,7 @@ pub fn axis_metrics(ts: &TimeSeries, spec: &AxisSpec, fraction: f64, setpoint: b
             }
         }
     }
-    let within = if setpoint { settled_at.is_some() } else { !moving || max_e <= tol };
+    let within = if setpoint && moving { settled_at.is_some() } else { max_e <= tol };
     AxisMetrics {
         axis: spec.name.clone(),
         unit: spec.unit.clone(),
@@ -282,6 +287,10 @@ mod tests {
         assert!((m.max_error_pct_of_travel.unwrap() - 2.5).abs() < 0.05);
         let tight = axis_metrics(&series(), &spec, 0.01, false);
         assert!(!tight.within_tolerance, "0.1 m error exceeds the 0.04 m band");
+        // the same error on an axis that should hold still fails its 0.05 m hold band
+        let hold = AxisSpec { segments: vec![], ..spec.clone() };
+        let h = axis_metrics(&series(), &hold, 0.05, false);
+        assert!(!h.moving && (h.tolerance - 0.05).abs() < 1e-12 && !h.within_tolerance);
     }
 
     #[test]

@@ -54,21 +54,21 @@ pub fn closed_loop_metrics(m: &MetricsInput) -> (Value, Value, bool) {
         "control_effort": { "thrust_impulse_Ns": impulse, "rms_thrust_N": rms },
     });
     let moving: Vec<&AxisMetrics> = axes.iter().filter(|a| a.moving).collect();
-    let tracking_pass = !moving.is_empty() && moving.iter().all(|a| a.within_tolerance);
+    let tracking_pass = !moving.is_empty() && axes.iter().all(|a| a.within_tolerance);
     let mut tracking = serde_json::Map::new();
     tracking.insert("pass".into(), json!(tracking_pass));
     tracking.insert(
         "definition".into(),
         json!(if setpoint {
-            "after settling, |e| <= 5% of the step on every moving axis"
+            "every moving axis settles into 5% of its step before the end and stays; every other axis holds within its hold band at every sample"
         } else {
-            "|e| <= 5% of the largest single-segment travel of the axis, at every sample, on every moving axis"
+            "|e| <= 5% of the largest single-segment travel of the axis at every sample on every moving axis; every other axis holds within its hold band"
         }),
     );
-    for a in &moving {
+    for a in &axes {
         tracking.insert(
             a.axis.clone(),
-            json!({"max_abs_error": a.max_abs_error, "tolerance": a.tolerance, "pct_of_travel": a.max_error_pct_of_travel, "time_of_max_error": a.time_of_max_error, "settling_time": a.settling_time}),
+            json!({"moving": a.moving, "pass": a.within_tolerance, "max_abs_error": a.max_abs_error, "tolerance": a.tolerance, "pct_of_travel": a.max_error_pct_of_travel, "time_of_max_error": a.time_of_max_error, "settling_time": a.settling_time}),
         );
     }
     let conn_pass = conns.iter().all(|c| c.intact);

@@ -158,6 +158,10 @@ struct ClosedLoopFile {
     attitude_limit_deg: f64,
     #[serde(default)]
     thrust_map: ThrustMap,
+    #[serde(default)]
+    hold_tolerance_m: Option<f64>,
+    #[serde(default)]
+    hold_tolerance_rad: Option<f64>,
 }
 
 /// How the controller turns a thrust demand into a shaft-speed command.
@@ -204,6 +208,11 @@ pub struct ClosedLoopConfig {
     pub attitude_limit_deg: f64,
     /// Thrust-to-shaft-speed map of the thruster controllers.
     pub thrust_map: ThrustMap,
+    /// Hold band of the translational axes that do not move, m (default: the smallest band of
+    /// the moving ones).
+    pub hold_tolerance_m: Option<f64>,
+    /// Hold band of the heading when it does not move, rad (default 5 deg).
+    pub hold_tolerance_rad: Option<f64>,
 }
 
 /// How the body is driven.
@@ -367,7 +376,10 @@ fn parse(path: &Path, text: &str, origin: Origin) -> Result<Scenario, ConfigErro
     if duration / dt > MAX_STEPS as f64 {
         return Err(c.error(
             "simulation.duration",
-            format!("{duration:e} s in steps of {dt:e} s is {:.3e} steps, more than the {MAX_STEPS} a run may take", duration / dt),
+            format!(
+                "{duration:e} s in steps of {dt:e} s is {:.3e} steps, more than the {MAX_STEPS} a run may take",
+                duration / dt
+            ),
         ));
     }
     let mission = match &raw.trajectory {
@@ -525,6 +537,11 @@ fn parse(path: &Path, text: &str, origin: Origin) -> Result<Scenario, ConfigErro
                 tolerance,
                 attitude_limit_deg,
                 thrust_map: cl.thrust_map,
+                hold_tolerance_m: cl.hold_tolerance_m.map(|v| c.positive("control.hold_tolerance_m", v)).transpose()?,
+                hold_tolerance_rad: cl
+                    .hold_tolerance_rad
+                    .map(|v| c.positive("control.hold_tolerance_rad", v))
+                    .transpose()?,
             }))
         }
     };

@@ -77,6 +77,9 @@ pub struct ClosedLoop<'a> {
     pub tolerance_band: [f64; 4],
     /// Thrust-to-shaft-speed map.
     pub thrust_map: ThrustMap,
+    /// Thruster failures in the plant: `(time, thruster index)`. The thruster stops at that time;
+    /// the allocation learns of it at its next update (the controller's rate).
+    pub plant_failures: Vec<(f64, usize)>,
 }
 
 /// Events during a run.
@@ -163,7 +166,8 @@ impl ClosedLoop<'_> {
         let mut tau_d = Vector6::zeros();
         let mut max_e = [0.0f64; 4];
         let mut events = Vec::new();
-        let mut failed_before = self.allocator.failed().to_vec();
+        let mut failed_before = vec![false; n];
+        let mut plant_failed = vec![false; n];
         for k in 0..=self.steps {
             let t = k as f64 * self.dt;
             let eta = x.fixed_rows::<6>(0).into_owned();
@@ -187,6 +191,17 @@ impl ClosedLoop<'_> {
             for (i, dof) in [0usize, 1, 2, 5].iter().enumerate() {
                 max_e[i] = max_e[i].max(error[*dof].abs());
             }
+            let mut plant_changed = false;
+            for &(tf, i) in &self.plant_failures {
+                if tf <= t + 1e-12 && !plant_failed[i] {
+                    plant_failed[i] = true;
+                    plant_changed = true;
+                    events.push(RunEvent { time: t, what: format!("thruster {} failed", names[i]) });
+                }
+            }
+            if plant_changed {
+                motors.set_failed(&plant_failed);
+            }
             if k % self.ctrl_every == 0 && k < self.steps {
                 let dt_ctrl = self.dt * self.ctrl_every as f64;
                 let out = self.controller.update(&desired, &eta, &nu, dt_ctrl, &sat);
@@ -202,12 +217,11 @@ impl ClosedLoop<'_> {
                         if *a && !*b {
                             events.push(RunEvent {
                                 time: t,
-                                what: format!("thruster {} failed; allocation reconfigured", names[i]),
+                                what: format!("allocation reconfigured without {}", names[i]),
                             });
                         }
                     }
-                    failed_before = failed.to_vec();
-                    motors.set_failed(failed);
+                    failed_before.copy_from_slice(failed);
                 }
             }
             let current_body = rzyx(eta[3], eta[4], eta[5]).transpose() * self.current_ned;

@@ -162,7 +162,7 @@ pub fn run_scenario(s: &Scenario, opts: &RunOptions) -> Result<RunOutcome> {
                         rated_moment: c.rated_moment,
                     })
                     .collect(),
-                controlled_axes: axes.iter().filter(|a| a.travel() > 0.0).map(|a| a.name.clone()).collect(),
+                controlled_axes: axes.iter().map(|a| a.name.clone()).collect(),
             };
             Ok(RunOutcome {
                 series: result.series,

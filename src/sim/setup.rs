@@ -55,7 +55,7 @@ pub fn plant(s: &Scenario, perturbation: Option<&Perturbation>) -> Result<Plant>
 /// desired value moves in one direction. For a set point, one step from the initial state.
 pub fn reference_axes(s: &Scenario, cfg: &ClosedLoopConfig) -> Vec<AxisSpec> {
     const AXES: [(&str, &str, usize); 4] = [("x", "m", 0), ("y", "m", 1), ("z", "m", 2), ("psi", "rad", 5)];
-    match (cfg.reference, &s.mission) {
+    let mut axes: Vec<AxisSpec> = match (cfg.reference, &s.mission) {
         (ReferenceKind::Trajectory, Some(m)) => AXES
             .iter()
             .enumerate()
@@ -63,6 +63,7 @@ pub fn reference_axes(s: &Scenario, cfg: &ClosedLoopConfig) -> Vec<AxisSpec> {
                 name: name.to_string(),
                 unit: unit.to_string(),
                 segments: segments(m, a, s.dt),
+                hold_band: 0.0,
             })
             .collect(),
         _ => AXES
@@ -73,10 +74,20 @@ pub fn reference_axes(s: &Scenario, cfg: &ClosedLoopConfig) -> Vec<AxisSpec> {
                 let to = cfg.setpoint[a];
                 let segments =
                     if (to - from).abs() > 0.0 { vec![Segment { t0: 0.0, t1: 0.0, from, to }] } else { vec![] };
-                AxisSpec { name: name.to_string(), unit: unit.to_string(), segments }
+                AxisSpec { name: name.to_string(), unit: unit.to_string(), segments, hold_band: 0.0 }
             })
             .collect(),
+    };
+    // Hold bands: as given, else the smallest band of the moving translational axes (or 5% of
+    // 1 m without any), and 5 deg for the heading.
+    let smallest =
+        axes[..3].iter().filter(|a| a.travel() > 0.0).map(|a| a.tolerance(cfg.tolerance)).fold(f64::INFINITY, f64::min);
+    let position = cfg.hold_tolerance_m.unwrap_or(if smallest.is_finite() { smallest } else { cfg.tolerance });
+    let heading = cfg.hold_tolerance_rad.unwrap_or(5f64.to_radians());
+    for (i, a) in axes.iter_mut().enumerate() {
+        a.hold_band = if i < 3 { position } else { heading };
     }
+    axes
 }
 
 fn segments(m: &Mission, axis: usize, dt: f64) -> Vec<Segment> {
@@ -179,5 +190,11 @@ pub fn closed_loop<'a>(s: &'a Scenario, plant: &'a Plant, propulsion: &'a Propul
         ctrl_every: cfg.ctrl_every,
         tolerance_band,
         thrust_map: cfg.thrust_map,
+        plant_failures: s
+            .allocation
+            .failures
+            .iter()
+            .filter_map(|f| propulsion.index_of(&f.thruster).map(|i| (f.time.max(0.0), i)))
+            .collect(),
     })
 }
