@@ -279,6 +279,7 @@ mod tests {
             name: "x".into(),
             unit: "m".into(),
             segments: vec![Segment { t0: 0.0, t1: 10.0, from: 0.0, to: 4.0 }],
+            hold_band: 0.05,
         };
         let m = axis_metrics(&series(), &spec, 0.05, false);
         assert!((m.tolerance - 0.2).abs() < 1e-12);

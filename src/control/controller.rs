@@ -96,6 +96,7 @@ pub struct Controller {
     feedforward: Feedforward,
     derivative: DerivativeSource,
     nominal: BodyModel,
+    current_ned: Vector3,
 }
 
 impl Controller {
@@ -115,7 +116,14 @@ impl Controller {
             gains.pitch.map(Pid::new),
             Some(Pid::new(gains.psi)),
         ];
-        Self { pids, feedforward, derivative, nominal }
+        Self { pids, feedforward, derivative, nominal, current_ned: Vector3::zeros() }
+    }
+
+    /// Tell the model feedforward about a known constant current (NED, m/s): the hydrodynamic
+    /// terms of the desired motion are then taken on the velocity relative to the water.
+    pub fn with_current(mut self, current_ned: Vector3) -> Self {
+        self.current_ned = current_ned;
+        self
     }
 
     /// Which DOFs have a regulator (x, y, z, roll, pitch, psi).
@@ -158,7 +166,9 @@ impl Controller {
         ControlOutput { error: e, tau_earth: tau_e, tau_body: tau_b }
     }
 
-    /// `M nu_dot_d + C(nu_d) nu_d + D(nu_d) nu_d` of the nominal model, body axes.
+    /// `M nu_dot_d + C(nu_d) nu_d + D(nu_d) nu_d` of the nominal model, body axes; with a
+    /// current, the hydrodynamic terms on the relative velocity ([`BodyModel::passive_forces`]
+    /// without the restoring term, which has its own switch).
     fn model_feedforward(&self, d: &Desired, eta: &Vector6, nu: &Vector6) -> Vector6 {
         let r = rzyx(eta[3], eta[4], eta[5]);
         let t = tzyx(eta[3], eta[4]);
@@ -171,7 +181,22 @@ impl Controller {
         let wdot_d = t_inv * Vector3::new(d.eta_ddot[3], d.eta_ddot[4], d.eta_ddot[5]);
         let nu_d = Vector6::new(v_d.x, v_d.y, v_d.z, w_d.x, w_d.y, w_d.z);
         let nu_dot_d = Vector6::new(vdot_d.x, vdot_d.y, vdot_d.z, wdot_d.x, wdot_d.y, wdot_d.z);
-        self.nominal.mass_matrix() * nu_dot_d + self.nominal.coriolis_force(&nu_d) + self.nominal.damping_force(&nu_d)
+        self.nominal.mass_matrix() * nu_dot_d + self.nominal.passive_forces(eta, &nu_d, &self.current_ned)
+            - self.nominal.restoring(eta)
+    }
+
+    /// [`Self::saturation_signs`] for this controller: the rows of DOFs without a regulator
+    /// (roll, pitch when not controlled) are ignored, so that their residual cannot freeze
+    /// another channel's integrator through `T^-T`.
+    pub fn saturated_channels(&self, eta: &Vector6, unachieved: &Vector6, threshold: f64) -> [i8; 6] {
+        let mut u = *unachieved;
+        for i in 0..6 {
+            if self.pids[i].is_none() {
+                u[i] = 0.0;
+            }
+        }
+        let s = Self::saturation_signs(eta, &u, threshold);
+        std::array::from_fn(|i| if self.pids[i].is_some() { s[i] } else { 0 })
     }
 
     /// The earth-frame direction in which an unachieved body wrench `unachieved = tau_d - tau`
@@ -242,6 +267,25 @@ mod tests {
         // (100 + 50) * 0.2 = 30 N surge; restoring: -(W - B) = -10 N in heave
         assert!((out.tau_body[0] - 30.0).abs() < 1e-12);
         assert!((out.tau_body[2] + 10.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn model_feedforward_holds_station_against_a_current() {
+        // at rest in a 0.5 m/s northward current the water drags the body north; holding station
+        // needs D(nu_r) nu_r with nu_r = -0.5: -(10 * 0.5 + 20 * 0.25) = -10 N (push south)
+        let mut c = controller(Feedforward { restoring: false, model: true }).with_current(Vector3::new(0.5, 0.0, 0.0));
+        let out = c.update(&Desired::default(), &Vector6::zeros(), &Vector6::zeros(), 0.01, &[0; 6]);
+        assert!((out.tau_body[0] + 10.0).abs() < 1e-12, "{}", out.tau_body[0]);
+    }
+
+    #[test]
+    fn residuals_of_unregulated_dofs_do_not_freeze_other_integrators() {
+        let c = controller(Feedforward::default());
+        // pitched and rolled, a roll/pitch residual would leak into the yaw channel through T^-T
+        let eta = Vector6::new(0.0, 0.0, 0.0, 0.3, 0.4, 0.0);
+        let u = Vector6::new(0.0, 0.0, 0.0, 50.0, 80.0, 0.0);
+        assert_ne!(Controller::saturation_signs(&eta, &u, 1.0)[5], 0);
+        assert_eq!(c.saturated_channels(&eta, &u, 1.0), [0; 6]);
     }
 
     #[test]

@@ -210,7 +210,7 @@ impl ClosedLoop<'_> {
                     .allocator
                     .allocate(t, &tau_d, &mut f_cmd)
                     .map_err(|e| Error::Model(format!("at t = {t:.3} s: {e}")))?;
-                sat = Controller::saturation_signs(&eta, &report.unachieved, 1e-3 * tau_d.norm().max(1.0));
+                sat = self.controller.saturated_channels(&eta, &report.unachieved, 1e-3 * tau_d.norm().max(1.0));
                 let failed = self.allocator.failed();
                 if failed != failed_before.as_slice() {
                     for (i, (a, b)) in failed.iter().zip(failed_before.iter()).enumerate() {
