@@ -236,3 +236,26 @@ fn three_vehicle_box_layout_is_threefold_symmetric() {
     assert!(m.m_rb[(3, 4)].abs() < 1e-9 && m.r_g.norm() < 1e-9);
     assert!((m.hydro.added_mass[(0, 0)] - m.hydro.added_mass[(1, 1)]).abs() < 1e-6 * m.hydro.added_mass[(0, 0)]);
 }
+
+#[test]
+fn quadratic_drag_of_a_turned_part_is_exact_along_each_axis() {
+    use hauv::model::composition::rotate_quadratic_damping;
+    let q = Matrix6::from_diagonal(&Vector6::new(292.0, 584.0, 635.0, 84.0, 148.0, 100.0));
+    // 60 deg of yaw: surge drag a|c|^3 + b|s|^3, not a c^2 + b s^2
+    let r = rotation_from_rpy_deg([0.0, 0.0, 60.0]);
+    let qo = rotate_quadratic_damping(&q, &r);
+    let (c, s) = (60f64.to_radians().cos(), 60f64.to_radians().sin());
+    assert!((qo[(0, 0)] - (292.0 * c.powi(3) + 584.0 * s.powi(3))).abs() < 1e-9, "{}", qo[(0, 0)]);
+    // check against the force computed in the part's own axes for motion along O's x axis
+    let v = 0.7;
+    let v_own = r.transpose() * Vector3::new(v, 0.0, 0.0);
+    let f_own = Vector3::new(292.0 * v_own.x.abs() * v_own.x, 584.0 * v_own.y.abs() * v_own.y, 635.0 * v_own.z.abs() * v_own.z);
+    let f_o = r * f_own;
+    for i in 0..3 {
+        assert!((qo[(i, 0)] * v * v - f_o[i]).abs() < 1e-9, "row {i}");
+    }
+    // a quarter turn only permutes: R Q R^T
+    let r90 = rotation_from_rpy_deg([0.0, 0.0, 90.0]);
+    let r6 = hauv::math::rotation6(&r90);
+    assert!((rotate_quadratic_damping(&q, &r90) - r6 * q * r6.transpose()).abs().max() < 1e-9);
+}

@@ -11,7 +11,7 @@
 //!   velocity `H(r) nu` and force `H(r)^T f` transform); hydrodynamic interaction between parts
 //!   (shielding, gap flow) is neglected.
 //! - **Quadratic damping** (the documented approximation): each part's matrix is rotated into
-//!   `O` axes and summed; in addition its translational quadratic drag `Q_jj`, spread over the
+//!   `O` axes by [`rotate_quadratic_damping`] (exact for motion along each axis of `O`) and summed; in addition its translational quadratic drag `Q_jj`, spread over the
 //!   part's drag stations `s` with weights `w_s`, adds `Q_jj w_s |(e_k x r_s)_j|^3` to the
 //!   rotational term `k` (a drag `Q v|v|` at lever `d` under rotation `omega` gives the moment
 //!   `Q d^3 omega|omega|`). Translation-rotation cross terms of quadratic drag are not formed.
@@ -71,13 +71,40 @@ pub fn mass_properties(parts: &[Part]) -> MassProperties {
     MassProperties { mass, cg, inertia_cg, inertia_o }
 }
 
+/// Quadratic damping `Q` of a part (own axes) expressed in `O` axes.
+///
+/// A drag `F_k = -Q_kk |v_k| v_k` in the part's axes is not covariant under rotation, so
+/// `R Q R^T` is wrong unless the rotation only permutes axes. For motion along `O` axis `j`
+/// (`v_own = R^T e_j v`) the exact force is `F_i = -sum_k R_ik R_jk |R_jk| Q_kk |v| v`, so
+/// `Q_O[i][j] = sum_k R_ik R_jk |R_jk| Q_kk`, block by block (translation, rotation): exact for
+/// motion along each axis of `O`, and equal to `R Q R^T` for rotations by multiples of 90 deg.
+/// Off-diagonal own-axis entries (none for the built-in shapes) are rotated as `R Q R^T`.
+pub fn rotate_quadratic_damping(q: &Matrix6, rot: &Matrix3) -> Matrix6 {
+    let mut diag_free = *q;
+    for i in 0..6 {
+        diag_free[(i, i)] = 0.0;
+    }
+    let r6 = rotation6(rot);
+    let mut out = r6 * diag_free * r6.transpose();
+    for b in 0..2 {
+        let o = 3 * b;
+        for i in 0..3 {
+            for j in 0..3 {
+                let v: f64 = (0..3).map(|k| rot[(i, k)] * rot[(j, k)] * rot[(j, k)].abs() * q[(o + k, o + k)]).sum();
+                out[(o + i, o + j)] += v;
+            }
+        }
+    }
+    out
+}
+
 /// A part's hydrodynamics carried to `O` (see the module doc for the rules).
 pub fn part_hydrodynamics_at_o(part: &Part) -> Hydrodynamics {
     let r6 = rotation6(&part.pose.rotation);
     let r = part.pose.transform_point(&part.hydro_origin);
     let h = transport(&r);
     let rigid = |m: &Matrix6| h.transpose() * (r6 * m * r6.transpose()) * h;
-    let mut q = r6 * part.hydro.quadratic_damping * r6.transpose();
+    let mut q = rotate_quadratic_damping(&part.hydro.quadratic_damping, &part.pose.rotation);
     // Translational quadratic drag in O axes, per translation axis j (diagonal of the rotated Q).
     let qt = Vector3::new(q[(0, 0)], q[(1, 1)], q[(2, 2)]);
     for (station, w) in &part.drag_stations {
