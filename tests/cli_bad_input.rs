@@ -118,6 +118,12 @@ fn traj(json: &'static str, needles: Vec<&'static str>, name: &'static str) -> C
     }
 }
 
+/// `:N:` for the 1-based line of the first `needle` in `text` (as messages print it).
+fn line_of(text: &str, needle: &str) -> &'static str {
+    let n = text.lines().position(|l| l.contains(needle)).expect("needle in text") + 1;
+    Box::leak(format!(":{n}:").into_boxed_str())
+}
+
 fn catalogue() -> Vec<Case> {
     let s = SCENARIO;
     let p = PARAMS;
@@ -186,7 +192,7 @@ fn catalogue() -> Vec<Case> {
             vec!["s.toml", "control.setpoint", "missing"],
             "set point missing",
         ),
-        run(replace(s, "dt = 0.01", "dt = = 0.01"), vec!["s.toml", ":10:", "dt"], "TOML syntax error"),
+        run(replace(s, "dt = 0.01", "dt = = 0.01"), vec!["s.toml", line_of(s, "dt = 0.01"), "dt"], "TOML syntax error"),
         run(
             replace(s, "file = \"../params/minerva.toml\"", "file = \"../params/nope.toml\""),
             vec!["s.toml", "body.file", "nope.toml"],

@@ -249,7 +249,8 @@ fn quadratic_drag_of_a_turned_part_is_exact_along_each_axis() {
     // check against the force computed in the part's own axes for motion along O's x axis
     let v = 0.7;
     let v_own = r.transpose() * Vector3::new(v, 0.0, 0.0);
-    let f_own = Vector3::new(292.0 * v_own.x.abs() * v_own.x, 584.0 * v_own.y.abs() * v_own.y, 635.0 * v_own.z.abs() * v_own.z);
+    let f_own =
+        Vector3::new(292.0 * v_own.x.abs() * v_own.x, 584.0 * v_own.y.abs() * v_own.y, 635.0 * v_own.z.abs() * v_own.z);
     let f_o = r * f_own;
     for i in 0..3 {
         assert!((qo[(i, 0)] * v * v - f_o[i]).abs() < 1e-9, "row {i}");

@@ -159,6 +159,8 @@ struct ClosedLoopFile {
     #[serde(default)]
     thrust_map: ThrustMap,
     #[serde(default)]
+    model_coupling: Option<crate::model::composition::Coupling>,
+    #[serde(default)]
     hold_tolerance_m: Option<f64>,
     #[serde(default)]
     hold_tolerance_rad: Option<f64>,
@@ -208,6 +210,9 @@ pub struct ClosedLoopConfig {
     pub attitude_limit_deg: f64,
     /// Thrust-to-shaft-speed map of the thruster controllers.
     pub thrust_map: ThrustMap,
+    /// Couplings of the controller's nominal model (feedforward), composed from the same parts
+    /// as the plant; `None`: the plant's own model.
+    pub model_coupling: Option<crate::model::composition::Coupling>,
     /// Hold band of the translational axes that do not move, m (default: the smallest band of
     /// the moving ones).
     pub hold_tolerance_m: Option<f64>,
@@ -537,6 +542,12 @@ fn parse(path: &Path, text: &str, origin: Origin) -> Result<Scenario, ConfigErro
                 tolerance,
                 attitude_limit_deg,
                 thrust_map: cl.thrust_map,
+                model_coupling: match (cl.model_coupling, &body) {
+                    (Some(_), Body::Explicit(_)) => {
+                        return Err(c.error("control.model_coupling", "needs a composed body"));
+                    }
+                    (m, _) => m,
+                },
                 hold_tolerance_m: cl.hold_tolerance_m.map(|v| c.positive("control.hold_tolerance_m", v)).transpose()?,
                 hold_tolerance_rad: cl
                     .hold_tolerance_rad

@@ -133,8 +133,13 @@ fn segments(m: &Mission, axis: usize, dt: f64) -> Vec<Segment> {
 pub fn closed_loop<'a>(s: &'a Scenario, plant: &'a Plant, propulsion: &'a Propulsion) -> Result<ClosedLoop<'a>> {
     let cfg = closed_loop_config(s)?;
     let allocator = propulsion.allocator(&s.allocation).map_err(|e| e.into_config_error(&s.source, "allocation"))?;
-    let controller =
-        Controller::new(&cfg.gains, cfg.feedforward, cfg.derivative, s.body.model().clone()).with_current(s.current_ned);
+    let nominal = match (&s.body, cfg.model_coupling) {
+        (Body::Composed { body, .. }, Some(c)) => {
+            compose(body.parts.clone(), c).map_err(|e| Error::Model(format!("the controller's model: {e}")))?.model
+        }
+        _ => s.body.model().clone(),
+    };
+    let controller = Controller::new(&cfg.gains, cfg.feedforward, cfg.derivative, nominal).with_current(s.current_ned);
     let names = propulsion.names();
     let (vehicles, connections) = match &s.body {
         Body::Composed { assembly, .. } => {
