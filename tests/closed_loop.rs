@@ -109,6 +109,10 @@ fn thruster_failure_mid_mission_is_survived_and_its_cost_reported() {
     let t = out.series.column("t").unwrap();
     assert!(t.iter().zip(&f).filter(|(t, _)| **t > 22.01).all(|(_, f)| *f == 0.0));
     assert!(t.iter().zip(&f).any(|(t, f)| *t < 22.0 && f.abs() > 1.0), "it worked before");
+    // the pre-run check saw it coming: after the failure the lift demand cannot be met in full
+    let after = &out.summary["feasibility"]["after_failures"];
+    assert!(after["unachieved"][2].as_f64().unwrap() < -50.0, "{after:#}");
+    assert_eq!(out.summary["feasibility"]["feasible"], Value::Bool(true));
     // losing a vertical thruster during the surfacing costs heave tolerance
     let imp = &out.summary["failure_impact"]["z"];
     let with = imp["max_abs_error_with_failure"].as_f64().unwrap();
@@ -137,6 +141,8 @@ fn mission_beyond_the_thrust_limits_is_refused_before_the_run() {
     let s = scenario("paper-trajectory-s1-limits.toml");
     let e = run_scenario(&s, &RunOptions::default()).unwrap_err().to_string();
     assert!(e.contains("X (surge) needs 780.5") && e.contains("477.3") && e.contains("--allow-infeasible"), "{e}");
+    // the joint check (all six DOFs at once through the constrained allocation) agrees
+    assert!(e.contains("cannot produce the whole demand at once") && e.contains("Z (heave)"), "{e}");
     let out = run_scenario(&s, &RunOptions { allow_infeasible: true, perturbation: None }).unwrap();
     assert_eq!(out.requirements_pass, Some(false));
 }

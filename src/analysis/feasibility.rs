@@ -4,9 +4,13 @@
 //! Along the mission (zero roll and pitch, heading `psi_d`) the body must produce
 //! `tau_req = M nu_dot_d + C(nu_d) nu_d + D(nu_d) nu_d + g(eta_d)` (body axes). Each DOF's demand is
 //! compared with the range that DOF can get with the others held at zero
-//! ([`crate::propulsion::Propulsion::attainable`]). A demand outside the range is a certain
-//! violation for exact tracking; the closed loop may still stay within tolerance when the excess
-//! is short, which the run itself then shows. (The guidance module's own check,
+//! ([`crate::propulsion::Propulsion::attainable`]), and the whole demand (all six DOFs at once,
+//! which share thrusters) is handed to the constrained allocation with the scenario's weights and
+//! thruster failures: what it cannot produce is reported with its time. The current is included
+//! (drag on the water-relative velocity). Limits are the bollard (J = 0) limits, so a pass is
+//! necessary, not sufficient: thrust falls with the advance ratio. A demand outside the range is a
+//! certain violation for exact tracking; the closed loop may still stay within tolerance when the
+//! excess is short, which the run itself then shows. (The guidance module's own check,
 //! [`crate::guidance::feasibility`], uses the inertial term alone.)
 
 use serde::Serialize;
@@ -15,7 +19,7 @@ use crate::guidance::mission::Mission;
 use crate::math::{Vector3, Vector6};
 use crate::model::dynamics::BodyModel;
 use crate::model::kinematics::rzyx;
-use crate::propulsion::DofRange;
+use crate::propulsion::{Allocator, DofRange};
 
 /// DOF labels `X ... N`.
 pub const DOF_LABELS: [&str; 6] = ["X (surge)", "Y (sway)", "Z (heave)", "K (roll)", "M (pitch)", "N (yaw)"];
@@ -41,13 +45,29 @@ pub struct DofDemand {
     pub utilisation: f64,
 }
 
+/// The worst instant at which the thrusters cannot produce the whole demand at once.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct JointShortfall {
+    /// Time, s.
+    pub time: f64,
+    /// The demand `[X, Y, Z, K, M, N]` then, N and N m.
+    pub required: [f64; 6],
+    /// What the constrained allocation could not produce, N and N m.
+    pub unachieved: [f64; 6],
+}
+
 /// Feasibility of a mission.
 #[derive(Debug, Clone, Serialize, PartialEq)]
 pub struct MissionFeasibility {
     /// Per DOF.
     pub dofs: Vec<DofDemand>,
-    /// `true` when every demand lies within the attainable range.
+    /// The worst joint shortfall (more than 1 N and 1% of the demand), if any.
+    pub joint_shortfall: Option<JointShortfall>,
+    /// `true` when every demand lies within the attainable range and the whole demand can be
+    /// allocated at every sample.
     pub feasible: bool,
+    /// With the scenario's thruster failures: the worst joint shortfall after them (informative).
+    pub after_failures: Option<JointShortfall>,
 }
 
 impl MissionFeasibility {
@@ -70,17 +90,30 @@ impl MissionFeasibility {
                     d.utilisation * 100.0
                 )
             })
+            .chain(self.joint_shortfall.iter().map(|j| {
+                let k = (0..6).max_by(|a, b| j.unachieved[*a].abs().total_cmp(&j.unachieved[*b].abs())).unwrap_or(0);
+                format!(
+                    "at t = {:.2} s the thrusters cannot produce the whole demand at once: {:.1} short in {} (of {:.1} demanded)",
+                    j.time, j.unachieved[k], DOF_LABELS[k], j.required[k]
+                )
+            }))
             .collect()
     }
 }
 
-/// Check `mission` for `model` against `attainable`, sampling every `dt` s.
+/// Check `mission` for `model` against `attainable` and, when given, the whole demand against an
+/// allocator (constrained, with the scenario's failures), sampling every `dt` s in a constant
+/// NED current.
 pub fn mission_feasibility(
     mission: &Mission,
     model: &BodyModel,
     attainable: &[DofRange; 6],
+    mut allocator: Option<(&mut Allocator, usize)>,
+    current_ned: &Vector3,
     dt: f64,
 ) -> MissionFeasibility {
+    let mut f = vec![0.0; allocator.as_ref().map(|a| a.1).unwrap_or(0)];
+    let mut worst: Option<(f64, JointShortfall)> = None;
     let mut sampler = mission.sampler();
     let (t0, t1) = (mission.start_time(), mission.end_time());
     let steps = ((t1 - t0) / dt).ceil().max(1.0) as usize;
@@ -98,7 +131,20 @@ pub fn mission_feasibility(
         let nu = Vector6::new(v.x, v.y, v.z, 0.0, 0.0, d.vel[3]);
         let nu_dot = Vector6::new(a.x, a.y, a.z, 0.0, 0.0, d.acc[3]);
         let eta = Vector6::new(d.pos[0], d.pos[1], d.pos[2], 0.0, 0.0, psi);
-        let tau = model.mass_matrix() * nu_dot + model.passive_forces(&eta, &nu, &Vector3::zeros());
+        let tau = model.mass_matrix() * nu_dot + model.passive_forces(&eta, &nu, current_ned);
+        if let Some((alloc, _)) = allocator.as_mut() {
+            // an allocation error here is a failure that loses a DOF: the run reports it itself
+            if let Ok(rep) = alloc.allocate(t, &tau, &mut f) {
+                let short = rep.unachieved.norm();
+                let rel = short / tau.norm().max(1e-9);
+                if short > 1.0 && rel > 0.01 && worst.as_ref().is_none_or(|(w, _)| rel > *w) {
+                    worst = Some((
+                        rel,
+                        JointShortfall { time: t, required: tau.into(), unachieved: rep.unachieved.into() },
+                    ));
+                }
+            }
+        }
         for i in 0..6 {
             if tau[i] > maxv[i].0 {
                 maxv[i] = (tau[i], t);
@@ -132,5 +178,6 @@ pub fn mission_feasibility(
             }
         })
         .collect();
-    MissionFeasibility { dofs, feasible }
+    let joint_shortfall = worst.map(|w| w.1);
+    MissionFeasibility { dofs, feasible: feasible && joint_shortfall.is_none(), joint_shortfall, after_failures: None }
 }

@@ -64,6 +64,15 @@ pub fn execute(a: &ValidateArgs) -> Result<()> {
                 );
             }
         }
+        if let Some(j) = &f.after_failures {
+            let k = (0..6).max_by(|a, b| j.unachieved[*a].abs().total_cmp(&j.unachieved[*b].abs())).unwrap_or(0);
+            println!(
+                "  after the scheduled thruster failures: at t = {:.2} s the thrusters are {:.1} short in {} (the run shows what the loop makes of it)",
+                j.time,
+                j.unachieved[k],
+                crate::analysis::feasibility::DOF_LABELS[k],
+            );
+        }
         if !f.feasible {
             return Err(Error::Refused(format!(
                 "{}: the mission cannot be flown with these thrusters: {}",

@@ -38,9 +38,26 @@ pub struct RunOutcome {
 }
 
 /// The feasibility of the scenario's mission for its nominal model and thrusters, if it has both.
+///
+/// The verdict is for the intact thrusters; with scheduled failures, the shortfall after them is
+/// reported in `after_failures` (informative: a failure scenario asks what the loop makes of it).
 pub fn feasibility(s: &Scenario) -> Option<MissionFeasibility> {
     let (m, p) = (s.mission.as_ref()?, s.propulsion.as_ref()?);
-    Some(mission_feasibility(m, s.body.model(), &p.attainable(), s.dt))
+    let constrained = |failures| crate::propulsion::AllocationConfig {
+        method: crate::propulsion::AllocationMethod::Constrained,
+        failures,
+        ..s.allocation.clone()
+    };
+    let run = |cfg: crate::propulsion::AllocationConfig| {
+        let mut alloc = p.allocator(&cfg).ok();
+        let a = alloc.as_mut().map(|a| (a, p.len()));
+        mission_feasibility(m, s.body.model(), &p.attainable(), a, &s.current_ned, s.dt)
+    };
+    let mut f = run(constrained(Vec::new()));
+    if !s.allocation.failures.is_empty() {
+        f.after_failures = run(constrained(s.allocation.failures.clone())).joint_shortfall;
+    }
+    Some(f)
 }
 
 fn header(s: &Scenario) -> serde_json::Map<String, Value> {
