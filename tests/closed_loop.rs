@@ -129,7 +129,9 @@ fn setpoint_run_reports_settling_and_the_bang_bang_bound() {
     assert_eq!(x["axis"], "x");
     let settle = x["settling_time"].as_f64().unwrap();
     assert!(bb > 5.0 && bb < 20.0, "bang-bang {bb} s");
-    assert!(settle > 0.7 * bb, "settling {settle} s vs bound {bb} s");
+    let entry = out.summary["bang_bang_surge"]["band_entry_time"].as_f64().unwrap();
+    assert!(entry < bb, "entering the band comes before stopping at the target");
+    assert!(settle >= entry && settle < 1.3 * entry, "settling {settle} s vs the bound {entry} s");
     assert!((out.summary["final"]["x"].as_f64().unwrap() - 10.0).abs() < 0.05);
     // with the constrained allocation the same step keeps the body level and the arms within rating
     let imp = run_scenario(&scenario("improved-setpoint.toml"), &RunOptions::default()).unwrap();

@@ -29,6 +29,9 @@ pub struct MetricsInput<'a> {
     pub attitude_limit_deg: f64,
     /// Step, s.
     pub dt: f64,
+    /// Saturated fraction per thruster counted in the loop (shaft speed or allocated force at a
+    /// limit); `None`: estimated from the recorded thrust against the bollard limits.
+    pub saturation: Option<&'a [f64]>,
 }
 
 /// Metrics and requirements of a recorded closed-loop run: `(metrics, requirements, all_pass)`.
@@ -39,7 +42,13 @@ pub fn closed_loop_metrics(m: &MetricsInput) -> (Value, Value, bool) {
     let thrusters: Vec<_> = names
         .iter()
         .enumerate()
-        .map(|(i, n)| thruster_metrics(m.series, n, m.propulsion.f_min()[i], m.propulsion.f_max()[i]))
+        .map(|(i, n)| {
+            let mut t = thruster_metrics(m.series, n, m.propulsion.f_min()[i], m.propulsion.f_max()[i]);
+            if let Some(f) = m.saturation.and_then(|s| s.get(i)) {
+                t.saturated_fraction = *f;
+            }
+            t
+        })
         .collect();
     let conns: Vec<_> =
         m.connections.iter().map(|c| connection_metrics(m.series, &c.name, c.rated_force, c.rated_moment)).collect();

@@ -102,6 +102,9 @@ pub struct ClosedLoopResult {
     pub max_abs_error: [f64; 4],
     /// Events (thruster failures).
     pub events: Vec<RunEvent>,
+    /// Per thruster, the fraction of steps it was saturated: shaft speed at `n_max` (which
+    /// catches the thrust lost at speed) or its allocated force at a limit.
+    pub saturated_fraction: Vec<f64>,
 }
 
 impl ClosedLoop<'_> {
@@ -166,6 +169,8 @@ impl ClosedLoop<'_> {
         let mut tau_d = Vector6::zeros();
         let mut max_e = [0.0f64; 4];
         let mut events = Vec::new();
+        let (f_min, f_max) = (self.propulsion.f_min().to_vec(), self.propulsion.f_max().to_vec());
+        let mut sat_count = vec![0usize; n];
         let mut failed_before = vec![false; n];
         let mut plant_failed = vec![false; n];
         for k in 0..=self.steps {
@@ -237,6 +242,13 @@ impl ClosedLoop<'_> {
                 }
             }
             let tau = self.propulsion.wrench(&f);
+            for (i, th) in self.propulsion.thrusters().iter().enumerate() {
+                let n_sat = motors.shaft_speeds()[i].abs() >= 0.999 * th.model.max_shaft_speed;
+                let f_sat = f_cmd[i] >= f_max[i] * (1.0 - 1e-9) || f_cmd[i] <= f_min[i] * (1.0 - 1e-9);
+                if !plant_failed[i] && (n_sat || (f_sat && f_cmd[i] != 0.0)) {
+                    sat_count[i] += 1;
+                }
+            }
             if record {
                 self.record(
                     &mut row,
@@ -258,7 +270,8 @@ impl ClosedLoop<'_> {
             }
             x = step_body(self.plant, &x, &tau, &self.current_ned, t, self.dt, &bounds)?;
         }
-        Ok(ClosedLoopResult { series, final_state: x, max_abs_error: max_e, events })
+        let saturated_fraction = sat_count.iter().map(|c| *c as f64 / (self.steps + 1) as f64).collect();
+        Ok(ClosedLoopResult { series, final_state: x, max_abs_error: max_e, events, saturated_fraction })
     }
 
     #[allow(clippy::too_many_arguments)]

@@ -3,7 +3,7 @@
 
 use serde_json::{Value, json};
 
-use crate::analysis::bang_bang::bang_bang_time;
+use crate::analysis::bang_bang::bang_bang_with_band;
 use crate::analysis::feasibility::{MissionFeasibility, mission_feasibility};
 use crate::analysis::summary::{MetricsInput, closed_loop_metrics};
 use crate::error::{Error, Result};
@@ -113,13 +113,15 @@ pub fn run_scenario(s: &Scenario, opts: &RunOptions) -> Result<RunOutcome> {
                 let att = prop.attainable();
                 let d = cfg.setpoint[0] - s.initial[0];
                 let (fmax, fmin) = if d >= 0.0 { (att[0].max, att[0].min) } else { (-att[0].min, -att[0].max) };
-                let bb = bang_bang_time(
+                // heading 0 assumed: the earth-x step is a body-surge step (as in the set-point scenarios)
+                let bb = bang_bang_with_band(
                     m.mass_matrix()[(0, 0)],
                     m.hydro.linear_damping[(0, 0)],
                     m.hydro.quadratic_damping[(0, 0)],
                     fmax,
                     fmin,
                     d.abs(),
+                    cfg.tolerance * d.abs(),
                 );
                 summary.insert("bang_bang_surge".into(), json!(bb));
             }
@@ -137,6 +139,7 @@ pub fn run_scenario(s: &Scenario, opts: &RunOptions) -> Result<RunOutcome> {
                 connections: &connections,
                 attitude_limit_deg: cfg.attitude_limit_deg,
                 dt: s.dt,
+                saturation: Some(&result.saturated_fraction),
             });
             summary.insert("mode".into(), json!("closed_loop"));
             summary.insert("reference".into(), json!(cfg.reference));
