@@ -46,6 +46,18 @@ fn paper_trajectory_meets_all_three_requirements() {
     for c in ["x_d", "e_z", "tol_x", "X", "Z_d", "V1.lat", "V2.axial_stbd", "V1.x", "V2.psi", "arm1.Fz", "arm2.My"] {
         assert!(out.series.index(c).is_some(), "missing column {c}");
     }
+    // each vehicle's own thrust wrench (its axes, about its origin) adds up to the applied tau:
+    // V1 is turned 180 deg about z, so its x and y axes are O's -x and -y
+    let col = |c: &str| out.series.column(c).unwrap();
+    let (x, v1, v2) = (col("X"), col("V1.tau_X"), col("V2.tau_X"));
+    let (z, v1z, v2z) = (col("Z"), col("V1.tau_Z"), col("V2.tau_Z"));
+    for i in [500, 1500, 2500] {
+        assert!((x[i] - (v2[i] - v1[i])).abs() < 1e-9 * x[i].abs().max(1.0), "row {i}");
+        assert!((z[i] - (v2z[i] + v1z[i])).abs() < 1e-9 * z[i].abs().max(1.0), "row {i}");
+    }
+    // the turned vehicle moves backwards in its own axes while the body advances
+    let (u, u1) = (col("u"), col("V1.u"));
+    assert!(u[1500] > 0.3 && (u1[1500] + u[1500]).abs() < 1e-9);
 }
 
 #[test]

@@ -12,8 +12,9 @@
 use crate::control::{Controller, Desired};
 use crate::error::Error;
 use crate::guidance::mission::Mission;
+use crate::math::rotation6;
 use crate::math::{Vector3, Vector6, Vector12};
-use crate::model::connection::{Connection, PartDynamics, connection_load};
+use crate::model::connection::{Connection, PartDynamics, connection_load, wrench_about};
 use crate::model::dynamics::BodyModel;
 use crate::model::kinematics::rzyx;
 use crate::model::member_state::member_state;
@@ -23,6 +24,14 @@ use crate::propulsion::{Allocator, Propulsion, ThrusterState};
 use crate::scenario::ThrustMap;
 use crate::sim::open_loop::{STATE_COLUMNS, TAU_COLUMNS};
 use crate::sim::step::{DivergenceBounds, step_body};
+
+/// Per-vehicle columns: pose in NED (`x ... psi`), velocity and acceleration in the vehicle's own
+/// axes (`u ... r`, `u_dot ... r_dot`), and the wrench of its own thrusters in its own axes about
+/// its own origin (`tau_X ... tau_N`).
+pub const VEHICLE_COLUMNS: [&str; 24] = [
+    "x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r", "u_dot", "v_dot", "w_dot", "p_dot", "q_dot",
+    "r_dot", "tau_X", "tau_Y", "tau_Z", "tau_K", "tau_M", "tau_N",
+];
 
 /// What the controller tracks.
 #[derive(Debug, Clone, Copy)]
@@ -124,7 +133,7 @@ impl ClosedLoop<'_> {
         c.extend(TAU_COLUMNS.iter().map(|s| format!("{s}_d")));
         c.extend(self.propulsion.names());
         for v in &self.vehicles {
-            for k in ["x", "y", "z", "phi", "theta", "psi"] {
+            for k in VEHICLE_COLUMNS {
                 c.push(format!("{}.{k}", v.name));
             }
         }
@@ -309,22 +318,27 @@ impl ClosedLoop<'_> {
         tau_d.iter().for_each(|v| put(*v));
         f.iter().for_each(|v| put(*v));
         let nu_dot = self.plant.nu_dot(&eta, &nu, tau, &self.current_ned);
-        for v in &self.vehicles {
+        let m = self.propulsion.matrix();
+        for (vt, v) in vehicle_thrust.iter_mut().zip(&self.vehicles) {
+            *vt = Vector6::zeros();
+            for &j in &v.thrusters {
+                for r in 0..6 {
+                    vt[r] += m[(r, j)] * f[j];
+                }
+            }
+        }
+        for (v, vt) in self.vehicles.iter().zip(vehicle_thrust.iter()) {
             let s = member_state(&v.pose, &eta, &nu, &nu_dot);
             s.eta.iter().for_each(|q| put(*q));
+            s.nu.iter().for_each(|q| put(*q));
+            s.acceleration.iter().for_each(|q| put(*q));
+            // own thrust wrench: about the vehicle origin, in its axes
+            let w = rotation6(&v.pose.rotation).transpose() * wrench_about(vt, &v.pose.position);
+            w.iter().for_each(|q| put(*q));
         }
         if !self.connections.is_empty() {
             for (w, p) in part_w.iter_mut().zip(part_dyn) {
                 *w = p.wrench(&eta, &nu, &nu_dot, &self.current_ned);
-            }
-            let m = self.propulsion.matrix();
-            for (vt, v) in vehicle_thrust.iter_mut().zip(&self.vehicles) {
-                *vt = Vector6::zeros();
-                for &j in &v.thrusters {
-                    for r in 0..6 {
-                        vt[r] += m[(r, j)] * f[j];
-                    }
-                }
             }
             for c in &self.connections {
                 let load = connection_load(c, part_w, vehicle_thrust);
