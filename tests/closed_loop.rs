@@ -221,3 +221,29 @@ fn setpoint_with_the_papers_allocation_loses_depth_and_fails() {
     assert_eq!(r["tracking_within_5pct"]["z"]["pass"], Value::Bool(false), "{r:#}");
     assert!(r["attitude_stable"]["max_abs_pitch_deg"].as_f64().unwrap() > 20.0);
 }
+
+#[test]
+fn gain_sweep_backs_the_chosen_natural_frequency() {
+    // the paper scenario's gains come from kp = M w^2, kd = 1.8 M w, ki = kp w / 8 with the axis
+    // masses of `hauv body`; w = 1 rad/s misses the 0.20 m band in x, w = 2.5 (chosen) keeps
+    // both axes inside half of their bands
+    let base = scenario("paper-trajectory.toml");
+    let m = base.body.model().mass_matrix().diagonal();
+    let mut errors = Vec::new();
+    for w in [1.0, 2.0, 2.5, 3.0] {
+        let mut s = base.clone();
+        if let hauv::scenario::Control::ClosedLoop(c) = &mut s.control {
+            for (g, mass) in [(&mut c.gains.x, m[0]), (&mut c.gains.y, m[1]), (&mut c.gains.z, m[2]), (&mut c.gains.psi, m[5])] {
+                g.kp = mass * w * w;
+                g.kd = 1.8 * mass * w;
+                g.ki = g.kp * w / 8.0;
+            }
+        }
+        let out = run_scenario(&s, &RunOptions::default()).unwrap();
+        errors.push((w, axis_error(&out.summary, "x"), axis_error(&out.summary, "z")));
+    }
+    assert!(errors[0].1 > 0.2, "{errors:?}");
+    assert!(errors.windows(2).all(|p| p[1].1 < p[0].1), "{errors:?}");
+    let chosen = errors[2];
+    assert!(chosen.1 < 0.1 && chosen.2 < 0.05, "{errors:?}");
+}
