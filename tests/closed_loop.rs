@@ -233,7 +233,9 @@ fn gain_sweep_backs_the_chosen_natural_frequency() {
     for w in [1.0, 2.0, 2.5, 3.0] {
         let mut s = base.clone();
         if let hauv::scenario::Control::ClosedLoop(c) = &mut s.control {
-            for (g, mass) in [(&mut c.gains.x, m[0]), (&mut c.gains.y, m[1]), (&mut c.gains.z, m[2]), (&mut c.gains.psi, m[5])] {
+            for (g, mass) in
+                [(&mut c.gains.x, m[0]), (&mut c.gains.y, m[1]), (&mut c.gains.z, m[2]), (&mut c.gains.psi, m[5])]
+            {
                 g.kp = mass * w * w;
                 g.kd = 1.8 * mass * w;
                 g.ki = g.kp * w / 8.0;
