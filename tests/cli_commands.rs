@@ -94,3 +94,19 @@ fn every_command_has_help_with_an_example() {
         assert!(out.contains("Example"), "`hauv {c} --help` has no example:\n{out}");
     }
 }
+
+#[test]
+fn a_closed_pipe_is_not_a_panic() {
+    // `hauv body --json | head -1`: the reader goes away; the program must not panic (status 101)
+    for args in [vec!["body", "--json"], vec!["allocation", "--json"]] {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_hauv"))
+            .args(&args)
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        drop(child.stdout.take());
+        let status = child.wait().unwrap();
+        assert_ne!(status.code(), Some(101), "{args:?} panicked on a closed pipe");
+    }
+}

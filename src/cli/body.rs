@@ -110,9 +110,9 @@ pub fn body_text(s: &Scenario) -> String {
 pub fn execute(args: &BodyArgs) -> Result<()> {
     let s = scenario::load_or_default(args.scenario.as_deref())?;
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&body_json(&s)).unwrap_or_default());
+        crate::outln!("{}", serde_json::to_string_pretty(&body_json(&s)).unwrap_or_default());
     } else {
-        print!("{}", body_text(&s));
+        crate::out!("{}", body_text(&s));
     }
     Ok(())
 }

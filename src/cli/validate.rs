@@ -20,10 +20,10 @@ pub struct ValidateArgs {
 pub fn execute(a: &ValidateArgs) -> Result<()> {
     let s = scenario::load(&a.scenario)?;
     let m = s.body.model();
-    println!("{}: valid scenario `{}`", a.scenario.display(), s.name);
-    println!("  simulation: {} s in {} steps of {} s", s.duration, s.steps(), s.dt);
+    crate::outln!("{}: valid scenario `{}`", a.scenario.display(), s.name);
+    crate::outln!("  simulation: {} s in {} steps of {} s", s.duration, s.steps(), s.dt);
     match &s.body {
-        Body::Composed { body, file, .. } => println!(
+        Body::Composed { body, file, .. } => crate::outln!(
             "  body: composed from {} parts in {} ({:?} couplings), mass {:.2} kg, W - B {:+.2} N",
             body.parts.len(),
             file.display(),
@@ -31,16 +31,18 @@ pub fn execute(a: &ValidateArgs) -> Result<()> {
             m.mass,
             m.weight - m.buoyancy
         ),
-        Body::Explicit(_) => println!("  body: explicit, mass {:.2} kg, W - B {:+.2} N", m.mass, m.weight - m.buoyancy),
+        Body::Explicit(_) => {
+            crate::outln!("  body: explicit, mass {:.2} kg, W - B {:+.2} N", m.mass, m.weight - m.buoyancy)
+        }
     }
     if let Some(p) = &s.propulsion {
         let att = p.attainable();
-        println!("  thrusters: {} ({}), T_a rank {}", p.len(), p.names().join(", "), p.rank());
+        crate::outln!("  thrusters: {} ({}), T_a rank {}", p.len(), p.names().join(", "), p.rank());
         let labels = ["X", "Y", "Z", "K", "M", "N"];
         let ranges: Vec<String> =
             att.iter().zip(labels).map(|(r, l)| format!("{l} [{:.0}, {:.0}]", r.min, r.max)).collect();
-        println!("  attainable wrench (N, N m): {}", ranges.join(", "));
-        println!("  allocation: {:?}, {} failure(s) scheduled", s.allocation.method, s.allocation.failures.len());
+        crate::outln!("  attainable wrench (N, N m): {}", ranges.join(", "));
+        crate::outln!("  allocation: {:?}, {} failure(s) scheduled", s.allocation.method, s.allocation.failures.len());
     }
     let control = match &s.control {
         Control::OpenLoop { .. } => "open loop, constant tau".to_string(),
@@ -49,11 +51,11 @@ pub fn execute(a: &ValidateArgs) -> Result<()> {
             format!("closed loop, {:?} reference, controller every {} step(s)", c.reference, c.ctrl_every)
         }
     };
-    println!("  control: {control}");
+    crate::outln!("  control: {control}");
     if let Some(f) = feasibility(&s) {
         for d in &f.dofs {
             if d.utilisation > 0.0 {
-                println!(
+                crate::outln!(
                     "  mission needs {}: [{:.1}, {:.1}] of [{:.1}, {:.1}] ({:.0}% of capacity)",
                     d.dof,
                     d.min_required,
@@ -66,7 +68,7 @@ pub fn execute(a: &ValidateArgs) -> Result<()> {
         }
         if let Some(j) = &f.after_failures {
             let k = (0..6).max_by(|a, b| j.unachieved[*a].abs().total_cmp(&j.unachieved[*b].abs())).unwrap_or(0);
-            println!(
+            crate::outln!(
                 "  after the scheduled thruster failures: at t = {:.2} s the thrusters are {:.1} short in {} (the run shows what the loop makes of it)",
                 j.time,
                 j.unachieved[k],
@@ -80,7 +82,7 @@ pub fn execute(a: &ValidateArgs) -> Result<()> {
                 f.violations().join("; ")
             )));
         }
-        println!("  mission: feasible");
+        crate::outln!("  mission: feasible");
     }
     Ok(())
 }
