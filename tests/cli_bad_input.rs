@@ -169,6 +169,16 @@ fn catalogue() -> Vec<Case> {
             "infeasible mission",
         ),
         run(
+            replace(s, "duration = 10.0\nposition = [4.0, 0.0, 2.0]", "duration = 0.001\nposition = [4.0, 0.0, 2.0]"),
+            vec!["s.toml", "trajectory.waypoints", "shorter than the step"],
+            "waypoint interval below dt",
+        ),
+        run(
+            replace(s, "duration = 40.0", "duration = 1e12"),
+            vec!["s.toml", "simulation.duration", "steps"],
+            "run too long",
+        ),
+        run(
             replace(s, "method = \"pseudo_inverse\"", "method = \"magic\""),
             vec!["s.toml", "method", "magic"],
             "unknown allocation method",

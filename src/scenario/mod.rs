@@ -391,6 +391,16 @@ fn parse(path: &Path, text: &str, origin: Origin) -> Result<Scenario, ConfigErro
         Some(m) => Some(m.build().map_err(|e| c.error("trajectory", e.to_string()))?),
         None => None,
     };
+    if let Some(m) = &mission {
+        // the controller samples the mission every dt: a shorter piece would go unseen
+        let times = m.trajectory().times();
+        if let Some(i) = (1..times.len()).find(|&i| times[i] - times[i - 1] < dt * (1.0 - 1e-9)) {
+            return Err(c.error(
+                "trajectory.waypoints",
+                format!("the interval from {} s to {} s is shorter than the step dt = {dt} s", times[i - 1], times[i]),
+            ));
+        }
+    }
     let eta0 = match (raw.initial.eta, &raw.trajectory) {
         (Some(e), _) => e,
         (None, Some(m)) => [m.start[0], m.start[1], m.start[2], 0.0, 0.0, m.start[3]],
