@@ -10,20 +10,9 @@ use hauv::guidance::paper_system::{PaperSystem, Scaling, Solver, solve_paper};
 use hauv::guidance::spline::check_query;
 use hauv::guidance::{GuidanceError, Mission, PiecewisePoly, Trajectory, minsnap};
 
-/// Small deterministic generator (xorshift64*), uniform in [0, 1).
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        (self.0.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn normal(&mut self) -> f64 {
-        let (u, v) = (self.next().max(1e-300), self.next());
-        (-2.0 * u.ln()).sqrt() * (std::f64::consts::TAU * v).cos()
-    }
-}
+#[path = "common/rng.rs"]
+mod rng;
+use rng::Rng;
 
 fn random_case(n: usize, dt: f64, nonuniform: bool, seed: u64) -> (Vec<f64>, Vec<f64>) {
     let mut rng = Rng(seed);

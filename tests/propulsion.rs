@@ -14,19 +14,9 @@ use hauv::propulsion::{
     ThrustModel, Thruster, ThrusterCommandConfig,
 };
 
-/// Tiny deterministic PRNG (xorshift64*), uniform in [0, 1).
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        (self.0.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn range(&mut self, a: f64, b: f64) -> f64 {
-        a + (b - a) * self.next()
-    }
-}
+#[path = "common/rng.rs"]
+mod rng;
+use rng::Rng;
 
 /// The two-Minerva layout with the thrusters as found in the source (n_max = 20 rev/s); the
 /// default scenario raises n_max for the paper's mission.

@@ -153,6 +153,26 @@ impl PiecewisePoly {
         Ok(self.eval(t))
     }
 
+    /// The piece containing `t` (right-continuous, clamped), searched from piece `from`: walks
+    /// forward a few pieces (sequential sampling costs O(1)), binary search for jumps.
+    #[inline]
+    pub fn seek_from(&self, from: usize, t: f64) -> usize {
+        let m = self.coeffs.len();
+        let mut i = from.min(m - 1);
+        if t < self.times[i] {
+            return self.locate(t);
+        }
+        let mut steps = 0;
+        while i + 1 < m && t >= self.times[i + 1] {
+            i += 1;
+            steps += 1;
+            if steps > 8 {
+                return self.locate(t);
+            }
+        }
+        i
+    }
+
     /// A sequential cursor over this polynomial (see [`Cursor`]).
     pub fn cursor(&self) -> Cursor<'_> {
         Cursor { poly: self, idx: 0 }
@@ -211,25 +231,8 @@ impl Cursor<'_> {
     /// Moves to the piece containing `t` (right-continuous, clamped) and returns its index.
     #[inline]
     pub fn seek(&mut self, t: f64) -> usize {
-        let times = &self.poly.times;
-        let m = self.poly.coeffs.len();
-        let mut i = self.idx;
-        if t < times[i] {
-            i = self.poly.locate(t);
-        } else {
-            // walk forward a few pieces, then give up and binary-search
-            let mut steps = 0;
-            while i + 1 < m && t >= times[i + 1] {
-                i += 1;
-                steps += 1;
-                if steps > 8 {
-                    i = self.poly.locate(t);
-                    break;
-                }
-            }
-        }
-        self.idx = i;
-        i
+        self.idx = self.poly.seek_from(self.idx, t);
+        self.idx
     }
 
     /// Derivatives 0..=6 at `t` (s); see [`PiecewisePoly::eval`].

@@ -114,25 +114,8 @@ impl Sampler<'_> {
     /// Piece index containing `t` (right-continuous, clamped), walking from the last one.
     #[inline]
     pub fn seek(&mut self, t: f64) -> usize {
-        let p = &self.traj.axes[0];
-        let times = p.times();
-        let m = p.pieces();
-        let mut i = self.idx.min(m - 1);
-        if t < times[i] {
-            i = p.locate(t);
-        } else {
-            let mut steps = 0;
-            while i + 1 < m && t >= times[i + 1] {
-                i += 1;
-                steps += 1;
-                if steps > 8 {
-                    i = p.locate(t);
-                    break;
-                }
-            }
-        }
-        self.idx = i;
-        i
+        self.idx = self.traj.axes[0].seek_from(self.idx, t);
+        self.idx
     }
 
     /// Derivatives 0..=6 of axis `a` at `t` (s) (see [`Self::seek`]).

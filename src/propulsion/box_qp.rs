@@ -105,6 +105,22 @@ impl BoxQp {
         self.state.iter().filter(|s| **s == 1 || **s == -1).count()
     }
 
+    /// The reduced system on the free set, `H_FF y = c_F - H_FB x_B`, into `rhs[..m]`; `false`
+    /// when `H_FF` is not positive definite.
+    fn solve_free(&mut self, c: &[f64], m: usize) -> bool {
+        let n = self.n;
+        for (a, &i) in self.free.iter().enumerate() {
+            let mut r = c[i];
+            for j in 0..n {
+                if self.state[j] != 0 {
+                    r -= self.h[i * n + j] * self.x[j];
+                }
+            }
+            self.rhs[a] = r;
+        }
+        self.factor_and_solve(m)
+    }
+
     /// Solve for linear term `c` (length `n`); returns the number of iterations. The solution is
     /// in [`Self::solution`].
     pub fn solve(&mut self, c: &[f64]) -> usize {
@@ -124,16 +140,7 @@ impl BoxQp {
             }
             let m = self.free.len();
             if m > 0 {
-                for (a, &i) in self.free.iter().enumerate() {
-                    let mut r = c[i];
-                    for j in 0..n {
-                        if self.state[j] != 0 {
-                            r -= self.h[i * n + j] * self.x[j];
-                        }
-                    }
-                    self.rhs[a] = r;
-                }
-                if !self.factor_and_solve(m) {
+                if !self.solve_free(c, m) {
                     break;
                 }
                 for (a, &i) in self.free.iter().enumerate() {
@@ -200,16 +207,7 @@ impl BoxQp {
             }
             let m = self.free.len();
             if m > 0 {
-                for (a, &i) in self.free.iter().enumerate() {
-                    let mut r = c[i];
-                    for j in 0..n {
-                        if self.state[j] != 0 {
-                            r -= self.h[i * n + j] * self.x[j];
-                        }
-                    }
-                    self.rhs[a] = r;
-                }
-                if !self.factor_and_solve(m) {
+                if !self.solve_free(c, m) {
                     // Not positive definite on the free set: keep the current (feasible) point.
                     return it + 1;
                 }
