@@ -56,6 +56,9 @@ pub struct Allocator {
     tq: Vec<f64>,
     c: Vec<f64>,
     qp: BoxQp,
+    /// `K = (T^T Q T + r W)^-1 T^T Q`, row-major `n x 6`: the unconstrained minimiser `K tau_d`,
+    /// which is the constrained one whenever it lies inside the box (no QP iteration needed).
+    k_unc: Vec<f64>,
 }
 
 impl Allocator {
@@ -129,6 +132,7 @@ impl Allocator {
             tq: vec![0.0; n * 6],
             c: vec![0.0; n],
             qp: BoxQp::new(vec![0.0; n * n], vec![0.0; n], vec![0.0; n]),
+            k_unc: vec![0.0; n * 6],
         };
         a.check("with the configured thrusters")?;
         a.rebuild();
@@ -169,6 +173,17 @@ impl Allocator {
             }
             h[i * n + i] += self.regularization * self.weights[i];
         }
+        // Unconstrained minimiser map K = H^-1 T^T Q (H is positive definite: r W > 0).
+        let hm = nalgebra::DMatrix::from_row_slice(n, n, &h);
+        let tq = nalgebra::DMatrix::from_row_slice(n, 6, &self.tq);
+        self.k_unc = match nalgebra::Cholesky::new(hm) {
+            Some(ch) => {
+                let k = ch.solve(&tq);
+                (0..n).flat_map(|i| (0..6).map(move |j| (i, j))).map(|(i, j)| k[(i, j)]).collect()
+            }
+            // not positive definite (r = 0 with a rank-deficient T): always run the QP
+            None => vec![f64::NAN; n * 6],
+        };
         let lo: Vec<f64> = (0..n).map(|i| if self.failed[i] { 0.0 } else { self.f_min[i] }).collect();
         let hi: Vec<f64> = (0..n).map(|i| if self.failed[i] { 0.0 } else { self.f_max[i] }).collect();
         self.qp = BoxQp::new(h, lo, hi);
@@ -247,16 +262,32 @@ impl Allocator {
                 }
             }
             AllocationMethod::Constrained => {
-                for i in 0..n {
+                // The unconstrained minimiser, if inside the box, is the answer (exactly).
+                let mut inside = true;
+                for (i, f) in f_out.iter_mut().enumerate() {
                     let mut s = 0.0;
                     for k in 0..6 {
-                        s += self.tq[i * 6 + k] * tau_d[k];
+                        s += self.k_unc[i * 6 + k] * tau_d[k];
                     }
-                    self.c[i] = s;
+                    let (lo, hi) = if self.failed[i] { (0.0, 0.0) } else { (self.f_min[i], self.f_max[i]) };
+                    if self.failed[i] {
+                        s = 0.0;
+                    }
+                    inside &= s.is_finite() && s >= lo && s <= hi;
+                    *f = s;
                 }
-                iterations = self.qp.solve(&self.c);
-                f_out.copy_from_slice(self.qp.solution());
-                saturated = self.qp.active_bounds();
+                if !inside {
+                    for i in 0..n {
+                        let mut s = 0.0;
+                        for k in 0..6 {
+                            s += self.tq[i * 6 + k] * tau_d[k];
+                        }
+                        self.c[i] = s;
+                    }
+                    iterations = self.qp.solve(&self.c);
+                    f_out.copy_from_slice(self.qp.solution());
+                    saturated = self.qp.active_bounds();
+                }
             }
         }
         let mut unachieved = *tau_d;
