@@ -77,9 +77,12 @@ pub fn wrap_to_pi(a: f64) -> f64 {
     w
 }
 
-/// Rotation matrix from zyx Euler angles in degrees (for poses in parameter files).
+/// Rotation matrix from zyx Euler angles in degrees (for poses in parameter files). Entries
+/// within 1e-15 of zero are set to zero, so that quarter turns (180 deg: `sin(pi) = 1.2e-16`)
+/// give exact permutation matrices and no round-off couplings in the composed matrices.
 pub fn rotation_from_rpy_deg(rpy_deg: [f64; 3]) -> Matrix3 {
     rzyx(rpy_deg[0].to_radians(), rpy_deg[1].to_radians(), rpy_deg[2].to_radians())
+        .map(|x| if x.abs() < 1e-15 { 0.0 } else { x })
 }
 
 #[cfg(test)]

@@ -110,13 +110,26 @@ pub fn render_report(input: &ReportInput) -> String {
     h.push_str("<h2 id=\"metrics\">Metrics</h2>\n");
     match input.summary.get("metrics") {
         Some(Value::Object(m)) if !m.is_empty() => {
-            h.push_str("<table>\n<tr><th>metric</th><th>value</th></tr>\n");
+            // Lists of records (per axis, per thruster, per arm) as their own tables; the rest
+            // as dotted key / value rows.
             let mut rows = Vec::new();
-            flatten("", &Value::Object(m.clone()), &mut rows);
-            for (k, v) in rows {
-                let _ = writeln!(h, "<tr><td>{}</td><td class=\"num\">{}</td></tr>", e(&k), e(&v));
+            let mut lists = Vec::new();
+            for (k, v) in m {
+                match v {
+                    Value::Array(a) if !a.is_empty() && a.iter().all(|x| x.is_object()) => lists.push((k, a)),
+                    _ => flatten(k, v, &mut rows),
+                }
             }
-            h.push_str("</table>\n");
+            if !rows.is_empty() {
+                h.push_str("<table>\n<tr><th>metric</th><th>value</th></tr>\n");
+                for (k, v) in rows {
+                    let _ = writeln!(h, "<tr><td>{}</td><td class=\"num\">{}</td></tr>", e(&k), e(&v));
+                }
+                h.push_str("</table>\n");
+            }
+            for (k, a) in lists {
+                render_records(&mut h, k, a);
+            }
         }
         _ => h.push_str("<p class=\"muted\">No metrics recorded.</p>\n"),
     }
@@ -211,6 +224,28 @@ fn badge(pass: Option<bool>) -> &'static str {
         Some(false) => "<span class=\"badge fail\">FAIL</span>",
         None => "<span class=\"badge na\">n/a</span>",
     }
+}
+
+/// A list of JSON records as a table: one row per record, one column per key (of the first).
+fn render_records(h: &mut String, title: &str, records: &[Value]) {
+    let keys: Vec<&String> = match records[0].as_object() {
+        Some(o) => o.keys().collect(),
+        None => return,
+    };
+    let _ = writeln!(h, "<h3>{}</h3>\n<table>\n<tr>", escape_html(title));
+    for k in &keys {
+        let _ = write!(h, "<th>{}</th>", escape_html(k));
+    }
+    h.push_str("</tr>\n");
+    for r in records {
+        h.push_str("<tr>");
+        for k in &keys {
+            let v = r.get(k.as_str()).map(value_text).unwrap_or_default();
+            let _ = write!(h, "<td class=\"num\">{}</td>", escape_html(&v));
+        }
+        h.push_str("</tr>\n");
+    }
+    h.push_str("</table>\n");
 }
 
 /// Flatten nested objects to dotted keys with displayable values.
