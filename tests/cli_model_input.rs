@@ -1,30 +1,15 @@
 //! Bad input to the model-level CLI (`hauv run`, `hauv body`): every case exits non-zero with
 //! one message naming the file, the key and the reason, and never panics (exit status 101).
 
-use std::path::{Path, PathBuf};
-use std::process::Command;
-
 const BASE: &str = include_str!("../scenarios/open-loop-explicit.toml");
 
-fn tmpdir(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("hauv-test-{}-{tag}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn hauv(args: &[&str], cwd: &Path) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_hauv")).args(args).current_dir(cwd).output().unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into(),
-        String::from_utf8_lossy(&out.stderr).into(),
-    )
-}
+#[path = "common/cli.rs"]
+mod cli;
+use cli::{hauv, tmp};
 
 /// Write `text` as a scenario, run `hauv body` on it, expect failure mentioning every `needle`.
 fn expect_refused(tag: &str, text: &str, needles: &[&str]) {
-    let d = tmpdir(tag);
+    let d = tmp(tag);
     let f = d.join("bad.toml");
     std::fs::write(&f, text).unwrap();
     for cmd in ["body", "run"] {
@@ -129,7 +114,7 @@ fn toml_syntax_error_names_the_line() {
 
 #[test]
 fn missing_scenario_file_is_refused() {
-    let d = tmpdir("nofile");
+    let d = tmp("nofile");
     let (code, _, err) = hauv(&["run", "does-not-exist.toml"], &d);
     assert_eq!(code, 1);
     assert!(err.contains("does-not-exist.toml") && err.contains("cannot read"), "{err}");
@@ -137,7 +122,7 @@ fn missing_scenario_file_is_refused() {
 
 #[test]
 fn missing_parameter_file_names_the_key() {
-    let d = tmpdir("noparams");
+    let d = tmp("noparams");
     let f = d.join("bad.toml");
     std::fs::write(
         &f,
@@ -155,7 +140,7 @@ fn euler_singularity_stops_with_time_and_state() {
     let t = BASE
         .replace("r_bb = [0.0, 0.0, -0.238]", "r_bb = [0.0, 0.0, 0.0]")
         .replace("tau = [100.0, 0, 0, 0, 0, 0]", "tau = [0, 0, 0, 0, 20000.0, 0]");
-    let d = tmpdir("gimbal");
+    let d = tmp("gimbal");
     let f = d.join("gimbal.toml");
     std::fs::write(&f, t).unwrap();
     let out = d.join("out");
@@ -167,7 +152,7 @@ fn euler_singularity_stops_with_time_and_state() {
 
 #[test]
 fn run_writes_results_and_refuses_to_overwrite() {
-    let d = tmpdir("run");
+    let d = tmp("run");
     let f = d.join("ok.toml");
     std::fs::write(&f, BASE).unwrap();
     let out = d.join("res");
@@ -197,7 +182,7 @@ fn run_writes_results_and_refuses_to_overwrite() {
 
 #[test]
 fn body_json_has_the_documented_keys() {
-    let d = tmpdir("bodyjson");
+    let d = tmp("bodyjson");
     let (code, out, err) = hauv(&["body", "--json"], &d);
     assert_eq!(code, 0, "{err}");
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
