@@ -30,10 +30,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     for a in &r.tracking_within_tolerance.axes {
         println!(
-            "  {:>3} {:>6}: max |e| {:.4} {} of band {:.4} -> {}",
+            "  {:>3} {:>6}: judged max |e| {:.4} {} of band {:.4} -> {}",
             a.axis.name(),
             if a.moving { "moving" } else { "hold" },
-            a.max_abs_error,
+            a.judged_max_error,
             a.axis.unit(),
             a.tolerance,
             if a.pass { "PASS" } else { "FAIL" }

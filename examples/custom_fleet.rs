@@ -169,7 +169,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         println!("  {} {name}", if pass { "PASS" } else { "FAIL" });
     }
     for a in &r.tracking_within_tolerance.axes {
-        println!("    {}: max |e| {:.4} of band {:.4}", a.axis, a.max_abs_error, a.tolerance);
+        println!("    {}: max |e| {:.4} of band {:.4}", a.axis, a.judged_max_error, a.tolerance);
     }
     for c in &r.connection_intact.connections {
         println!(

@@ -18,7 +18,7 @@ fn scenario(name: &str) -> Scenario {
 }
 
 fn axis_error(out: &Out, axis: Axis) -> f64 {
-    out.cl().requirements.tracking_within_tolerance.axis(axis).max_abs_error
+    out.cl().requirements.tracking_within_tolerance.axis(axis).judged_max_error
 }
 
 #[test]
@@ -33,7 +33,7 @@ fn paper_trajectory_meets_all_three_requirements() {
     for (axis, band) in [(Axis::X, 0.2), (Axis::Z, 0.1)] {
         let a = t.axis(axis);
         assert!((a.tolerance - band).abs() < 1e-6);
-        assert!(a.max_abs_error < band);
+        assert!(a.judged_max_error < band);
     }
     // y and psi do not move: they must hold within the hold bands (0.10 m, 5 deg)
     assert!(!t.axis(Axis::Y).moving);

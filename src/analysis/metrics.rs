@@ -137,14 +137,19 @@ pub struct AxisMetrics {
     pub travel: f64,
     /// Band half-width (`fraction x travel`, or the hold band).
     pub tolerance: f64,
-    /// max |e| over the judged samples: after settling when judged after settling and the axis
-    /// settles, else over every sample.
+    /// max |e| over every sample of the run.
     pub max_abs_error: f64,
-    /// Time of max |e|, s.
+    /// Time of [`Self::max_abs_error`], s.
     pub time_of_max_error: f64,
+    /// max |e| after the axis entered its band for good (set-point runs judge this one; null when
+    /// the run is judged on every sample, or the axis never settles).
+    pub max_abs_error_after_settling: Option<f64>,
+    /// The max |e| the requirement judges: [`Self::max_abs_error_after_settling`] when the axis is
+    /// judged after settling and settles, else [`Self::max_abs_error`].
+    pub judged_max_error: f64,
     /// Root-mean-square error over the run.
     pub rms_error: f64,
-    /// max |e| as a percentage of travel (null when the axis does not move).
+    /// [`Self::judged_max_error`] as a percentage of travel (null when the axis does not move).
     pub max_error_pct_of_travel: Option<f64>,
     /// Time after the last segment's end at which |e| enters the band for good, s (null: never).
     pub settling_time: Option<f64>,
@@ -163,8 +168,21 @@ pub struct ThrusterMetrics {
     pub min: f64,
     /// Upper bollard force limit, N.
     pub max: f64,
-    /// Peak |thrust|, N.
+    /// Peak |thrust| delivered, N. The plant's thrust depends on the advance ratio (inflow), so at a
+    /// shaft speed inside its limit the delivered force can exceed the bollard limit `min`/`max`
+    /// (which is the force at zero inflow); saturation is judged on the shaft speed and the
+    /// commanded force, not on this value.
     pub peak_abs_thrust: f64,
+    /// Largest delivered forward thrust, N (0 when it never pushed forward).
+    pub peak_forward_thrust: f64,
+    /// Largest delivered reverse thrust as a negative force, N (0 when it never reversed).
+    pub peak_reverse_thrust: f64,
+    /// Largest delivered thrust as a fraction of the bollard limit on its side (`f / max` forward,
+    /// `f / min` reverse); above 1 when inflow added thrust (see [`Self::peak_abs_thrust`]).
+    pub peak_fraction_of_limit: f64,
+    /// Fraction of samples at which the delivered thrust was at or beyond 95% of the limit on its
+    /// side: how long it ran near saturation without being saturated.
+    pub near_limit_fraction: f64,
     /// Fraction of samples at which it was saturated (see the module docs).
     pub saturated_fraction: f64,
 }
@@ -270,7 +288,6 @@ struct AxisAcc {
     t_max_all: f64,
     /// max |e| since the last sample outside the band (the set-point judgement)
     max_after: f64,
-    t_max_after: f64,
     /// time of the first sample after the last one outside the band (`None`: the last sample
     /// was outside)
     settled_at: Option<f64>,
@@ -284,6 +301,10 @@ pub struct RunMetrics {
     bands: [f64; 4],
     axes: [AxisAcc; 4],
     thrust_peak: Vec<f64>,
+    thrust_fwd: Vec<f64>,
+    thrust_rev: Vec<f64>,
+    thrust_frac: Vec<f64>,
+    near_limit: Vec<usize>,
     saturated: Vec<usize>,
     conn_peak_f: Vec<f64>,
     conn_t_peak_f: Vec<f64>,
@@ -314,6 +335,10 @@ impl RunMetrics {
             bands,
             axes,
             thrust_peak: vec![0.0; n],
+            thrust_fwd: vec![0.0; n],
+            thrust_rev: vec![0.0; n],
+            thrust_frac: vec![0.0; n],
+            near_limit: vec![0; n],
             saturated: vec![0; n],
             conn_peak_f: vec![0.0; c],
             conn_t_peak_f: vec![0.0; c],
@@ -364,11 +389,7 @@ impl RunMetrics {
             let moving = travel > 0.0;
             let after = self.spec.judging == Judging::AfterSettling && moving;
             // judged after settling; an axis that never settles is judged on every sample
-            let (max_e, t_max) = if after && acc.settled_at.is_some() {
-                (acc.max_after, acc.t_max_after)
-            } else {
-                (acc.max_all, acc.t_max_all)
-            };
+            let max_e = if after && acc.settled_at.is_some() { acc.max_after } else { acc.max_all };
             let t_end = spec.segments.iter().map(|s| s.t1).fold(0.0, f64::max);
             axes.push(AxisMetrics {
                 axis: spec.axis,
@@ -376,8 +397,14 @@ impl RunMetrics {
                 moving,
                 travel,
                 tolerance: tol,
-                max_abs_error: max_e,
-                time_of_max_error: t_max,
+                max_abs_error: acc.max_all,
+                time_of_max_error: acc.t_max_all,
+                max_abs_error_after_settling: if after && acc.settled_at.is_some() {
+                    Some(acc.max_after)
+                } else {
+                    None
+                },
+                judged_max_error: max_e,
                 rms_error: (acc.sum_sq / acc.samples.max(1) as f64).sqrt(),
                 max_error_pct_of_travel: if moving { Some(max_e / travel * 100.0) } else { None },
                 settling_time: acc.settled_at.map(|s| (s - t_end).max(0.0)),
@@ -395,6 +422,10 @@ impl RunMetrics {
                 min: t.min,
                 max: t.max,
                 peak_abs_thrust: self.thrust_peak[i],
+                peak_forward_thrust: self.thrust_fwd[i],
+                peak_reverse_thrust: self.thrust_rev[i],
+                peak_fraction_of_limit: self.thrust_frac[i],
+                near_limit_fraction: self.near_limit[i] as f64 / n,
                 saturated_fraction: self.saturated[i] as f64 / n,
             })
             .collect();
@@ -480,14 +511,12 @@ impl Recorder for RunMetrics {
                 if abs > self.bands[k] {
                     a.settled_at = None;
                     a.max_after = 0.0;
-                    a.t_max_after = 0.0;
                 } else {
                     if a.settled_at.is_none() {
                         a.settled_at = Some(t);
                     }
                     if abs > a.max_after {
                         a.max_after = abs;
-                        a.t_max_after = t;
                     }
                 }
                 let x = r.state[ax.eta_index()];
@@ -510,6 +539,20 @@ impl Recorder for RunMetrics {
                 self.note_non_finite(|| what);
             }
             self.thrust_peak[i] = self.thrust_peak[i].max(f.abs());
+            self.thrust_fwd[i] = self.thrust_fwd[i].max(*f);
+            self.thrust_rev[i] = self.thrust_rev[i].min(*f);
+            let lim = &self.spec.thrusters[i];
+            let frac = if *f > 0.0 && lim.max > 0.0 {
+                f / lim.max
+            } else if *f < 0.0 && lim.min < 0.0 {
+                f / lim.min
+            } else {
+                0.0
+            };
+            self.thrust_frac[i] = self.thrust_frac[i].max(frac);
+            if frac >= 0.95 {
+                self.near_limit[i] += 1;
+            }
             match r.saturated.get(i) {
                 Some(true) => self.saturated[i] += 1,
                 Some(false) => {}

@@ -15,13 +15,18 @@ pub struct AxisVerdict {
     pub moving: bool,
     /// Whether it stayed within its band.
     pub pass: bool,
-    /// Largest judged |e| (m or rad).
+    /// The |e| the verdict judges (m or rad): [`Self::max_abs_error_after_settling`] for a
+    /// set-point run whose axis settles, else [`Self::max_abs_error`].
+    pub judged_max_error: f64,
+    /// Largest |e| over every sample of the run (m or rad).
     pub max_abs_error: f64,
+    /// Largest |e| after the axis entered its band for good (m or rad; set-point runs only).
+    pub max_abs_error_after_settling: Option<f64>,
     /// Band half-width (m or rad).
     pub tolerance: f64,
-    /// `max_abs_error` as % of the travel (null when not moving).
+    /// `judged_max_error` as % of the travel (null when not moving).
     pub pct_of_travel: Option<f64>,
-    /// Time of the largest judged error, s.
+    /// Time of [`Self::max_abs_error`], s.
     pub time_of_max_error: f64,
     /// Time after the end of the motion at which the error enters the band for good, s.
     pub settling_time: Option<f64>,
@@ -142,7 +147,9 @@ impl Requirements {
                 axis: a.axis,
                 moving: a.moving,
                 pass: a.within_tolerance,
+                judged_max_error: a.judged_max_error,
                 max_abs_error: a.max_abs_error,
+                max_abs_error_after_settling: a.max_abs_error_after_settling,
                 tolerance: a.tolerance,
                 pct_of_travel: a.max_error_pct_of_travel,
                 time_of_max_error: a.time_of_max_error,

@@ -53,7 +53,7 @@ pub struct StudyResult {
     pub runs: Vec<StudyRun>,
     /// Number of runs meeting every requirement.
     pub passed: usize,
-    /// Worst `max_abs_error / tolerance` over all runs, per tracked axis ([`crate::base::dof::Axis`]
+    /// Worst `judged_max_error / tolerance` over all runs, per tracked axis ([`crate::base::dof::Axis`]
     /// order: x, y, z, psi).
     pub worst_tolerance_use: [f64; 4],
     /// Worst connection utilisation over all runs.
@@ -105,7 +105,7 @@ pub fn robustness_study(s: &Scenario, c: &StudyConfig, on_done: &(dyn Fn() + Syn
     let mut worst_att: f64 = 0.0;
     for r in &runs {
         for (w, a) in worst.iter_mut().zip(&r.requirements.tracking_within_tolerance.axes) {
-            *w = w.max(a.max_abs_error / a.tolerance);
+            *w = w.max(a.judged_max_error / a.tolerance);
         }
         for c in &r.requirements.connection_intact.connections {
             worst_conn = worst_conn.max(c.utilisation.unwrap_or(0.0));

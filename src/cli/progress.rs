@@ -74,7 +74,7 @@ pub fn verdict_lines(r: &Requirements) -> String {
     let axes: Vec<String> = t
         .axes
         .iter()
-        .map(|a| format!("{}: max |e| {:.4} (band {:.4})", a.axis, a.max_abs_error, a.tolerance))
+        .map(|a| format!("{}: judged max |e| {:.4} (band {:.4})", a.axis, a.judged_max_error, a.tolerance))
         .collect();
     out.push_str(&format!(
         "\n  {} tracking_within_tolerance ({}%): {}",

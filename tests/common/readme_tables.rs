@@ -29,8 +29,8 @@ fn summary(s: &Scenario, allow_infeasible: bool) -> ClosedLoopSummary {
 fn err(c: &ClosedLoopSummary, a: Axis) -> String {
     let v = c.requirements.tracking_within_tolerance.axis(a);
     match v.pct_of_travel {
-        Some(p) => format!("{:.3} m ({:.2}%)", v.max_abs_error, p),
-        None => format!("{:.3} m (hold)", v.max_abs_error),
+        Some(p) => format!("{:.3} m ({:.2}%)", v.judged_max_error, p),
+        None => format!("{:.3} m (hold)", v.judged_max_error),
     }
 }
 
