@@ -10,11 +10,15 @@ use hauv::cli;
     name = "hauv",
     version,
     about,
-    after_help = "Without a command, `hauv` runs the built-in default scenario (the paper's mission) like `hauv run`.\n\nExamples:\n  hauv run                                   # paper mission -> results/paper-trajectory-<n>/\n  hauv validate scenarios/improved-trajectory.toml\n  hauv body --json\n  hauv allocation --json\n  hauv robustness --random 16\n\nRun `hauv <command> --help` for each command's options and examples."
+    args_conflicts_with_subcommands = true,
+    after_help = "Without a command, `hauv [SCENARIO] [OPTIONS]` is `hauv run [SCENARIO] [OPTIONS]`: plain `hauv` runs the built-in default scenario (the paper's mission).\n\nExit status: 0 success; 1 error (one `error:` line says where); 2 usage error; 3 a requirement failed under --strict; 130/143 interrupted by SIGINT/SIGTERM (nothing left behind).\n\nExamples:\n  hauv run                                   # paper mission -> results/paper-trajectory-<n>/\n  hauv validate scenarios/improved-trajectory.toml\n  hauv body --json\n  hauv allocation --json\n  hauv robustness --random 16\n\nRun `hauv <command> --help` for each command's options and examples."
 )]
 struct Cli {
     #[command(subcommand)]
     command: Option<Command>,
+    /// `hauv run`'s arguments when no command is given.
+    #[command(flatten)]
+    run: cli::run::RunArgs,
 }
 
 #[derive(Debug, Subcommand)]
@@ -44,9 +48,9 @@ fn main() {
                 let code =
                     match e.kind() {
                         clap::error::ErrorKind::DisplayHelp | clap::error::ErrorKind::DisplayVersion => {
-                            if printed.is_ok() { 0 } else { 1 }
+                            if printed.is_ok() { cli::exit::OK } else { cli::exit::ERROR }
                         }
-                        _ => 2,
+                        _ => cli::exit::USAGE,
                     };
                 std::process::exit(code);
             }
@@ -58,7 +62,7 @@ fn main() {
         Some(Command::Trajectory(a)) => cli::trajectory::execute(&a).map(|_| true),
         Some(Command::Robustness(a)) => cli::robustness::execute(&a),
         Some(Command::Validate(a)) => cli::validate::execute(&a).map(|_| true),
-        None => cli::run::execute(&cli::run::RunArgs::default()),
+        None => cli::run::execute(&cli.run),
     };
     // output that could not be written (other than to a closed pipe) is an error too
     let result = result.and_then(|ok| match cli::stdout_error() {
@@ -67,10 +71,10 @@ fn main() {
     });
     match result {
         Ok(true) => {}
-        Ok(false) => std::process::exit(2),
+        Ok(false) => std::process::exit(cli::exit::REQUIREMENT_FAILED),
         Err(e) => {
             hauv::errln!("error: {e}");
-            std::process::exit(1);
+            std::process::exit(cli::exit::ERROR);
         }
     }
 }

@@ -21,6 +21,9 @@ thruster limits (bollard thrust at +-n_max).")]
 pub struct AllocationArgs {
     /// Scenario file (default: the built-in paper-trajectory scenario).
     pub scenario: Option<PathBuf>,
+    /// Overrides.
+    #[command(flatten)]
+    pub set: crate::cli::output_args::SetArgs,
     /// Print JSON instead of text.
     #[arg(long)]
     pub json: bool,
@@ -122,7 +125,8 @@ pub fn allocation_text(name: &str, p: &Propulsion) -> Result<String> {
 
 /// Run `hauv allocation`.
 pub fn execute(args: &AllocationArgs) -> Result<()> {
-    let s = scenario::load_or_default(args.scenario.as_deref())?;
+    let s = scenario::load_or_default_with(args.scenario.as_deref(), &args.set.overrides()?)?;
+    crate::cli::print_warnings(&s);
     let p = match s.propulsion() {
         Some(p) => p,
         None => {

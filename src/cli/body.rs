@@ -14,6 +14,9 @@ use crate::scenario::{self, Body, Scenario};
 pub struct BodyArgs {
     /// Scenario file (default: the built-in paper-trajectory scenario).
     pub scenario: Option<PathBuf>,
+    /// Overrides.
+    #[command(flatten)]
+    pub set: crate::cli::output_args::SetArgs,
     /// Print JSON instead of text.
     #[arg(long)]
     pub json: bool,
@@ -108,7 +111,8 @@ pub fn body_text(s: &Scenario) -> String {
 
 /// Run `hauv body`.
 pub fn execute(args: &BodyArgs) -> Result<()> {
-    let s = scenario::load_or_default(args.scenario.as_deref())?;
+    let s = scenario::load_or_default_with(args.scenario.as_deref(), &args.set.overrides()?)?;
+    crate::cli::print_warnings(&s);
     if args.json {
         let text = serde_json::to_string_pretty(&body_json(&s))
             .map_err(|e| Error::Output { what: "body JSON".into(), reason: e.to_string() })?;

@@ -3,6 +3,23 @@
 
 use std::sync::Mutex;
 
+/// Exit statuses of `hauv`, one meaning each (also in the README's "Exit status" table).
+pub mod exit {
+    /// Success (and, with `--strict`, every requirement met).
+    pub const OK: i32 = 0;
+    /// An error: a bad input file or key, an infeasible mission, a refused or failed output, a
+    /// diverging run. One `error:` line on stderr says where.
+    pub const ERROR: i32 = 1;
+    /// A command-line usage error (unknown option, missing argument): clap's message on stderr.
+    pub const USAGE: i32 = 2;
+    /// `--strict`: the run completed and its results were written, but a requirement failed.
+    pub const REQUIREMENT_FAILED: i32 = 3;
+    /// Interrupted by SIGINT (128 + 2); everything the run created was removed.
+    pub const INTERRUPTED: i32 = 130;
+    /// Terminated by SIGTERM (128 + 15); everything the run created was removed.
+    pub const TERMINATED: i32 = 143;
+}
+
 /// The first stdout write error other than a closed pipe (the output was lost: exit 1).
 static STDOUT_ERROR: Mutex<Option<String>> = Mutex::new(None);
 
@@ -54,6 +71,13 @@ macro_rules! errln {
     ($($arg:tt)*) => {{
         $crate::cli::write_stderr(&format!("{}\n", format_args!($($arg)*)));
     }};
+}
+
+/// Print the scenario's warnings (implausible but accepted values) to stderr, one line each.
+pub fn print_warnings(s: &crate::scenario::Scenario) {
+    for w in &s.warnings {
+        crate::errln!("warning: {w}");
+    }
 }
 
 pub mod allocation;

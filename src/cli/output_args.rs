@@ -1,6 +1,9 @@
-//! Options shared by the commands that write results.
+//! Options shared by several commands.
 
 use std::path::PathBuf;
+
+use crate::base::error::Result;
+use crate::scenario::Overrides;
 
 /// `--out`, `--force`, `--strict`, `--quiet`.
 #[derive(Debug, Clone, Default, clap::Args)]
@@ -11,10 +14,28 @@ pub struct OutputArgs {
     /// Write into an existing non-empty output directory.
     #[arg(long)]
     pub force: bool,
-    /// Exit with status 2 when a requirement fails.
+    /// Exit with status 3 when a requirement fails.
     #[arg(long)]
     pub strict: bool,
     /// Print nothing but errors.
     #[arg(long, short)]
     pub quiet: bool,
+}
+
+/// `--set KEY=VALUE` (repeatable).
+#[derive(Debug, Clone, Default, clap::Args)]
+pub struct SetArgs {
+    /// Override a scenario key (`control.gains.x.kp=12000`, `simulation.dt=0.02`,
+    /// `mission.waypoints[1]=[4.0, 0.0, 5.0, 0.0]`) or, prefixed with `params.`, a key of the
+    /// scenario's parameter file (`params.vehicle_models.minerva.mass=190`). Same key paths as the
+    /// files; checked like the files; repeatable, later wins.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
+}
+
+impl SetArgs {
+    /// The parsed overrides.
+    pub fn overrides(&self) -> Result<Overrides> {
+        Ok(Overrides::parse(&self.set)?)
+    }
 }

@@ -6,6 +6,54 @@ use indicatif::{ProgressBar, ProgressStyle};
 
 use crate::analysis::Requirements;
 use crate::analysis::metrics::ArmEnd;
+use crate::base::error::Error;
+use crate::record::{Recorder, StepRecord};
+
+/// Steps between two updates of a [`StepProgress`] bar.
+const STEP_UPDATE: usize = 2048;
+
+/// A bar over the simulation's steps with its rate and ETA, fed as a [`Recorder`]; invisible
+/// unless stderr is a terminal, and only for runs of more than 20 000 steps (shorter ones end
+/// before a bar is worth drawing).
+#[derive(Debug)]
+pub struct StepProgress {
+    bar: Option<ProgressBar>,
+}
+
+impl StepProgress {
+    /// A bar over `steps` steps (hidden when `quiet`, not a terminal, or a short run).
+    pub fn new(quiet: bool, steps: usize) -> Self {
+        if quiet || steps <= 20_000 || !std::io::stderr().is_terminal() {
+            return Self { bar: None };
+        }
+        let bar = ProgressBar::new(steps as u64);
+        if let Ok(style) = ProgressStyle::with_template(
+            "{prefix:>10} [{bar:30}] {percent:>3}% simulating, step {pos}/{len}, {per_sec}, ETA {eta}",
+        ) {
+            bar.set_style(style.progress_chars("=> "));
+        }
+        bar.set_prefix("hauv");
+        Self { bar: Some(bar) }
+    }
+
+    /// Remove the bar.
+    pub fn finish(&self) {
+        if let Some(b) = &self.bar {
+            b.finish_and_clear();
+        }
+    }
+}
+
+impl Recorder for StepProgress {
+    fn record(&mut self, r: &StepRecord<'_>) -> Result<(), Error> {
+        if let Some(b) = &self.bar
+            && r.step.is_multiple_of(STEP_UPDATE)
+        {
+            b.set_position(r.step as u64);
+        }
+        Ok(())
+    }
+}
 
 /// A bar over the stages of a command; invisible unless stderr is a terminal.
 #[derive(Debug)]

@@ -19,6 +19,9 @@ pub const MAX_RANDOM_RUNS: usize = 100_000;
 pub struct RobustnessArgs {
     /// Closed-loop scenario file (default: the built-in paper-trajectory scenario).
     pub scenario: Option<PathBuf>,
+    /// Overrides.
+    #[command(flatten)]
+    pub set: crate::cli::output_args::SetArgs,
     /// Random draws besides the 4 corners of the uncertainty box.
     #[arg(long, default_value_t = 8, allow_negative_numbers = true)]
     pub random: usize,
@@ -32,7 +35,7 @@ pub struct RobustnessArgs {
     #[arg(long, default_value_t = 0.1, allow_negative_numbers = true)]
     pub mass: f64,
     /// Output options (`--out` is the directory for robustness.json; `--strict` exits with
-    /// status 2 when a perturbed run fails a requirement).
+    /// status 3 when a perturbed run fails a requirement).
     #[command(flatten)]
     pub output: OutputArgs,
 }
@@ -50,7 +53,8 @@ pub fn execute(a: &RobustnessArgs) -> Result<bool> {
             a.random
         )));
     }
-    let s = scenario::load_or_default(a.scenario.as_deref())?;
+    let s = scenario::load_or_default_with(a.scenario.as_deref(), &a.set.overrides()?)?;
+    crate::cli::print_warnings(&s);
     if s.closed_loop().is_none() {
         return Err(Error::Refused(format!("scenario `{}` is not closed-loop (control.mode)", s.name)));
     }

@@ -1,24 +1,33 @@
-//! `hauv run [SCENARIO] [--out DIR] [--force] [--strict] [--quiet] [--allow-infeasible]`.
+//! `hauv run [SCENARIO] [--set KEY=VALUE]... [--out DIR] [--force] [--strict] [--quiet]
+//! [--allow-infeasible] [--no-plots] [--record-every N] [--max-output SIZE]`.
 
 use std::path::PathBuf;
 use std::time::Instant;
 
 use crate::app::{RunOptions, run_scenario};
 use crate::base::error::{Error, Result};
-use crate::cli::output_args::OutputArgs;
+use crate::cli::output_args::{OutputArgs, SetArgs};
+use crate::cli::progress::StepProgress;
 use crate::output::plots::{PlotSpec, render_all};
 use crate::output::report::{ReportInput, render_report};
-use crate::output::{ColumnLayout, OutputDir, TimeSeries};
-use crate::scenario::{self, Control};
+use crate::output::timeseries::{csv_size_estimate, recorded_rows};
+use crate::output::{ColumnLayout, CsvStream, OutputDir};
+use crate::scenario;
+
+/// Default `--max-output`: 4 GB.
+pub const DEFAULT_MAX_OUTPUT: u64 = 4_000_000_000;
 
 /// Arguments of `hauv run`.
 #[derive(Debug, Clone, Default, clap::Args)]
 #[command(
-    after_help = "Examples:\n  hauv run                                         # the built-in paper mission -> results/paper-trajectory-<n>/\n  hauv run scenarios/improved-trajectory.toml --out results/improved\n  hauv run scenarios/paper-trajectory.toml --strict   # exit status 2 if a requirement fails"
+    after_help = "Examples:\n  hauv run                                         # the built-in paper mission -> results/paper-trajectory-<n>/\n  hauv run scenarios/improved-trajectory.toml --out results/improved\n  hauv run scenarios/paper-trajectory.toml --set control.gains.z.kp=30000 --set simulation.dt=0.02\n  hauv run scenarios/paper-trajectory.toml --strict   # exit status 3 if a requirement fails\n  hauv run long.toml --record-every 10 --max-output 500M"
 )]
 pub struct RunArgs {
     /// Scenario file (default: the built-in paper-trajectory scenario).
     pub scenario: Option<PathBuf>,
+    /// Overrides.
+    #[command(flatten)]
+    pub set: SetArgs,
     /// Output options.
     #[command(flatten)]
     pub output: OutputArgs,
@@ -28,37 +37,99 @@ pub struct RunArgs {
     /// Skip the plots and the report (faster; CSV and JSON only).
     #[arg(long)]
     pub no_plots: bool,
+    /// Write every N-th step to timeseries.csv (and always the last); the metrics and the
+    /// requirements still see every step.
+    #[arg(long, value_name = "N", default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..))]
+    pub record_every: u64,
+    /// Refuse, before it starts, a run whose timeseries.csv would be larger than SIZE (bytes, or
+    /// with a suffix k, M, G: 4G, 500M; decimal units).
+    #[arg(long, value_name = "SIZE", value_parser = parse_size)]
+    pub max_output: Option<u64>,
+}
+
+/// Parse `4G`, `500M`, `12k`, `1000000` (decimal units; a trailing `B` is allowed).
+pub fn parse_size(text: &str) -> std::result::Result<u64, String> {
+    let t = text.trim();
+    let t = t.strip_suffix(['B', 'b']).unwrap_or(t);
+    let (num, mult) = match t.chars().last() {
+        Some('k' | 'K') => (&t[..t.len() - 1], 1e3),
+        Some('m' | 'M') => (&t[..t.len() - 1], 1e6),
+        Some('g' | 'G') => (&t[..t.len() - 1], 1e9),
+        Some('t' | 'T') => (&t[..t.len() - 1], 1e12),
+        _ => (t, 1.0),
+    };
+    let v: f64 = num.trim().parse().map_err(|_| format!("`{text}` is not a size (e.g. 4G, 500M, 1000000)"))?;
+    let bytes = v * mult;
+    if !bytes.is_finite() || bytes < 1.0 || bytes > 1e18 {
+        return Err(format!("`{text}`: a size from 1 byte to 1e18 bytes"));
+    }
+    Ok(bytes as u64)
+}
+
+/// `12.3 GB`-style size for messages.
+fn show_size(bytes: u64) -> String {
+    let b = bytes as f64;
+    if b >= 1e9 {
+        format!("{:.1} GB", b / 1e9)
+    } else if b >= 1e6 {
+        format!("{:.1} MB", b / 1e6)
+    } else {
+        format!("{:.0} kB", (b / 1e3).ceil())
+    }
 }
 
 /// Run `hauv run`. Returns `Ok(false)` when `--strict` is set and a requirement failed.
 pub fn execute(args: &RunArgs) -> Result<bool> {
     let start = Instant::now();
-    let s = scenario::load_or_default(args.scenario.as_deref())?;
+    let s = scenario::load_or_default_with(args.scenario.as_deref(), &args.set.overrides()?)?;
+    crate::cli::print_warnings(&s);
+    let layout = ColumnLayout::for_scenario(&s);
+    let every = usize::try_from(args.record_every).unwrap_or(usize::MAX);
+    let rows = recorded_rows(s.steps(), every);
+    let estimate = csv_size_estimate(&layout, rows as u64);
+    let limit = args.max_output.unwrap_or(DEFAULT_MAX_OUTPUT);
+    if estimate > limit {
+        let need = (estimate as f64 / limit as f64 * every as f64).ceil();
+        return Err(Error::Refused(format!(
+            "timeseries.csv would be about {} ({rows} rows of {} columns), more than --max-output {}: record fewer rows with --record-every {need:.0}, or raise --max-output",
+            show_size(estimate),
+            layout.width(),
+            show_size(limit)
+        )));
+    }
     let mut dir = OutputDir::choose(args.output.out.as_deref(), &s.name, args.output.force)?;
     crate::output::files::cleanup_on_signals()?;
-    let progress = crate::cli::progress::Stages::new(args.output.quiet, 3 + usize::from(!args.no_plots) * 2);
+    let plots = !args.no_plots;
+    let progress = crate::cli::progress::Stages::new(args.output.quiet, 3 + usize::from(plots) * 2);
     progress.stage("simulating");
-    let mut series = TimeSeries::new(ColumnLayout::for_scenario(&s), s.steps() + 1);
+    let file = dir.create("timeseries.csv")?;
+    let shown = file.shown().to_path_buf();
+    let mut stream = CsvStream::new(layout, file, &shown, s.steps(), every)?;
+    let mut bar = StepProgress::new(args.output.quiet, s.steps());
     let opts = RunOptions { perturbation: None, allow_infeasible: args.allow_infeasible };
-    let summary = run_scenario(&s, &opts, &mut series)?;
+    let summary = run_scenario(&s, &opts, &mut (&mut bar, &mut stream))?;
+    bar.finish();
+    let (sample, file) = stream.finish()?;
+    file.close()?;
     let summary_text = serde_json::to_string_pretty(&summary)
         .map_err(|e| Error::Output { what: "summary.json".into(), reason: e.to_string() })?;
-    let closed_loop = matches!(s.control, Control::ClosedLoop(_));
-    let figures = if closed_loop && !args.no_plots {
+    let figures = if plots {
         progress.stage("plotting");
-        render_all(&series, &PlotSpec::for_scenario(&s))
+        render_all(&sample, &PlotSpec::for_scenario(&s))
             .map_err(|e| Error::Output { what: "plots".into(), reason: e.to_string() })?
     } else {
         Vec::new()
     };
     progress.stage("writing");
-    dir.write("timeseries.csv", series.to_csv().as_bytes())?;
     dir.write("summary.json", summary_text.as_bytes())?;
+    let schema = serde_json::to_string_pretty(&ColumnLayout::for_scenario(&s).schema())
+        .map_err(|e| Error::Output { what: "timeseries.schema.json".into(), reason: e.to_string() })?;
+    dir.write("timeseries.schema.json", schema.as_bytes())?;
     for f in &figures {
         dir.write(&format!("plots/{}.svg", f.name), f.svg.as_bytes())?;
         dir.write(&format!("plots/{}.png", f.name), &f.png)?;
     }
-    if closed_loop && !args.no_plots {
+    if plots {
         progress.stage("report");
         let html = render_report(&ReportInput {
             title: &format!("hauv-transport: {}", s.name),
@@ -77,10 +148,11 @@ pub fn execute(args: &RunArgs) -> Result<bool> {
     progress.finish();
     if !args.output.quiet {
         crate::errln!(
-            "wrote {} ({} steps of {} s, {:.2} s wall)",
+            "wrote {} ({} steps of {} s, {} rows in timeseries.csv, {:.2} s wall)",
             written.display(),
             s.steps(),
             s.dt,
+            rows,
             start.elapsed().as_secs_f64()
         );
         if let Some(cl) = &summary.closed_loop {
@@ -88,4 +160,21 @@ pub fn execute(args: &RunArgs) -> Result<bool> {
         }
     }
     Ok(!(args.output.strict && summary.requirements_pass() == Some(false)))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sizes_parse_with_decimal_suffixes_and_refuse_nonsense() {
+        assert_eq!(parse_size("4G"), Ok(4_000_000_000));
+        assert_eq!(parse_size("500M"), Ok(500_000_000));
+        assert_eq!(parse_size("12kB"), Ok(12_000));
+        assert_eq!(parse_size("1000"), Ok(1000));
+        assert_eq!(parse_size("1.5G"), Ok(1_500_000_000));
+        for bad in ["", "G", "-1G", "0", "nanG", "1e30", "4X"] {
+            assert!(parse_size(bad).is_err(), "{bad}");
+        }
+    }
 }

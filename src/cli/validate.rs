@@ -1,91 +1,221 @@
-//! `hauv validate SCENARIO`: check a scenario without running it.
+//! `hauv validate SCENARIO [--set KEY=VALUE]... [--json]`: check a scenario without running it.
 
 use std::path::PathBuf;
 
+use serde::Serialize;
+
+use crate::analysis::feasibility::MissionFeasibility;
 use crate::app::feasibility;
 use crate::base::dof::Dof;
 use crate::base::error::{Error, Result};
-use crate::scenario::{self, Body, Control};
+use crate::cli::output_args::SetArgs;
+use crate::scenario::{self, Body, Control, Scenario};
 
 /// Arguments of `hauv validate`.
 #[derive(Debug, Clone, clap::Args)]
 #[command(
-    after_help = "Example:\n  hauv validate scenarios/paper-trajectory.toml\n\nChecks the file (keys, types, values), the composed body (mass matrix positive definite), the\nthrusters (T_a, rank, controlled DOFs), the allocation settings and the mission's feasibility\nagainst the attainable wrench. Exit status 0 when the scenario can be run, 1 otherwise."
+    after_help = "Examples:\n  hauv validate scenarios/paper-trajectory.toml\n  hauv validate scenarios/paper-trajectory.toml --set control.tolerance=0.1 --json\n\nChecks the file (keys, types, values), the composed body (mass matrix positive definite), the\nthrusters (T_a, rank, controlled DOFs), the allocation settings and the mission's feasibility\nagainst the attainable wrench. Exit status 0 when the scenario can be run, 1 otherwise (with\n--json the document is printed in both cases, `\"runnable\": false` on failure)."
 )]
 pub struct ValidateArgs {
     /// Scenario file.
     pub scenario: PathBuf,
+    /// Overrides.
+    #[command(flatten)]
+    pub set: SetArgs,
+    /// Print the result as one JSON document on stdout.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// The value a serde enum is written as in the files (`"full"`, `"pseudo_inverse"`): what the
+/// user reads and writes, never a Rust name.
+fn file_name<T: Serialize>(v: &T) -> String {
+    match serde_json::to_value(v) {
+        Ok(serde_json::Value::String(s)) => s,
+        Ok(other) => other.to_string(),
+        Err(_) => "?".into(),
+    }
+}
+
+/// What `hauv validate` found, as printed (text) or serialized (`--json`).
+#[derive(Debug, Clone, Serialize)]
+pub struct Validation {
+    /// The file checked.
+    pub file: String,
+    /// Scenario name.
+    pub scenario: String,
+    /// The `--set` overrides applied.
+    pub overrides: Vec<String>,
+    /// Implausible values accepted (`file: key k: reason`).
+    pub warnings: Vec<String>,
+    /// Duration, s.
+    pub duration: f64,
+    /// Step, s.
+    pub dt: f64,
+    /// Number of steps.
+    pub steps: usize,
+    /// `composed` or `explicit`.
+    pub body_kind: &'static str,
+    /// Parts of a composed body.
+    pub parts: Option<usize>,
+    /// Parameter file of a composed body.
+    pub parameter_file: Option<String>,
+    /// `full` or `diagonal` (composed bodies).
+    pub coupling: Option<String>,
+    /// Total mass, kg.
+    pub mass: f64,
+    /// Weight minus buoyancy, N (positive: heavy in water).
+    pub net_weight: f64,
+    /// Thruster names, column order of `T_a`.
+    pub thrusters: Vec<String>,
+    /// Rank of `T_a`.
+    pub rank: Option<usize>,
+    /// Attainable wrench per DOF `[min, max]` (N, N m), `X Y Z K M N` order.
+    pub attainable: Vec<[f64; 2]>,
+    /// `pseudo_inverse` or `constrained`.
+    pub allocation: Option<String>,
+    /// Scheduled thruster failures.
+    pub failures: usize,
+    /// How the body is driven, in words.
+    pub control: String,
+    /// The mission's demand against the attainable wrench (closed-loop runs).
+    pub feasibility: Option<MissionFeasibility>,
+    /// Whether `hauv run` would start (false: the mission is infeasible).
+    pub runnable: bool,
+}
+
+impl Validation {
+    /// Check `s` (already loaded from `file`).
+    pub fn of(s: &Scenario, file: &std::path::Path) -> Result<Self> {
+        let m = s.body.model();
+        let (body_kind, parts, parameter_file, coupling) = match &s.body {
+            Body::Composed { body, file } => (
+                "composed",
+                Some(body.parts.len()),
+                Some(file.display().to_string()),
+                Some(file_name(&body.coupling)),
+            ),
+            Body::Explicit(_) => ("explicit", None, None, None),
+        };
+        let p = s.propulsion();
+        let control = match &s.control {
+            Control::OpenLoop { .. } => "open loop, constant tau".to_string(),
+            Control::Thrusters(t) => format!("open loop, constant thruster commands ({})", file_name(&t.kind())),
+            Control::ClosedLoop(c) => format!(
+                "closed loop, {} reference, controller every {} step(s)",
+                file_name(&c.reference),
+                c.ctrl_every
+            ),
+        };
+        let feasibility = feasibility(s)?;
+        let runnable = feasibility.as_ref().is_none_or(|f| f.feasible);
+        Ok(Self {
+            file: file.display().to_string(),
+            scenario: s.name.clone(),
+            overrides: s.overrides.clone(),
+            warnings: s.warnings.iter().map(|w| w.to_string()).collect(),
+            duration: s.duration,
+            dt: s.dt,
+            steps: s.steps(),
+            body_kind,
+            parts,
+            parameter_file,
+            coupling,
+            mass: m.mass,
+            net_weight: m.weight - m.buoyancy,
+            thrusters: p.map(|p| p.names()).unwrap_or_default(),
+            rank: p.map(|p| p.rank()),
+            attainable: p.map(|p| p.attainable().iter().map(|r| [r.min, r.max]).collect()).unwrap_or_default(),
+            allocation: p.map(|_| file_name(&s.allocation.method)),
+            failures: s.allocation.failures.len(),
+            control,
+            feasibility,
+            runnable,
+        })
+    }
+
+    /// The text `hauv validate` prints.
+    pub fn text(&self) -> String {
+        let mut o = format!("{}: valid scenario `{}`\n", self.file, self.scenario);
+        for x in &self.overrides {
+            o.push_str(&format!("  override: {x}\n"));
+        }
+        o.push_str(&format!("  simulation: {} s in {} steps of {} s\n", self.duration, self.steps, self.dt));
+        match (self.parts, &self.parameter_file, &self.coupling) {
+            (Some(n), Some(f), Some(c)) => o.push_str(&format!(
+                "  body: composed from {n} parts in {f} ({c} couplings), mass {:.2} kg, W - B {:+.2} N\n",
+                self.mass, self.net_weight
+            )),
+            _ => o.push_str(&format!("  body: explicit, mass {:.2} kg, W - B {:+.2} N\n", self.mass, self.net_weight)),
+        }
+        if let (Some(rank), Some(alloc)) = (self.rank, &self.allocation) {
+            o.push_str(&format!(
+                "  thrusters: {} ({}), T_a rank {rank}\n",
+                self.thrusters.len(),
+                self.thrusters.join(", ")
+            ));
+            let ranges: Vec<String> = self
+                .attainable
+                .iter()
+                .zip(Dof::ALL)
+                .map(|(r, d)| format!("{d} [{:.0}, {:.0}]", r[0], r[1]))
+                .collect();
+            o.push_str(&format!("  attainable wrench (N, N m): {}\n", ranges.join(", ")));
+            o.push_str(&format!("  allocation: {alloc}, {} failure(s) scheduled\n", self.failures));
+        }
+        o.push_str(&format!("  control: {}\n", self.control));
+        if let Some(f) = &self.feasibility {
+            for d in &f.dofs {
+                if d.utilisation.is_none_or(|u| u > 0.0) {
+                    let share = match d.utilisation {
+                        Some(u) => format!("{:.0}% of capacity", u * 100.0),
+                        None => "no capacity in that direction".to_string(),
+                    };
+                    o.push_str(&format!(
+                        "  mission needs {}: [{:.1}, {:.1}] of [{:.1}, {:.1}] ({share})\n",
+                        d.dof, d.min_required, d.max_required, d.attainable_min, d.attainable_max,
+                    ));
+                }
+            }
+            if let Some(j) = &f.after_failures {
+                let k =
+                    (0..6).max_by(|a, b| j.unachieved[*a].abs().total_cmp(&j.unachieved[*b].abs())).unwrap_or(0);
+                o.push_str(&format!(
+                    "  after the scheduled thruster failures: at t = {:.2} s the thrusters are {:.1} short in {} (the run shows what the loop makes of it)\n",
+                    j.time,
+                    j.unachieved[k],
+                    Dof::ALL[k].describe(),
+                ));
+            }
+            if f.feasible {
+                o.push_str("  mission: feasible\n");
+            }
+        }
+        o
+    }
 }
 
 /// Run `hauv validate`; prints what was checked.
 pub fn execute(a: &ValidateArgs) -> Result<()> {
-    let s = scenario::load(&a.scenario)?;
-    let m = s.body.model();
-    crate::outln!("{}: valid scenario `{}`", a.scenario.display(), s.name);
-    crate::outln!("  simulation: {} s in {} steps of {} s", s.duration, s.steps(), s.dt);
-    match &s.body {
-        Body::Composed { body, file, .. } => crate::outln!(
-            "  body: composed from {} parts in {} ({:?} couplings), mass {:.2} kg, W - B {:+.2} N",
-            body.parts.len(),
-            file.display(),
-            body.coupling,
-            m.mass,
-            m.weight - m.buoyancy
-        ),
-        Body::Explicit(_) => {
-            crate::outln!("  body: explicit, mass {:.2} kg, W - B {:+.2} N", m.mass, m.weight - m.buoyancy)
-        }
+    let s = scenario::load_with(&a.scenario, &a.set.overrides()?)?;
+    crate::cli::print_warnings(&s);
+    let v = Validation::of(&s, &a.scenario)?;
+    // JSON would print a non-finite number as null, the text as NaN: neither is a result
+    crate::base::finite::check_finite(&v)
+        .map_err(|e| Error::NonFinite { what: format!("{}: validation: {e}", a.scenario.display()) })?;
+    if a.json {
+        let text = serde_json::to_string_pretty(&v)
+            .map_err(|e| Error::Output { what: "validation JSON".into(), reason: e.to_string() })?;
+        crate::outln!("{text}");
+    } else {
+        crate::out!("{}", v.text());
     }
-    if let Some(p) = s.propulsion() {
-        let att = p.attainable();
-        crate::outln!("  thrusters: {} ({}), T_a rank {}", p.len(), p.names().join(", "), p.rank());
-        let ranges: Vec<String> =
-            att.iter().zip(Dof::ALL).map(|(r, d)| format!("{d} [{:.0}, {:.0}]", r.min, r.max)).collect();
-        crate::outln!("  attainable wrench (N, N m): {}", ranges.join(", "));
-        crate::outln!("  allocation: {:?}, {} failure(s) scheduled", s.allocation.method, s.allocation.failures.len());
+    match &v.feasibility {
+        Some(f) if !f.feasible => Err(Error::Refused(format!(
+            "{}: the mission cannot be flown with these thrusters: {}",
+            a.scenario.display(),
+            f.violations().join("; ")
+        ))),
+        _ => Ok(()),
     }
-    let control = match &s.control {
-        Control::OpenLoop { .. } => "open loop, constant tau".to_string(),
-        Control::Thrusters(t) => format!("open loop, constant thruster commands ({:?})", t.kind()),
-        Control::ClosedLoop(c) => {
-            format!("closed loop, {:?} reference, controller every {} step(s)", c.reference, c.ctrl_every)
-        }
-    };
-    crate::outln!("  control: {control}");
-    if let Some(f) = feasibility(&s)? {
-        for d in &f.dofs {
-            if d.utilisation.is_none_or(|u| u > 0.0) {
-                let share = match d.utilisation {
-                    Some(u) => format!("{:.0}% of capacity", u * 100.0),
-                    None => "no capacity in that direction".to_string(),
-                };
-                crate::outln!(
-                    "  mission needs {}: [{:.1}, {:.1}] of [{:.1}, {:.1}] ({share})",
-                    d.dof,
-                    d.min_required,
-                    d.max_required,
-                    d.attainable_min,
-                    d.attainable_max,
-                );
-            }
-        }
-        if let Some(j) = &f.after_failures {
-            let k = (0..6).max_by(|a, b| j.unachieved[*a].abs().total_cmp(&j.unachieved[*b].abs())).unwrap_or(0);
-            crate::outln!(
-                "  after the scheduled thruster failures: at t = {:.2} s the thrusters are {:.1} short in {} (the run shows what the loop makes of it)",
-                j.time,
-                j.unachieved[k],
-                Dof::ALL[k].describe(),
-            );
-        }
-        if !f.feasible {
-            return Err(Error::Refused(format!(
-                "{}: the mission cannot be flown with these thrusters: {}",
-                a.scenario.display(),
-                f.violations().join("; ")
-            )));
-        }
-        crate::outln!("  mission: feasible");
-    }
-    Ok(())
 }

@@ -180,6 +180,104 @@ impl ColumnLayout {
     }
 }
 
+/// One column of `timeseries.csv` as described in `timeseries.schema.json`.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct ColumnInfo {
+    /// Header name.
+    pub name: String,
+    /// SI unit (`s`, `m`, `rad`, `m/s`, `rad/s`, `m/s^2`, `rad/s^2`, `N`, `N m`).
+    pub unit: &'static str,
+    /// Frame or reference the value is expressed in.
+    pub frame: &'static str,
+    /// What it is.
+    pub description: String,
+}
+
+/// The schema document: conventions and every column.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Schema {
+    /// The file described.
+    pub file: &'static str,
+    /// Frame and sign conventions, once.
+    pub conventions: &'static str,
+    /// The columns in file order.
+    pub columns: Vec<ColumnInfo>,
+}
+
+/// Units of the 6 generalized-force components.
+const TAU_UNITS: [&str; 6] = ["N", "N", "N", "N m", "N m", "N m"];
+/// Units of the pose `eta`.
+const ETA_UNITS: [&str; 6] = ["m", "m", "m", "rad", "rad", "rad"];
+/// Units of the velocity `nu`.
+const NU_UNITS: [&str; 6] = ["m/s", "m/s", "m/s", "rad/s", "rad/s", "rad/s"];
+/// Units of the acceleration `nu_dot`.
+const ACC_UNITS: [&str; 6] = ["m/s^2", "m/s^2", "m/s^2", "rad/s^2", "rad/s^2", "rad/s^2"];
+
+impl ColumnLayout {
+    /// Unit, frame and meaning of every column, in column order (the same order as
+    /// [`Self::names`]).
+    pub fn schema(&self) -> Schema {
+        let names = self.names();
+        let mut cols: Vec<ColumnInfo> = Vec::with_capacity(names.len());
+        let mut push = |unit: &'static str, frame: &'static str, description: String| {
+            let name = names[cols.len()].clone();
+            cols.push(ColumnInfo { name, unit, frame, description });
+        };
+        push("s", "-", "simulation time".into());
+        for i in 0..6 {
+            push(ETA_UNITS[i], "NED earth frame", format!("pose of the combined body's origin O: {}", ETA_NAMES[i]));
+        }
+        for i in 0..6 {
+            push(NU_UNITS[i], "body axes of O", format!("velocity of the combined body: {}", NU_NAMES[i]));
+        }
+        if self.closed_loop {
+            let unit = |a: Axis| if a == Axis::Psi { "rad" } else { "m" };
+            for a in Axis::ALL {
+                push(unit(a), "NED earth frame", format!("desired {a} (the reference)"));
+            }
+            for a in Axis::ALL {
+                push(unit(a), "NED earth frame", format!("tracking error {a}_d - {a} (psi wrapped to (-pi, pi])"));
+            }
+            for a in Axis::ALL {
+                push(unit(a), "NED earth frame", format!("tolerance or hold band half-width of {a}"));
+            }
+        }
+        for i in 0..6 {
+            push(TAU_UNITS[i], "body axes, about O", format!("applied thruster generalized force {}", TAU_NAMES[i]));
+        }
+        if self.closed_loop {
+            for i in 0..6 {
+                push(TAU_UNITS[i], "body axes, about O", format!("controller demand {}", TAU_NAMES[i]));
+            }
+        }
+        for t in &self.thrusters {
+            push("N", "along the thruster axis", format!("delivered thrust of {t}, positive forward"));
+        }
+        for v in &self.vehicles {
+            for (k, f) in VEHICLE_FIELDS.iter().enumerate() {
+                let (unit, frame, what) = match k / 6 {
+                    0 => (ETA_UNITS[k], "NED earth frame", "pose of the vehicle origin"),
+                    1 => (NU_UNITS[k - 6], "the vehicle's own axes", "velocity of the vehicle"),
+                    2 => (ACC_UNITS[k - 12], "the vehicle's own axes", "acceleration of the vehicle"),
+                    _ => (TAU_UNITS[k - 18], "the vehicle's own axes, about its origin", "wrench of its own thrusters"),
+                };
+                push(unit, frame, format!("{v}: {what} ({f})"));
+            }
+        }
+        for a in &self.connections {
+            for (k, f) in CONNECTION_FIELDS.iter().enumerate() {
+                let end = if k < 6 { "payload-side root" } else { "vehicle-side joint" };
+                push(TAU_UNITS[k % 6], "body axes of O", format!("{a}: load through its {end} ({f})"));
+            }
+        }
+        Schema {
+            file: "timeseries.csv",
+            conventions: "SI units; NED earth frame (x north, y east, z down, z = 0 at the free surface); body axes x forward, y starboard, z down; zyx Euler angles phi, theta, psi; SNAME names and signs",
+            columns: cols,
+        }
+    }
+}
+
 /// A recorder that needs the detail of `layout`.
 pub(crate) fn wants_detail(layout: &ColumnLayout) -> bool {
     !layout.vehicles.is_empty() || !layout.connections.is_empty()

@@ -232,6 +232,20 @@ impl OutputDir {
         std::io::Write::write_all(&mut f, contents).map_err(|e| Error::io(self.path.join(name), e))
     }
 
+    /// Create `name` (a relative path) in the run for writing as a stream, not yet visible at the
+    /// destination. The returned writer is buffered; errors name the destination file.
+    pub fn create(&mut self, name: &str) -> Result<StagedFile> {
+        let _writing = writing();
+        let root = self.staging()?;
+        let p = root.join(name);
+        let shown = self.path.join(name);
+        if let Some(parent) = p.parent() {
+            std::fs::create_dir_all(parent).map_err(|e| Error::io(shown.parent().unwrap_or(&self.path), e))?;
+        }
+        let f = std::fs::OpenOptions::new().write(true).create_new(true).open(&p).map_err(|e| Error::io(&shown, e))?;
+        Ok(StagedFile { out: std::io::BufWriter::with_capacity(1 << 16, f), shown })
+    }
+
     /// Publish the run: the staging folder becomes the destination in one rename. With `force`, an
     /// existing destination is moved aside first and removed after. On error the new files are
     /// removed and the old results stay where they were.
@@ -290,6 +304,36 @@ impl OutputDir {
             })?;
         }
         Ok(self.path.clone())
+    }
+}
+
+/// A file being streamed into a run's staging folder ([`OutputDir::create`]); published with the
+/// folder. Writes go through a 64 KiB buffer.
+#[derive(Debug)]
+pub struct StagedFile {
+    out: std::io::BufWriter<std::fs::File>,
+    shown: PathBuf,
+}
+
+impl StagedFile {
+    /// The path the file will have once the run is published (for messages).
+    pub fn shown(&self) -> &Path {
+        &self.shown
+    }
+
+    /// Flush the buffer and close the file; a failure (a full disk) names the destination file.
+    pub fn close(self) -> Result<()> {
+        let shown = self.shown;
+        self.out.into_inner().map(drop).map_err(|e| Error::io(&shown, e.into_error()))
+    }
+}
+
+impl std::io::Write for StagedFile {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        self.out.write(buf)
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.out.flush()
     }
 }
 

@@ -11,5 +11,5 @@ pub mod report;
 pub mod timeseries;
 
 pub use columns::ColumnLayout;
-pub use files::{OutputDir, write_atomic};
-pub use timeseries::TimeSeries;
+pub use files::{OutputDir, StagedFile, write_atomic};
+pub use timeseries::{CsvStream, TimeSeries};

@@ -1,7 +1,13 @@
 //! The recorded time series of a run: rows of `f64` in a [`ColumnLayout`], filled from the typed
 //! step records (a [`Recorder`]) and written as CSV.
+//!
+//! Two recorders: [`TimeSeries`] keeps every row in memory (tests, library users, short runs);
+//! [`CsvStream`] writes each row as it is recorded through a buffered writer (so memory does not
+//! grow with the run: `hauv run` uses it) and keeps an evenly strided subsample of at most a
+//! fixed number of rows in a [`TimeSeries`] for the plots and the report.
 
 use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
 
 use crate::base::error::Error;
 use crate::output::columns::{ColumnLayout, wants_detail};
@@ -66,18 +72,141 @@ impl TimeSeries {
     /// CSV text: a header row, then one row per sample (shortest round-trip float formatting).
     pub fn to_csv(&self) -> String {
         let mut s = String::with_capacity(self.data.len() * 12 + 256);
-        s.push_str(&self.layout.names().join(","));
-        s.push('\n');
+        s.push_str(&csv_header(&self.layout));
         for r in self.data.chunks_exact(self.width.max(1)) {
-            for (j, v) in r.iter().enumerate() {
-                if j > 0 {
-                    s.push(',');
-                }
-                let _ = write!(s, "{v}");
-            }
-            s.push('\n');
+            csv_line(r, &mut s);
         }
         s
+    }
+}
+
+/// The CSV header line (with its newline).
+fn csv_header(layout: &ColumnLayout) -> String {
+    let mut s = layout.names().join(",");
+    s.push('\n');
+    s
+}
+
+/// Append one CSV row and its newline to `s`. Each value is written in the shortest form that
+/// reads back to the same `f64`: plain decimals for `1e-5 <= |v| < 1e16` (and 0), scientific
+/// notation otherwise (`-9.90159560965031e-18`, not 34 characters of zeros).
+fn csv_line(row: &[f64], s: &mut String) {
+    for (j, v) in row.iter().enumerate() {
+        if j > 0 {
+            s.push(',');
+        }
+        let a = v.abs();
+        if *v == 0.0 || (1e-5..1e16).contains(&a) {
+            let _ = write!(s, "{v}");
+        } else {
+            let _ = write!(s, "{v:e}");
+        }
+    }
+    s.push('\n');
+}
+
+/// Fill `row` from `r` and check that every value is finite (the error names the column).
+fn fill_checked(layout: &ColumnLayout, r: &StepRecord<'_>, row: &mut [f64]) -> Result<(), Error> {
+    layout.fill(r, row)?;
+    if let Some(j) = row.iter().position(|v| !v.is_finite()) {
+        return Err(Error::NonFinite { what: format!("column `{}` at t = {} s", layout.names()[j], r.t) });
+    }
+    Ok(())
+}
+
+/// Bytes per CSV value assumed by [`csv_size_estimate`]: shortest round-trip formatting of a
+/// full-precision value (`-0.012345678901234568` is 21 characters) plus its separator.
+pub const CSV_BYTES_PER_VALUE: u64 = 22;
+
+/// The approximate size of a CSV of `rows` rows in `layout`, bytes (an upper-side estimate used
+/// to refuse, before a run starts, an output larger than `--max-output`).
+pub fn csv_size_estimate(layout: &ColumnLayout, rows: u64) -> u64 {
+    let header = csv_header(layout).len() as u64;
+    header.saturating_add(rows.saturating_mul((layout.width() as u64).saturating_mul(CSV_BYTES_PER_VALUE)))
+}
+
+/// The number of rows a run of `steps` steps (`steps + 1` samples, `t = 0` included) writes when
+/// recording every `every`-th sample; the last sample is always written.
+pub fn recorded_rows(steps: usize, every: usize) -> usize {
+    let every = every.max(1);
+    steps / every + 1 + usize::from(!steps.is_multiple_of(every))
+}
+
+/// Most rows [`CsvStream`] keeps in memory for the plots and the report.
+pub const SAMPLE_ROWS: usize = 20_000;
+
+/// A [`Recorder`] that writes each recorded row to `out` as CSV (header first) as the run goes,
+/// keeping in memory only one row and a strided subsample ([`CsvStream::finish`]).
+#[derive(Debug)]
+pub struct CsvStream<W: std::io::Write> {
+    layout: ColumnLayout,
+    row: Vec<f64>,
+    line: String,
+    out: W,
+    dest: PathBuf,
+    every: usize,
+    last_step: usize,
+    rows: usize,
+    sample: TimeSeries,
+    sample_every: usize,
+}
+
+impl<W: std::io::Write> CsvStream<W> {
+    /// A stream into `out` (named `dest` in errors) of a run of `steps` steps, recording every
+    /// `every`-th step (`>= 1`) and the last; the subsample holds at most about [`SAMPLE_ROWS`]
+    /// of the recorded rows (every k-th one, and the last).
+    pub fn new(layout: ColumnLayout, mut out: W, dest: &Path, steps: usize, every: usize) -> Result<Self, Error> {
+        let every = every.max(1);
+        out.write_all(csv_header(&layout).as_bytes()).map_err(|e| Error::io(dest, e))?;
+        let rows = recorded_rows(steps, every);
+        let sample_every = rows.div_ceil(SAMPLE_ROWS).max(1);
+        let width = layout.width();
+        let sample = TimeSeries::new(layout.clone(), rows.div_ceil(sample_every) + 1);
+        Ok(Self {
+            layout,
+            row: vec![0.0; width],
+            line: String::with_capacity(width * 24),
+            out,
+            dest: dest.to_path_buf(),
+            every,
+            last_step: steps,
+            rows: 0,
+            sample,
+            sample_every,
+        })
+    }
+
+    /// Rows written so far.
+    pub fn rows(&self) -> usize {
+        self.rows
+    }
+
+    /// Flush the writer; returns the subsample (for the plots and the report) and the writer.
+    pub fn finish(mut self) -> Result<(TimeSeries, W), Error> {
+        self.out.flush().map_err(|e| Error::io(&self.dest, e))?;
+        Ok((self.sample, self.out))
+    }
+}
+
+impl<W: std::io::Write> Recorder for CsvStream<W> {
+    fn wants_detail(&self) -> bool {
+        wants_detail(&self.layout)
+    }
+
+    fn record(&mut self, r: &StepRecord<'_>) -> Result<(), Error> {
+        let last = r.step >= self.last_step;
+        if !r.step.is_multiple_of(self.every) && !last {
+            return Ok(());
+        }
+        fill_checked(&self.layout, r, &mut self.row)?;
+        self.line.clear();
+        csv_line(&self.row, &mut self.line);
+        self.out.write_all(self.line.as_bytes()).map_err(|e| Error::io(&self.dest, e))?;
+        if self.rows.is_multiple_of(self.sample_every) || last {
+            self.sample.push(&self.row)?;
+        }
+        self.rows += 1;
+        Ok(())
     }
 }
 
@@ -88,12 +217,7 @@ impl Recorder for TimeSeries {
 
     fn record(&mut self, r: &StepRecord<'_>) -> Result<(), Error> {
         let mut row = std::mem::take(&mut self.row);
-        let res = self.layout.fill(r, &mut row).and_then(|()| {
-            if let Some(j) = row.iter().position(|v| !v.is_finite()) {
-                return Err(Error::NonFinite { what: format!("column `{}` at t = {} s", self.layout.names()[j], r.t) });
-            }
-            Ok(())
-        });
+        let res = fill_checked(&self.layout, r, &mut row);
         if res.is_ok() {
             self.data.extend_from_slice(&row);
         }
@@ -127,6 +251,13 @@ mod tests {
         let csv = ts.to_csv();
         assert!(csv.starts_with("t,x,y,z,phi,theta,psi,u,v,w,p,q,r,X,Y,Z,K,M,N\n0.25,0.5,"), "{csv}");
         assert!(csv.ends_with(",1,2,3,4,5,6\n"));
+        // tiny and huge values in the shortest form that reads back exactly
+        let mut line = String::new();
+        csv_line(&[-9.90159560965031e-18, 1e-5, 123.25, 2e16, 0.0, -0.0], &mut line);
+        assert_eq!(line, "-9.90159560965031e-18,0.00001,123.25,2e16,0,-0\n");
+        for v in line.trim().split(',') {
+            assert!(v.parse::<f64>().is_ok(), "{v}");
+        }
         assert_eq!(ts.column(ColumnLayout::T), vec![0.25]);
         // a closed-loop layout refuses a record without the controller's values
         let mut cl = TimeSeries::new(ColumnLayout { closed_loop: true, ..Default::default() }, 1);
@@ -135,5 +266,87 @@ mod tests {
         let bad = Vector12::from_element(f64::NAN);
         let e = ts.record(&StepRecord { state: &bad, ..r }).unwrap_err().to_string();
         assert!(e.contains("column `x`"), "{e}");
+    }
+
+    fn record_at(step: usize, x: &Vector12, tau: &Vector6) -> StepRecord<'static> {
+        // the records borrow; leak two small vectors for the test's lifetime
+        let x: &'static Vector12 = Box::leak(Box::new(*x));
+        let tau: &'static Vector6 = Box::leak(Box::new(*tau));
+        StepRecord {
+            step,
+            t: step as f64 * 0.5,
+            state: x,
+            tau,
+            thrust: &[],
+            saturated: &[],
+            control: None,
+            detail: None,
+            clearance: None,
+        }
+    }
+
+    #[test]
+    fn stream_writes_every_nth_row_and_the_last_and_matches_the_in_memory_csv() {
+        let (x, tau) = (Vector12::from_element(0.25), Vector6::from_element(-1.5));
+        // every step: byte-identical to TimeSeries::to_csv
+        let mut ts = TimeSeries::new(ColumnLayout::default(), 11);
+        let mut st = CsvStream::new(ColumnLayout::default(), Vec::new(), Path::new("x.csv"), 10, 1).unwrap();
+        for k in 0..=10 {
+            ts.record(&record_at(k, &x, &tau)).unwrap();
+            st.record(&record_at(k, &x, &tau)).unwrap();
+        }
+        let (sample, bytes) = st.finish().unwrap();
+        assert_eq!(String::from_utf8(bytes).unwrap(), ts.to_csv());
+        assert_eq!(sample.len(), 11);
+        // every 3rd of 10 steps: t = 0, 1.5, 3, 4.5 and the last, 5
+        let mut st = CsvStream::new(ColumnLayout::default(), Vec::new(), Path::new("x.csv"), 10, 3).unwrap();
+        for k in 0..=10 {
+            st.record(&record_at(k, &x, &tau)).unwrap();
+        }
+        assert_eq!(st.rows(), recorded_rows(10, 3));
+        let (_, bytes) = st.finish().unwrap();
+        let text = String::from_utf8(bytes).unwrap();
+        let times: Vec<&str> = text.lines().skip(1).map(|l| l.split(',').next().unwrap()).collect();
+        assert_eq!(times, ["0", "1.5", "3", "4.5", "5"]);
+        assert_eq!(recorded_rows(9, 3), 4);
+        assert_eq!(recorded_rows(0, 1), 1);
+    }
+
+    #[test]
+    fn stream_keeps_a_bounded_subsample_with_the_last_row() {
+        let (x, tau) = (Vector12::zeros(), Vector6::zeros());
+        let steps = 3 * SAMPLE_ROWS + 7;
+        let mut st = CsvStream::new(ColumnLayout::default(), std::io::sink(), Path::new("x.csv"), steps, 1).unwrap();
+        for k in 0..=steps {
+            st.record(&record_at(k, &x, &tau)).unwrap();
+        }
+        let (sample, _) = st.finish().unwrap();
+        assert!(sample.len() <= SAMPLE_ROWS + 1, "{}", sample.len());
+        assert!(sample.len() > SAMPLE_ROWS / 2, "{}", sample.len());
+        assert_eq!(sample.row(sample.len() - 1)[0], steps as f64 * 0.5);
+    }
+
+    #[test]
+    fn a_write_error_names_the_destination() {
+        #[derive(Debug)]
+        struct Full;
+        impl std::io::Write for Full {
+            fn write(&mut self, _: &[u8]) -> std::io::Result<usize> {
+                Err(std::io::Error::from_raw_os_error(28))
+            }
+            fn flush(&mut self) -> std::io::Result<()> {
+                Ok(())
+            }
+        }
+        let e = CsvStream::new(ColumnLayout::default(), Full, Path::new("out/timeseries.csv"), 1, 1).err().unwrap();
+        assert!(e.to_string().contains("out/timeseries.csv"), "{e}");
+    }
+
+    #[test]
+    fn size_estimate_is_an_upper_side_bound_for_typical_rows() {
+        let l = ColumnLayout::default();
+        let mut line = String::new();
+        csv_line(&[-0.012345678901234567; 19], &mut line);
+        assert!(csv_size_estimate(&l, 1000) >= 1000 * line.len() as u64);
     }
 }

@@ -228,6 +228,8 @@ pub struct Assembly {
     pub connections: Vec<Connection>,
     /// Provenance of every value read.
     pub log: ParamLog,
+    /// Implausible values accepted (see [`crate::scenario::Scenario::warnings`]).
+    pub warnings: Vec<ConfigError>,
 }
 
 /// Read and check a parameter file's text; a `models_from` file is read from disk.
@@ -318,6 +320,9 @@ pub fn parse_assembly_with(
         let rpy = log.take(&format!("{key}.rpy_deg"), &v.rpy_deg);
         c.all_finite(&format!("{key}.position"), &position)?;
         c.all_finite(&format!("{key}.rpy_deg"), &rpy)?;
+        for (k, v) in rpy.iter().enumerate() {
+            c.degrees(&format!("{key}.rpy_deg[{k}]"), *v)?;
+        }
         part.pose = Pose { position: Vector3::from(position), rotation: rotation_from_rpy_deg(rpy) };
         vehicles.push(VehicleInstance {
             name: v.name.clone(),
@@ -383,7 +388,7 @@ pub fn parse_assembly_with(
             return Err(c.error("name", format!("two parts are named `{}`", p.name)));
         }
     }
-    Ok(Assembly { environment: env, parts, vehicles, connections, log })
+    Ok(Assembly { environment: env, parts, vehicles, connections, log, warnings: c.take_warnings() })
 }
 
 fn opt(
@@ -580,6 +585,9 @@ fn shape_part(
     let rpy = log.take(&k("rpy_deg"), &s.rpy_deg);
     c.all_finite(&k("position"), &position)?;
     c.all_finite(&k("rpy_deg"), &rpy)?;
+    for (j, v) in rpy.iter().enumerate() {
+        c.degrees(&format!("{}[{j}]", k("rpy_deg")), *v)?;
+    }
     Ok(Part { pose: Pose { position: Vector3::from(position), rotation: rotation_from_rpy_deg(rpy) }, ..part })
 }
 

@@ -17,6 +17,7 @@ use crate::scenario::check::{Checker, propulsion_error, toml_error};
 use crate::scenario::file::{
     ClosedLoopFile, ControlFile, CurrentEstimateFile, PropulsionFile, ReferenceKind, ScenarioFile,
 };
+use crate::scenario::overrides::{Overrides, SET_OPTION, Target};
 use crate::scenario::param::ParamLog;
 use crate::scenario::{Body, ClosedLoopConfig, Control, CurrentEstimate, MAX_STEPS, Origin, Scenario, read};
 
@@ -25,9 +26,36 @@ fn vec_checked<const N: usize>(c: &Checker, key: &str, v: [f64; N]) -> Result<na
     Ok(nalgebra::SVector::<f64, N>::from(v))
 }
 
-/// Parse and check the scenario `text` read from `path`.
-pub(crate) fn build(path: &Path, text: &str, origin: Origin) -> Result<Scenario, ConfigError> {
-    let raw: ScenarioFile = toml::from_str(text).map_err(|e| toml_error(path, text, &e))?;
+/// Parse and check the scenario `text` read from `path`, with `overrides` applied.
+pub(crate) fn build(path: &Path, text: &str, origin: Origin, overrides: &Overrides) -> Result<Scenario, ConfigError> {
+    build_unnamed(path, text, origin, overrides).map_err(|e| name_override(e, path, overrides))
+}
+
+/// An error about a key an override set names the override (and drops the line number, which
+/// would point into the re-serialised text).
+fn name_override(mut e: ConfigError, scenario: &Path, overrides: &Overrides) -> ConfigError {
+    if e.file.as_path() == Path::new(SET_OPTION) || overrides.is_empty() {
+        return e;
+    }
+    let target = if e.file.as_path() == scenario { Target::Scenario } else { Target::Params };
+    if overrides.touches(target) {
+        e.line = None;
+    }
+    if let Some(o) = overrides.naming(target, &e.key) {
+        e.reason = format!("{} (set by --set {})", e.reason, o.key);
+    }
+    e
+}
+
+fn build_unnamed(path: &Path, text: &str, origin: Origin, overrides: &Overrides) -> Result<Scenario, ConfigError> {
+    let applied;
+    let parsed = if overrides.touches(Target::Scenario) {
+        applied = overrides.apply(Target::Scenario, path, text)?;
+        applied.as_str()
+    } else {
+        text
+    };
+    let raw: ScenarioFile = toml::from_str(parsed).map_err(|e| toml_error(path, parsed, &e))?;
     let c = Checker::new(path);
     let (duration, dt) = clock(&c, raw.simulation.duration, raw.simulation.dt)?;
     let mission = mission(&c, &raw, dt)?;
@@ -35,7 +63,7 @@ pub(crate) fn build(path: &Path, text: &str, origin: Origin) -> Result<Scenario,
     let current_ned: Vector3 = vec_checked(&c, "environment.current_ned", raw.environment.current_ned)?;
     let mut params = ParamLog::default();
     let (body, fleet, thruster_keys) =
-        body_and_fleet(&c, path, &raw.body, raw.propulsion.as_ref(), origin, &mut params)?;
+        body_and_fleet(&c, path, &raw.body, raw.propulsion.as_ref(), origin, overrides, &mut params)?;
     if raw.environment.free_surface
         && let Body::Composed { body, file } = &body
     {
@@ -49,6 +77,9 @@ pub(crate) fn build(path: &Path, text: &str, origin: Origin) -> Result<Scenario,
         })?;
     }
     let free_surface = raw.environment.free_surface && matches!(body, Body::Composed { .. });
+    if let Some(f) = &fleet {
+        step_resolves_motor_lag(&c, dt, f)?;
+    }
     let allocation = allocation(&c, path, &raw, fleet.as_ref(), &body, &thruster_keys)?;
     let control = control(&c, path, raw.control, fleet.as_ref(), &body, mission.is_some(), dt)?;
     let name = raw.name.unwrap_or_else(|| {
@@ -66,6 +97,8 @@ pub(crate) fn build(path: &Path, text: &str, origin: Origin) -> Result<Scenario,
         description: raw.description,
         source: path.to_path_buf(),
         text: text.to_string(),
+        overrides: overrides.texts(),
+        warnings: c.take_warnings(),
         duration,
         dt,
         body,
@@ -79,6 +112,49 @@ pub(crate) fn build(path: &Path, text: &str, origin: Origin) -> Result<Scenario,
         params,
         thruster_keys,
     })
+}
+
+/// The step must resolve the fastest time constant the model knows: a motor lag of `tau_m` is
+/// refused for `dt >= tau_m` (the thrust would jump to its command within one step and the
+/// lag, part of the model, would not be simulated).
+fn step_resolves_motor_lag(c: &Checker, dt: f64, fleet: &Fleet) -> Result<(), ConfigError> {
+    let fastest = fleet
+        .propulsion
+        .thrusters()
+        .iter()
+        .filter(|t| t.model.motor_time_constant > 0.0)
+        .min_by(|a, b| a.model.motor_time_constant.total_cmp(&b.model.motor_time_constant));
+    if let Some(t) = fastest
+        && dt >= t.model.motor_time_constant
+    {
+        return Err(c.error(
+            "simulation.dt",
+            format!(
+                "{dt} s is not smaller than the motor time constant {} s of thruster {} (the fastest time constant of the model): use a step of at most {} s",
+                t.model.motor_time_constant,
+                t.name,
+                t.model.motor_time_constant / 4.0
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// A heading hold band, rad: the wrapped heading error is at most pi, so a band of pi or more
+/// could never be left (5 rad is almost always 5 deg meant).
+fn heading_band(c: &Checker, v: f64) -> Result<f64, ConfigError> {
+    let key = "control.hold_tolerance_rad";
+    let v = c.positive(key, v)?;
+    if v >= std::f64::consts::PI {
+        return Err(c.error(
+            key,
+            format!(
+                "{v} rad is half a turn or more, and a wrapped heading error never exceeds pi: the band could never be left; did you mean {v} deg = {:.4} rad?",
+                v.to_radians()
+            ),
+        ));
+    }
+    Ok(v)
 }
 
 fn clock(c: &Checker, duration: f64, dt: f64) -> Result<(f64, f64), ConfigError> {
@@ -113,6 +189,21 @@ fn clock(c: &Checker, duration: f64, dt: f64) -> Result<(f64, f64), ConfigError>
 
 fn mission(c: &Checker, raw: &ScenarioFile, dt: f64) -> Result<Option<Mission>, ConfigError> {
     let Some(cfg) = &raw.trajectory else { return Ok(None) };
+    for (k, v) in cfg.start.iter().enumerate() {
+        if k < 3 {
+            c.position(&format!("trajectory.start[{k}]"), *v)?;
+        } else {
+            c.radians("trajectory.start[3]", *v)?;
+        }
+    }
+    for (i, w) in cfg.waypoints.iter().enumerate() {
+        for (k, v) in w.position.iter().enumerate() {
+            c.position(&format!("trajectory.waypoints[{i}].position[{k}]"), *v)?;
+        }
+        if let Some(psi) = w.psi {
+            c.radians(&format!("trajectory.waypoints[{i}].psi"), psi)?;
+        }
+    }
     let m = cfg.build().map_err(|e| c.error("trajectory", e.to_string()))?;
     // the controller samples the mission every dt: a shorter piece would go unseen
     let times = m.trajectory().times();
@@ -132,6 +223,9 @@ fn initial_state(c: &Checker, raw: &ScenarioFile) -> Result<Vector12, ConfigErro
         (None, None) => [0.0; 6],
     };
     let eta = vec_checked(c, "initial.eta", eta0)?;
+    for k in 3..6 {
+        c.radians(&format!("initial.eta[{k}]"), eta[k])?;
+    }
     let nu = vec_checked(c, "initial.nu", raw.initial.nu)?;
     if crate::model::kinematics::euler_singular(eta[4]) {
         return Err(c.error("initial.eta[4]", "pitch at +-90 deg: zyx Euler angles are singular there"));
@@ -162,19 +256,33 @@ fn body_and_fleet(
     cfg: &BodyConfig,
     propulsion: Option<&PropulsionFile>,
     origin: Origin,
+    overrides: &Overrides,
     params: &mut ParamLog,
 ) -> Result<(Body, Option<Fleet>, Vec<String>), ConfigError> {
     let cfg = match cfg {
+        BodyConfig::Explicit(_) if overrides.touches(Target::Params) => {
+            return Err(ConfigError::new(
+                SET_OPTION,
+                "params",
+                format!("{} has an explicit body and no parameter file for `params.` overrides", path.display()),
+            ));
+        }
         BodyConfig::Explicit(e) => return Ok((Body::Explicit(Box::new(e.build(c, params)?)), None, Vec::new())),
         BodyConfig::Composed(cfg) => cfg,
     };
     // relative to the scenario's folder; a leading `..` is kept (lexical normalisation only for
     // the built-in set, whose names are normalised)
     let file = path.parent().unwrap_or(Path::new("")).join(&cfg.file);
-    let ptext = read(origin, &file, Some((path, "body.file")))?;
+    let mut ptext = read(origin, &file, Some((path, "body.file")))?;
+    if overrides.touches(Target::Params) {
+        ptext = overrides.apply(Target::Params, &file, &ptext)?;
+    }
     let reader = |p: &Path| read(origin, p, Some((file.as_path(), "models_from")));
     let mut assembly = crate::scenario::assembly::parse_assembly_with(&file, &ptext, &reader)?;
     params.records.extend(assembly.log.records.iter().cloned());
+    for w in assembly.warnings.drain(..) {
+        c.warn_from(w);
+    }
     if let Some(n) = propulsion.and_then(|p| p.max_shaft_speed.as_ref()) {
         let v = c.positive("propulsion.max_shaft_speed", params.take("propulsion.max_shaft_speed (override)", n))?;
         for veh in &mut assembly.vehicles {
@@ -292,7 +400,10 @@ fn closed_loop(
     }
     let setpoint = match (cl.reference, cl.setpoint) {
         (ReferenceKind::Setpoint, Some(sp)) => {
-            c.all_finite("control.setpoint", &sp)?;
+            for (k, v) in sp.iter().enumerate().take(3) {
+                c.position(&format!("control.setpoint[{k}]"), *v)?;
+            }
+            c.radians("control.setpoint[3]", sp[3])?;
             sp
         }
         (ReferenceKind::Setpoint, None) => {
@@ -333,12 +444,14 @@ fn closed_loop(
         derivative: cl.derivative,
         feedforward: cl.feedforward,
         gains: cl.gains,
-        tolerance: c.positive("control.tolerance", cl.tolerance)?,
-        attitude_limit_deg: c.positive("control.attitude_limit_deg", cl.attitude_limit_deg)?,
+        tolerance: c.fraction("control.tolerance", cl.tolerance)?,
+        attitude_limit_deg: c
+            .positive("control.attitude_limit_deg", cl.attitude_limit_deg)
+            .and_then(|v| c.degrees("control.attitude_limit_deg", v))?,
         thrust_map: cl.thrust_map,
         model_coupling: cl.model_coupling,
         hold_tolerance_m: cl.hold_tolerance_m.map(|v| c.positive("control.hold_tolerance_m", v)).transpose()?,
-        hold_tolerance_rad: cl.hold_tolerance_rad.map(|v| c.positive("control.hold_tolerance_rad", v)).transpose()?,
+        hold_tolerance_rad: cl.hold_tolerance_rad.map(|v| heading_band(c, v)).transpose()?,
         current_estimate: match cl.current_estimate {
             CurrentEstimateFile::Unset => CurrentEstimate::None,
             CurrentEstimateFile::Named(n) if n == "none" => CurrentEstimate::None,

@@ -5,16 +5,101 @@ use std::path::{Path, PathBuf};
 use crate::base::error::ConfigError;
 use crate::propulsion::PropulsionError;
 
-/// Validates values read from one file.
+/// Largest |position| accepted for a set-point, waypoint or initial position, m: the model is a
+/// local NED frame around its origin, and a position beyond 100 km is a slip (`-1e308`), not a
+/// mission.
+pub const MAX_POSITION_M: f64 = 1e5;
+
+/// Validates values read from one file, and collects warnings about implausible ones.
 #[derive(Debug, Clone)]
 pub struct Checker {
     file: PathBuf,
+    warnings: std::cell::RefCell<Vec<ConfigError>>,
 }
 
 impl Checker {
     /// A checker for `file`.
     pub fn new(file: &Path) -> Self {
-        Self { file: file.to_path_buf() }
+        Self { file: file.to_path_buf(), warnings: Default::default() }
+    }
+
+    /// Note a warning about `key` (accepted, but probably not what was meant).
+    pub fn warn(&self, key: &str, reason: impl Into<String>) {
+        self.warnings.borrow_mut().push(self.error(key, reason));
+    }
+
+    /// Keep a warning noted by another file's checker.
+    pub fn warn_from(&self, w: ConfigError) {
+        self.warnings.borrow_mut().push(w);
+    }
+
+    /// The warnings noted so far (emptied).
+    pub fn take_warnings(&self) -> Vec<ConfigError> {
+        std::mem::take(&mut *self.warnings.borrow_mut())
+    }
+
+    /// An angle in radians: finite; above 2 pi in magnitude it is accepted with a warning ("did
+    /// you mean degrees?").
+    pub fn radians(&self, key: &str, value: f64) -> Result<f64, ConfigError> {
+        self.finite(key, value)?;
+        if value.abs() > std::f64::consts::TAU {
+            self.warn(
+                key,
+                format!(
+                    "{value} rad is {:.0} deg, more than a full turn: did you mean degrees? (this key is in radians)",
+                    value.to_degrees()
+                ),
+            );
+        }
+        Ok(value)
+    }
+
+    /// An angle in degrees: finite; a value equal to a multiple of pi/4 in radians (1.5708,
+    /// 3.1416, ...) is accepted with a warning ("did you mean radians?").
+    pub fn degrees(&self, key: &str, value: f64) -> Result<f64, ConfigError> {
+        self.finite(key, value)?;
+        let quarter = value / std::f64::consts::FRAC_PI_4;
+        if value.abs() > 0.5 && quarter.abs() <= 8.5 && (quarter - quarter.round()).abs() < 2e-4 {
+            self.warn(
+                key,
+                format!(
+                    "{value} deg looks like {:.0} x pi/4 in radians: did you mean {:.0} deg? (this key is in degrees)",
+                    quarter.round(),
+                    value.to_degrees()
+                ),
+            );
+        }
+        Ok(value)
+    }
+
+    /// A position component, m: finite and within [`MAX_POSITION_M`] of the origin.
+    pub fn position(&self, key: &str, value: f64) -> Result<f64, ConfigError> {
+        self.finite(key, value)?;
+        if value.abs() > MAX_POSITION_M {
+            return Err(self.error(
+                key,
+                format!(
+                    "{} m is more than {MAX_POSITION_M:.0e} m from the origin of the local NED frame",
+                    crate::base::message::num(value, 1)
+                ),
+            ));
+        }
+        Ok(value)
+    }
+
+    /// A fraction in (0, 1].
+    pub fn fraction(&self, key: &str, value: f64) -> Result<f64, ConfigError> {
+        self.positive(key, value)?;
+        if value > 1.0 {
+            return Err(self.error(
+                key,
+                format!(
+                    "{value} is a fraction of the travel (0.05 = 5%) and must not exceed 1; for {value}% write {}",
+                    value / 100.0
+                ),
+            ));
+        }
+        Ok(value)
     }
 
     /// The file being checked.

@@ -25,6 +25,7 @@ pub mod body;
 pub mod build;
 pub mod check;
 pub mod file;
+pub mod overrides;
 pub mod param;
 pub mod propulsion_file;
 pub mod thrusters;
@@ -42,6 +43,7 @@ use crate::propulsion::{AllocationSettings, Propulsion, ThrustMap, ThrusterComma
 use crate::scenario::param::ParamLog;
 
 pub use file::ReferenceKind;
+pub use overrides::Overrides;
 
 /// Most integration steps a scenario may ask for (10 million: 28 h at dt = 0.01 s); the time series
 /// of a run is held in memory.
@@ -162,8 +164,14 @@ pub struct Scenario {
     pub description: Option<String>,
     /// Where it was read from (or [`BUILTIN_NAME`]).
     pub source: PathBuf,
-    /// The scenario file's text (shown in the report).
+    /// The scenario file's text as read (shown in the report; [`Self::overrides`] were applied
+    /// on top of it).
     pub text: String,
+    /// The command-line overrides applied (`KEY=VALUE`, in order; empty without `--set`).
+    pub overrides: Vec<String>,
+    /// Values accepted but implausible (a radian key above 2 pi: "did you mean degrees?"), each
+    /// with its file and key; printed as `warning:` lines by every command.
+    pub warnings: Vec<ConfigError>,
     /// Duration, s.
     pub duration: f64,
     /// Step, s.
@@ -267,15 +275,25 @@ fn normalize(p: &Path) -> PathBuf {
 
 /// Load and check a scenario file.
 pub fn load(path: &Path) -> Result<Scenario, ConfigError> {
+    load_with(path, &Overrides::default())
+}
+
+/// Load and check a scenario file with command-line overrides applied (see [`overrides`]).
+pub fn load_with(path: &Path, overrides: &Overrides) -> Result<Scenario, ConfigError> {
     let text = read(Origin::Disk, path, None)?;
-    build::build(path, &text, Origin::Disk)
+    build::build(path, &text, Origin::Disk, overrides)
 }
 
 /// The built-in default scenario (the paper's trajectory mission).
 pub fn builtin_default() -> Result<Scenario, ConfigError> {
+    builtin_default_with(&Overrides::default())
+}
+
+/// The built-in default scenario with overrides applied.
+pub fn builtin_default_with(overrides: &Overrides) -> Result<Scenario, ConfigError> {
     let path = Path::new(BUILTIN_FILES[0].0);
     let text = read(Origin::Builtin, path, None)?;
-    build::build(path, &text, Origin::Builtin).map_err(|mut e| {
+    build::build(path, &text, Origin::Builtin, overrides).map_err(|mut e| {
         if e.file == path {
             e.file = PathBuf::from(BUILTIN_NAME);
         }
@@ -285,8 +303,13 @@ pub fn builtin_default() -> Result<Scenario, ConfigError> {
 
 /// Load `path`, or the built-in default when `None`.
 pub fn load_or_default(path: Option<&Path>) -> Result<Scenario, ConfigError> {
+    load_or_default_with(path, &Overrides::default())
+}
+
+/// Load `path`, or the built-in default when `None`, with overrides applied.
+pub fn load_or_default_with(path: Option<&Path>, overrides: &Overrides) -> Result<Scenario, ConfigError> {
     match path {
-        Some(p) => load(p),
-        None => builtin_default(),
+        Some(p) => load_with(p, overrides),
+        None => builtin_default_with(overrides),
     }
 }
