@@ -448,6 +448,90 @@ fn catalogue() -> Vec<Case> {
             vec!["minerva.toml", "key `vehicles[0].name`", "longer than 64 characters"],
             "vehicle name too long",
         ),
+        // issue 11: values that ran to exit 0 with NaN, hangs, unit and scale slips
+        run(
+            replace(s, "position = [4.0, 0.0, 5.0]", "position = [-1e308, 0.0, 5.0]"),
+            vec!["s.toml", "key `trajectory.waypoints[1].position[0]`", "1e5 m from the origin"],
+            "waypoint at -1e308",
+        ),
+        Case {
+            args: vec![
+                "run".into(),
+                "scenarios/s.toml".into(),
+                "--set".into(),
+                "control.reference=\"setpoint\"".into(),
+                "--set".into(),
+                "control.setpoint=[0.0, 1e308, 3.0, 0.0]".into(),
+                "--out".into(),
+                "out".into(),
+            ],
+            needles: vec!["s.toml", "key `control.setpoint[1]`", "1e5 m from the origin", "--set control.setpoint"],
+            ..case("set-point at 1e308")
+        },
+        run(
+            replace(s, "name = \"paper-trajectory\"", &format!("name = \"{}\"", "n".repeat(10_000_000))),
+            vec!["s.toml", "key `name`", "1 to 64 printable characters"],
+            "ten-million-character name",
+        ),
+        run_params(
+            replace(
+                p,
+                "kt_forward = { value = [0.5, -0.66, -0.25, 0.24]",
+                &format!("kt_forward = {{ value = [{}0.5]", "0.0, ".repeat(1_000_000)),
+            ),
+            vec!["minerva.toml", "thrusters[0].kt_forward", "at most 12"],
+            "million-coefficient K_T polynomial",
+        ),
+        run(
+            replace(s, "mode = \"closed_loop\"", "mode = \"closed_loop\"\ntolerance = 5"),
+            vec!["s.toml", "key `control.tolerance`", "must not exceed 1", "write 0.05"],
+            "tolerance 5 meant as 5%",
+        ),
+        run(
+            replace(s, "mode = \"closed_loop\"", "mode = \"closed_loop\"\ntolerance = 1e308"),
+            vec!["s.toml", "key `control.tolerance`", "must not exceed 1"],
+            "tolerance 1e308 (validate used to accept what run refused)",
+        ),
+        run(
+            replace(s, "mode = \"closed_loop\"", "mode = \"closed_loop\"\nhold_tolerance_rad = 5"),
+            vec!["s.toml", "key `control.hold_tolerance_rad`", "did you mean 5 deg"],
+            "heading hold band 5 rad meant as degrees",
+        ),
+        run(
+            replace(s, "dt = 0.01 ", "dt = 10.0 "),
+            vec!["s.toml", "key `simulation.dt`", "motor time constant 0.2 s"],
+            "step of 10 s",
+        ),
+        run(
+            replace(s, "unit = \"rev/s\"", "unit = \"rpm\""),
+            vec!["s.toml", "key `propulsion.max_shaft_speed.unit`", "rev/s"],
+            "shaft-speed override in rpm",
+        ),
+        run_params(
+            replace(p, "mass = { value = 460.0, unit = \"kg\"", "mass = { value = 460.0, unit = \"lb\""),
+            vec!["minerva.toml", "mass.unit", "read in, kg"],
+            "vehicle mass in pounds",
+        ),
+        Case {
+            args: vec!["run".into(), "scenarios/s.toml".into(), "--set".into(), "control.gains.x.kpp=1".into()],
+            needles: vec!["s.toml", "unknown field `kpp`", "--set control.gains.x.kpp"],
+            ..case("override of an unknown key")
+        },
+        Case {
+            args: vec!["validate".into(), "scenarios/s.toml".into(), "--set".into(), "simulation.dt.x=1".into()],
+            needles: vec!["--set", "key `simulation.dt.x`", "not a table"],
+            ..case("override through a number")
+        },
+        Case {
+            args: vec!["body".into(), "scenarios/s.toml".into(), "--set".into(), "params.vehicle_models.minerva.mass=-1".into()],
+            needles: vec!["minerva.toml", "mass", "--set params.vehicle_models.minerva.mass"],
+            ..case("parameter override refused by the parameter check")
+        },
+        Case {
+            args: vec!["run".into(), "scenarios/s.toml".into(), "--max-output".into(), "100k".into(), "--out".into(), "out".into()],
+            needles: vec!["timeseries.csv would be about", "--record-every", "--max-output 100 kB"],
+            ..case("output larger than --max-output")
+        },
     ]
 }
 

@@ -35,15 +35,20 @@ fn default_run_writes_everything_into_a_new_directory_each_time() {
 }
 
 #[test]
-fn strict_exits_with_status_2_when_a_requirement_fails() {
+fn strict_exits_with_status_3_when_a_requirement_fails_distinct_from_usage_errors() {
     let d = tmp("strict");
     let (code, _, err) = hauv(&["run", &scen("paper-setpoint.toml"), "--out", "o", "--strict", "--no-plots"], &d);
-    assert_eq!(code, 2, "{err}");
+    assert_eq!(code, 3, "{err}");
     assert!(err.contains("FAIL attitude_stable"), "{err}");
     assert!(d.join("o/summary.json").is_file(), "results are still written");
     let (code, _, _) =
         hauv(&["run", &scen("improved-setpoint.toml"), "--out", "p", "--strict", "-q", "--no-plots"], &d);
     assert_eq!(code, 0);
+    // a usage error is 2, never 3
+    let (code, _, err) = hauv(&["run", "--no-such-option"], &d);
+    assert_eq!(code, 2, "{err}");
+    let (code, _, err) = hauv(&["run", "--record-every", "0"], &d);
+    assert_eq!(code, 2, "{err}");
 }
 
 #[test]

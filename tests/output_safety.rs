@@ -28,7 +28,7 @@ fn force_replaces_the_old_run_whole() {
     let (code, _, err) = hauv(&["run", &scenario(), "--out", "r", "--force", "-q", "--no-plots"], &d);
     assert_eq!(code, 0, "{err}");
     // only the new run: no stale file, no plots or report from the earlier run
-    assert_eq!(entries(&d.join("r")), ["summary.json", "timeseries.csv"]);
+    assert_eq!(entries(&d.join("r")), ["summary.json", "timeseries.csv", "timeseries.schema.json"]);
     // and nothing else beside it (no staging or old folder left behind)
     assert_eq!(entries(&d), ["r"]);
 }
@@ -289,9 +289,9 @@ fn destinations_empty_missing_and_permissions() {
     let d = tmp("dest");
     let open_loop = concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/open-loop-thrusters.toml");
     std::fs::create_dir(d.join("empty")).unwrap();
-    let (code, _, err) = hauv(&["run", open_loop, "--out", "empty", "-q"], &d);
+    let (code, _, err) = hauv(&["run", open_loop, "--out", "empty", "-q", "--no-plots"], &d);
     assert_eq!(code, 0, "{err}");
-    assert_eq!(entries(&d.join("empty")), ["summary.json", "timeseries.csv"]);
+    assert_eq!(entries(&d.join("empty")), ["summary.json", "timeseries.csv", "timeseries.schema.json"]);
 
     std::fs::write(d.join("w.json"), r#"{"times": [0, 10], "values": [0, 1]}"#).unwrap();
     std::fs::write(d.join("a-file"), "x").unwrap();

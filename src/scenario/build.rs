@@ -80,6 +80,10 @@ fn build_unnamed(path: &Path, text: &str, origin: Origin, overrides: &Overrides)
     if let Some(f) = &fleet {
         step_resolves_motor_lag(&c, dt, f)?;
     }
+    // the parameter file's units were checked with it; what is left is the scenario's own
+    if let Some((key, why)) = params.unit_slip() {
+        return Err(c.error(&key, why));
+    }
     let allocation = allocation(&c, path, &raw, fleet.as_ref(), &body, &thruster_keys)?;
     let control = control(&c, path, raw.control, fleet.as_ref(), &body, mission.is_some(), dt)?;
     let name = raw.name.unwrap_or_else(|| {
@@ -282,6 +286,9 @@ fn body_and_fleet(
     params.records.extend(assembly.log.records.iter().cloned());
     for w in assembly.warnings.drain(..) {
         c.warn_from(w);
+    }
+    if let Some((key, why)) = assembly.log.unit_slip() {
+        return Err(ConfigError::new(&file, key, why));
     }
     if let Some(n) = propulsion.and_then(|p| p.max_shaft_speed.as_ref()) {
         let v = c.positive("propulsion.max_shaft_speed", params.take("propulsion.max_shaft_speed (override)", n))?;

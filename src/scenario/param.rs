@@ -110,6 +110,51 @@ pub struct ParamRecord {
     pub provenance: Provenance,
 }
 
+/// The SI unit a parameter key's value is in, by the key's last segment (`None`: not known here,
+/// no check). Values are always read in these units: the `unit` field documents them, so a unit
+/// that says otherwise (`rpm` for a shaft speed in rev/s) is a slip, refused by [`unit_mismatch`].
+pub fn expected_unit(key: &str) -> Option<&'static str> {
+    let last = key.trim_end_matches(" (override)").rsplit('.').next().unwrap_or(key);
+    let last = last.split('[').next().unwrap_or(last);
+    Some(match last {
+        "mass" | "added_mass" => "kg",
+        "inertia" | "inertia_matrix" => "kg m^2",
+        "cb" | "cg" | "center" | "diameter" | "dims" | "hydro_origin" | "position" | "length" | "radius" | "r_bb"
+        | "r_bg" => "m",
+        "direction" | "inertia_about" | "inertia_factor" | "cd" | "cd_axial" | "kt_forward" | "kt_reverse"
+        | "kt_forward_table" | "kt_reverse_table" | "thrust_loss_forward" | "thrust_loss_reverse" | "wake_fraction" => {
+            "-"
+        }
+        "gravity" => "m/s^2",
+        "rho" | "density" => "kg/m^3",
+        "volume" => "m^3",
+        "linear_damping" | "linear_damping_matrix" => "N s/m",
+        "quadratic_damping" | "quadratic_damping_matrix" => "N s^2/m^2",
+        "max_shaft_speed" => "rev/s",
+        "max_voltage" => "V",
+        "motor_time_constant" => "s",
+        "rated_force" | "weight" | "buoyancy" => "N",
+        "rated_moment" => "N m",
+        "rpy_deg" => "deg",
+        _ => return None,
+    })
+}
+
+/// Why the `unit` written for `key` contradicts the unit its value is read in, if it does. The
+/// unit's head (the text before a `,` or `(`, trimmed) must be the SI unit exactly; what follows
+/// is free (`"kg, kg m^2 (Xudot ... Nrdot)"`, `"- (cubic in J_a)"`).
+pub fn unit_mismatch(key: &str, unit: &str) -> Option<String> {
+    let want = expected_unit(key)?;
+    let head = unit.split([',', '(']).next().unwrap_or("").trim();
+    (head != want).then(|| {
+        let shown: String = unit.chars().take(40).collect();
+        let read_in = if want == "-" { "- (dimensionless)" } else { want };
+        format!(
+            "unit = \"{shown}\" contradicts the unit this value is read in, {read_in}: values are always SI; convert the value and write unit = \"{want}\""
+        )
+    })
+}
+
 /// Collects [`ParamRecord`]s while a file is read.
 #[derive(Debug, Clone, Default)]
 pub struct ParamLog {
@@ -118,6 +163,14 @@ pub struct ParamLog {
 }
 
 impl ParamLog {
+    /// The first record whose `unit` contradicts its key's unit: `(key, reason)`.
+    pub fn unit_slip(&self) -> Option<(String, String)> {
+        self.records.iter().find_map(|r| {
+            let u = r.provenance.unit.as_deref()?;
+            unit_mismatch(&r.key, u).map(|why| (format!("{}.unit", r.key.trim_end_matches(" (override)")), why))
+        })
+    }
+
     /// Take a parameter's value and log it under `key`.
     pub fn take<T: Clone + std::fmt::Debug>(&mut self, key: &str, p: &Param<T>) -> T {
         self.records.push(ParamRecord {

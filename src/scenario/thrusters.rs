@@ -25,6 +25,13 @@ use crate::base::math::Vector3;
 use crate::model::part::Pose;
 use crate::propulsion::error::PropulsionError;
 use crate::propulsion::{KtCurve, ThrustModel, Thruster};
+
+/// Most coefficients of a `K_T(J_a)` polynomial (degree 11): the curve is evaluated for every
+/// thruster at every step, and open-water fits use degree 2 to 4.
+pub const MAX_KT_COEFFICIENTS: usize = 12;
+
+/// Most `[J_a, K_T]` pairs of a `K_T` table (open-water tests give tens).
+pub const MAX_KT_TABLE_POINTS: usize = 1000;
 use crate::scenario::param::Param;
 
 /// One thruster of a vehicle model, as written in the parameter file.
@@ -124,8 +131,11 @@ impl ThrusterConfig {
         let curve = |field: &str, table_field: &str, poly: &[f64], table: Option<&Vec<[f64; 2]>>, sign: f64| {
             let c = match table {
                 Some(t) => {
-                    if t.len() < 2 {
-                        return Err(bad(table_field, "needs at least two [J_a, K_T] pairs".into()));
+                    if t.len() < 2 || t.len() > MAX_KT_TABLE_POINTS {
+                        return Err(bad(
+                            table_field,
+                            format!("needs 2 to {MAX_KT_TABLE_POINTS} [J_a, K_T] pairs, got {}", t.len()),
+                        ));
                     }
                     if t.iter().flatten().any(|x| !x.is_finite()) || t.windows(2).any(|w| w[1][0] <= w[0][0]) {
                         return Err(bad(table_field, "must hold finite pairs with strictly increasing J_a".into()));
@@ -135,6 +145,16 @@ impl ThrusterConfig {
                 None => {
                     if poly.is_empty() || poly.iter().any(|x| !x.is_finite()) {
                         return Err(bad(field, "must be a non-empty list of finite coefficients".into()));
+                    }
+                    if poly.len() > MAX_KT_COEFFICIENTS {
+                        return Err(bad(
+                            field,
+                            format!(
+                                "{} coefficients: a K_T polynomial has at most {MAX_KT_COEFFICIENTS} (degree {}); use kt_*_table for a measured curve",
+                                poly.len(),
+                                MAX_KT_COEFFICIENTS - 1
+                            ),
+                        ));
                     }
                     KtCurve::Polynomial(poly.to_vec())
                 }
