@@ -523,12 +523,24 @@ fn catalogue() -> Vec<Case> {
             ..case("override through a number")
         },
         Case {
-            args: vec!["body".into(), "scenarios/s.toml".into(), "--set".into(), "params.vehicle_models.minerva.mass=-1".into()],
+            args: vec![
+                "body".into(),
+                "scenarios/s.toml".into(),
+                "--set".into(),
+                "params.vehicle_models.minerva.mass=-1".into(),
+            ],
             needles: vec!["minerva.toml", "mass", "--set params.vehicle_models.minerva.mass"],
             ..case("parameter override refused by the parameter check")
         },
         Case {
-            args: vec!["run".into(), "scenarios/s.toml".into(), "--max-output".into(), "100k".into(), "--out".into(), "out".into()],
+            args: vec![
+                "run".into(),
+                "scenarios/s.toml".into(),
+                "--max-output".into(),
+                "100k".into(),
+                "--out".into(),
+                "out".into(),
+            ],
             needles: vec!["timeseries.csv would be about", "--record-every", "--max-output 100 kB"],
             ..case("output larger than --max-output")
         },

@@ -156,3 +156,104 @@ fn a_huge_shaft_speed_limit_is_refused_or_runs_at_normal_speed() {
         assert!(took < 10.0, "a {limit} rev/s limit took {took:.1} s");
     }
 }
+
+/// Issue 11: a scenario in its own folder referencing `../params/...` is read relative to the
+/// scenario file, from any working directory.
+#[test]
+fn relative_parameter_files_resolve_from_the_scenario_folder() {
+    let d = tmp("relative");
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    // run from inside scenarios/ (the README's layout)
+    let (code, out, err) = hauv(&["validate", "paper-trajectory.toml"], &root.join("scenarios"));
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("valid scenario"), "{out}");
+    // a user's own folder pair: mine/s.toml -> ../p/x.toml, run from a third folder
+    std::fs::create_dir_all(d.join("mine")).unwrap();
+    std::fs::create_dir_all(d.join("p")).unwrap();
+    std::fs::create_dir_all(d.join("elsewhere")).unwrap();
+    std::fs::copy(root.join("params/minerva.toml"), d.join("p/x.toml")).unwrap();
+    let text = include_str!("../scenarios/paper-trajectory.toml").replace("../params/minerva.toml", "../p/x.toml");
+    std::fs::write(d.join("mine/s.toml"), text).unwrap();
+    let (code, _, err) = hauv(&["validate", "../mine/s.toml"], &d.join("elsewhere"));
+    assert_eq!(code, 0, "{err}");
+    let (code, _, err) = hauv(&["validate", "./s.toml"], &d.join("mine"));
+    assert_eq!(code, 0, "{err}");
+}
+
+/// Issue 11: `hauv FILE.toml` is `hauv run FILE.toml`; `--set` changes what runs and is recorded;
+/// `--record-every` thins the CSV; the schema describes every column of it.
+#[test]
+fn bare_file_overrides_decimation_and_schema() {
+    let d = tmp("bare");
+    let (code, _, err) = hauv(
+        &[
+            &scen("paper-trajectory.toml"),
+            "--out",
+            "o",
+            "--no-plots",
+            "-q",
+            "--record-every",
+            "100",
+            "--set",
+            "control.tolerance=0.10",
+            "--set",
+            "name=renamed",
+        ],
+        &d,
+    );
+    assert_eq!(code, 0, "{err}");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("o/summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["scenario"], "renamed");
+    let tracking = &summary["requirements"]["tracking_within_tolerance"];
+    assert_eq!(tracking["tolerance_fraction"], 0.1, "{tracking}");
+    let csv = std::fs::read_to_string(d.join("o/timeseries.csv")).unwrap();
+    // 4000 steps every 100th: t = 0, 1, ..., 40 s
+    assert_eq!(csv.lines().count(), 1 + 41);
+    assert!(csv.lines().last().unwrap().starts_with("40,"), "the last step is always written");
+    let schema: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("o/timeseries.schema.json")).unwrap()).unwrap();
+    let names: Vec<&str> = schema["columns"].as_array().unwrap().iter().map(|c| c["name"].as_str().unwrap()).collect();
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    assert_eq!(names, header);
+    let col = |n: &str| schema["columns"].as_array().unwrap().iter().find(|c| c["name"] == n).unwrap().clone();
+    assert_eq!(col("z")["unit"], "m");
+    assert_eq!(col("theta")["unit"], "rad");
+    assert_eq!(col("V1.lat")["unit"], "N");
+    assert_eq!(col("arm1.Mx")["unit"], "N m");
+    assert_eq!(col("V2.q_dot")["unit"], "rad/s^2");
+    assert!(col("u")["frame"].as_str().unwrap().contains("body"));
+}
+
+/// Issue 11: `validate --json` is one JSON document with the checks, the overrides and any warning;
+/// an implausible value is a warning, not an error.
+#[test]
+fn validate_json_with_overrides_and_warnings() {
+    let d = tmp("vjson");
+    let (code, out, err) =
+        hauv(&["validate", &scen("paper-setpoint.toml"), "--json", "--set", "control.setpoint[3]=90"], &d);
+    assert_eq!(code, 0, "{err}");
+    assert!(err.starts_with("warning: ") && err.contains("did you mean degrees"), "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["runnable"], true);
+    assert_eq!(v["coupling"], "full");
+    assert_eq!(v["allocation"], "pseudo_inverse");
+    assert_eq!(v["overrides"][0], "control.setpoint[3]=90");
+    assert!(v["warnings"][0].as_str().unwrap().contains("control.setpoint[3]"));
+    assert_eq!(v["thrusters"].as_array().unwrap().len(), 10);
+    assert!(v["feasibility"].is_null(), "a set-point run has no mission to check");
+    let (_, out, _) = hauv(&["validate", &scen("paper-trajectory.toml"), "--json"], &d);
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["feasibility"]["dofs"].as_array().unwrap().len(), 6, "{}", v["feasibility"]);
+    assert_eq!(v["feasibility"]["feasible"], true);
+    // no Rust names in the text form either
+    let (_, text, _) = hauv(&["validate", &scen("paper-trajectory.toml")], &d);
+    for internal in ["PseudoInverse", "Full", "Trajectory,", "Setpoint"] {
+        assert!(!text.contains(internal), "{internal} in {text}");
+    }
+    // the infeasible S1-limits mission: the document says so, and the exit status is 1
+    let (code, out, _) = hauv(&["validate", &scen("paper-trajectory-s1-limits.toml"), "--json"], &d);
+    assert_eq!(code, 1);
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["runnable"], false);
+}

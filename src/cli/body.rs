@@ -84,12 +84,16 @@ pub fn body_text(s: &Scenario) -> String {
     let m = s.body.model();
     let mut out = format!("combined body of `{}` (body axes x fwd, y stbd, z down; about O)\n", s.name);
     if let Body::Composed { body, file, .. } = &s.body {
-        out.push_str(&format!("parts from {} ({:?} couplings):\n", file.display(), body.coupling));
+        out.push_str(&format!(
+            "parts from {} ({} couplings):\n",
+            file.display(),
+            crate::cli::file_name(&body.coupling)
+        ));
         for p in &body.parts {
             out.push_str(&format!(
                 "  {:<10} {:<12} m = {:>8.2} kg  W - B = {:>8.2} N  at ({:.3}, {:.3}, {:.3}) m\n",
                 p.name,
-                format!("{:?}", p.kind),
+                crate::cli::file_name(&p.kind),
                 p.mass,
                 p.weight - p.buoyancy,
                 p.pose.position.x,

@@ -73,6 +73,16 @@ macro_rules! errln {
     }};
 }
 
+/// The value a serde enum is written as in the files (`"full"`, `"pseudo_inverse"`): what the
+/// user reads and writes, never a Rust name.
+pub fn file_name<T: serde::Serialize>(v: &T) -> String {
+    match serde_json::to_value(v) {
+        Ok(serde_json::Value::String(s)) => s,
+        Ok(other) => other.to_string(),
+        Err(_) => "?".into(),
+    }
+}
+
 /// Print the scenario's warnings (implausible but accepted values) to stderr, one line each.
 pub fn print_warnings(s: &crate::scenario::Scenario) {
     for w in &s.warnings {

@@ -8,6 +8,7 @@ use crate::analysis::feasibility::MissionFeasibility;
 use crate::app::feasibility;
 use crate::base::dof::Dof;
 use crate::base::error::{Error, Result};
+use crate::cli::file_name;
 use crate::cli::output_args::SetArgs;
 use crate::scenario::{self, Body, Control, Scenario};
 
@@ -25,16 +26,6 @@ pub struct ValidateArgs {
     /// Print the result as one JSON document on stdout.
     #[arg(long)]
     pub json: bool,
-}
-
-/// The value a serde enum is written as in the files (`"full"`, `"pseudo_inverse"`): what the
-/// user reads and writes, never a Rust name.
-fn file_name<T: Serialize>(v: &T) -> String {
-    match serde_json::to_value(v) {
-        Ok(serde_json::Value::String(s)) => s,
-        Ok(other) => other.to_string(),
-        Err(_) => "?".into(),
-    }
 }
 
 /// What `hauv validate` found, as printed (text) or serialized (`--json`).
@@ -89,23 +80,18 @@ impl Validation {
     pub fn of(s: &Scenario, file: &std::path::Path) -> Result<Self> {
         let m = s.body.model();
         let (body_kind, parts, parameter_file, coupling) = match &s.body {
-            Body::Composed { body, file } => (
-                "composed",
-                Some(body.parts.len()),
-                Some(file.display().to_string()),
-                Some(file_name(&body.coupling)),
-            ),
+            Body::Composed { body, file } => {
+                ("composed", Some(body.parts.len()), Some(file.display().to_string()), Some(file_name(&body.coupling)))
+            }
             Body::Explicit(_) => ("explicit", None, None, None),
         };
         let p = s.propulsion();
         let control = match &s.control {
             Control::OpenLoop { .. } => "open loop, constant tau".to_string(),
             Control::Thrusters(t) => format!("open loop, constant thruster commands ({})", file_name(&t.kind())),
-            Control::ClosedLoop(c) => format!(
-                "closed loop, {} reference, controller every {} step(s)",
-                file_name(&c.reference),
-                c.ctrl_every
-            ),
+            Control::ClosedLoop(c) => {
+                format!("closed loop, {} reference, controller every {} step(s)", file_name(&c.reference), c.ctrl_every)
+            }
         };
         let feasibility = feasibility(s)?;
         let runnable = feasibility.as_ref().is_none_or(|f| f.feasible);
@@ -154,12 +140,8 @@ impl Validation {
                 self.thrusters.len(),
                 self.thrusters.join(", ")
             ));
-            let ranges: Vec<String> = self
-                .attainable
-                .iter()
-                .zip(Dof::ALL)
-                .map(|(r, d)| format!("{d} [{:.0}, {:.0}]", r[0], r[1]))
-                .collect();
+            let ranges: Vec<String> =
+                self.attainable.iter().zip(Dof::ALL).map(|(r, d)| format!("{d} [{:.0}, {:.0}]", r[0], r[1])).collect();
             o.push_str(&format!("  attainable wrench (N, N m): {}\n", ranges.join(", ")));
             o.push_str(&format!("  allocation: {alloc}, {} failure(s) scheduled\n", self.failures));
         }
@@ -178,8 +160,7 @@ impl Validation {
                 }
             }
             if let Some(j) = &f.after_failures {
-                let k =
-                    (0..6).max_by(|a, b| j.unachieved[*a].abs().total_cmp(&j.unachieved[*b].abs())).unwrap_or(0);
+                let k = (0..6).max_by(|a, b| j.unachieved[*a].abs().total_cmp(&j.unachieved[*b].abs())).unwrap_or(0);
                 o.push_str(&format!(
                     "  after the scheduled thruster failures: at t = {:.2} s the thrusters are {:.1} short in {} (the run shows what the loop makes of it)\n",
                     j.time,

@@ -93,7 +93,9 @@ impl Overrides {
         for o in self.list.iter().filter(|o| o.target == target) {
             set(&mut table, o)?;
         }
-        toml::to_string(&table).map_err(|e| ConfigError::new(SET_OPTION, "", format!("cannot write the overridden {}: {e}", file.display())))
+        toml::to_string(&table).map_err(|e| {
+            ConfigError::new(SET_OPTION, "", format!("cannot write the overridden {}: {e}", file.display()))
+        })
     }
 }
 

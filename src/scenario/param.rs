@@ -121,10 +121,18 @@ pub fn expected_unit(key: &str) -> Option<&'static str> {
         "inertia" | "inertia_matrix" => "kg m^2",
         "cb" | "cg" | "center" | "diameter" | "dims" | "hydro_origin" | "position" | "length" | "radius" | "r_bb"
         | "r_bg" => "m",
-        "direction" | "inertia_about" | "inertia_factor" | "cd" | "cd_axial" | "kt_forward" | "kt_reverse"
-        | "kt_forward_table" | "kt_reverse_table" | "thrust_loss_forward" | "thrust_loss_reverse" | "wake_fraction" => {
-            "-"
-        }
+        "direction"
+        | "inertia_about"
+        | "inertia_factor"
+        | "cd"
+        | "cd_axial"
+        | "kt_forward"
+        | "kt_reverse"
+        | "kt_forward_table"
+        | "kt_reverse_table"
+        | "thrust_loss_forward"
+        | "thrust_loss_reverse"
+        | "wake_fraction" => "-",
         "gravity" => "m/s^2",
         "rho" | "density" => "kg/m^3",
         "volume" => "m^3",
