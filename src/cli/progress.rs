@@ -47,7 +47,7 @@ impl StepProgress {
 impl Recorder for StepProgress {
     fn record(&mut self, r: &StepRecord<'_>) -> Result<(), Error> {
         if let Some(b) = &self.bar
-            && r.step.is_multiple_of(STEP_UPDATE)
+            && r.step % STEP_UPDATE == 0
         {
             b.set_position(r.step as u64);
         }

@@ -60,7 +60,7 @@ pub fn parse_size(text: &str) -> std::result::Result<u64, String> {
     };
     let v: f64 = num.trim().parse().map_err(|_| format!("`{text}` is not a size (e.g. 4G, 500M, 1000000)"))?;
     let bytes = v * mult;
-    if !bytes.is_finite() || bytes < 1.0 || bytes > 1e18 {
+    if !bytes.is_finite() || !(1.0..=1e18).contains(&bytes) {
         return Err(format!("`{text}`: a size from 1 byte to 1e18 bytes"));
     }
     Ok(bytes as u64)

@@ -129,7 +129,7 @@ pub fn csv_size_estimate(layout: &ColumnLayout, rows: u64) -> u64 {
 /// recording every `every`-th sample; the last sample is always written.
 pub fn recorded_rows(steps: usize, every: usize) -> usize {
     let every = every.max(1);
-    steps / every + 1 + usize::from(!steps.is_multiple_of(every))
+    steps / every + 1 + usize::from(steps % every != 0)
 }
 
 /// Most rows [`CsvStream`] keeps in memory for the plots and the report.
@@ -195,14 +195,14 @@ impl<W: std::io::Write> Recorder for CsvStream<W> {
 
     fn record(&mut self, r: &StepRecord<'_>) -> Result<(), Error> {
         let last = r.step >= self.last_step;
-        if !r.step.is_multiple_of(self.every) && !last {
+        if r.step % self.every != 0 && !last {
             return Ok(());
         }
         fill_checked(&self.layout, r, &mut self.row)?;
         self.line.clear();
         csv_line(&self.row, &mut self.line);
         self.out.write_all(self.line.as_bytes()).map_err(|e| Error::io(&self.dest, e))?;
-        if self.rows.is_multiple_of(self.sample_every) || last {
+        if self.rows % self.sample_every == 0 || last {
             self.sample.push(&self.row)?;
         }
         self.rows += 1;
