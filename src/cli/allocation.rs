@@ -141,6 +141,10 @@ pub fn execute(args: &AllocationArgs) -> Result<()> {
     if let Err(e) = p.check_full_rank() {
         return Err(ConfigError::new(s.body_file(), s.thruster_keys.join(", "), e.to_string()).into());
     }
+    let pinv = p.pseudo_inverse().map_err(|e| Error::Model(e.to_string()))?;
+    let att: Vec<[f64; 2]> = p.attainable().iter().map(|r| [r.min, r.max]).collect();
+    crate::base::finite::check_finite(&(p.matrix().as_slice(), pinv.as_slice(), att, p.f_min(), p.f_max()))
+        .map_err(|e| Error::NonFinite { what: format!("scenario `{}`: the allocation: {e}", s.name) })?;
     let text = if args.json {
         let mut t = serde_json::to_string_pretty(&allocation_json(&s.name, p)?)
             .map_err(|e| Error::Output { what: "allocation JSON".into(), reason: e.to_string() })?;
