@@ -104,6 +104,7 @@ fn header(s: &Scenario, mode: RunMode, t: f64, x: &crate::base::math::Vector12) 
         scenario: s.name.clone(),
         description: s.description.clone(),
         source: s.source.display().to_string(),
+        provenance: crate::app::provenance::Provenance::for_scenario(s),
         duration: s.duration,
         dt: s.dt,
         steps: s.steps(),

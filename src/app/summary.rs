@@ -172,6 +172,8 @@ pub struct RunSummary {
     pub description: Option<String>,
     /// Where the scenario came from.
     pub source: String,
+    /// Program version, build commit, scenario hash and run time.
+    pub provenance: crate::app::provenance::Provenance,
     /// Duration, s.
     pub duration: f64,
     /// Step, s.
