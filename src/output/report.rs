@@ -1,18 +1,27 @@
 //! The run report: one self-contained HTML file (inline CSS and SVG, no scripts, no network).
 //!
-//! [`render_report`] lays out, in order: the scenario (name, description, source path and the
-//! file text in a collapsible block), the requirement verdicts with their numbers, the metrics,
-//! the figures, and the combined body's parameters with the source and status of each value,
-//! followed by its 6x6 matrices and hydrostatic data. Requirements and metrics are read from the
-//! typed [`RunSummary`]. All text is HTML-escaped.
+//! [`render_report`] lays out, in order: the scenario (name, description) and the run's
+//! provenance (hauv version, git commit, the scenario's source and SHA-256, the UTC time of the
+//! run), the requirement table (one row per checked quantity: value, limit, margin, PASS/FAIL,
+//! the value that decides a failure highlighted), the run's settings, the metrics, the figures,
+//! the scenario file, and the combined body's parameters with the source and status of each
+//! value, followed by its 6x6 matrices and hydrostatic data. Requirements and metrics are read
+//! from the typed [`RunSummary`]; enum values are shown as words, never as Rust names. Every
+//! numeric column names its unit in its header. Wide tables scroll inside their own box, so
+//! the page is never wider than the window (checked in Chromium by `scripts/check_report.py`).
+//! All text is HTML-escaped.
 
 use std::fmt::Write as _;
 
+use crate::analysis::metrics::{ArmEnd, ConnectionMetrics};
 use crate::analysis::{Metrics, Requirements};
-use crate::app::RunSummary;
+use crate::app::summary::{ClosedLoopSummary, FailureImpact, NamedEvent};
+use crate::app::{RunMode, RunSummary};
 use crate::base::math::{Matrix6, Vector3};
 use crate::model::dynamics::BodyModel;
 use crate::output::plots::Figure;
+use crate::propulsion::AllocationMethod;
+use crate::scenario::ReferenceKind;
 use crate::scenario::param::ParamRecord;
 
 /// Everything the report shows.
@@ -29,7 +38,7 @@ pub struct ReportInput<'a> {
     pub scenario_source: &'a str,
     /// The scenario file's text, shown verbatim in a collapsible block (may be empty).
     pub scenario_text: &'a str,
-    /// The run summary.
+    /// The run summary (its provenance is shown next to the scenario).
     pub summary: &'a RunSummary,
     /// Figures to embed, in order (their SVG is inlined).
     pub figures: &'a [Figure],
@@ -56,17 +65,31 @@ pub fn escape_html(s: &str) -> String {
 }
 
 const CSS: &str = "\
-body{font-family:-apple-system,'Segoe UI',DejaVu Sans,Helvetica,Arial,sans-serif;margin:0 auto;max-width:1480px;padding:1em 2em;color:#1a1a1a;line-height:1.4}
-h1{font-size:1.6em;margin-bottom:.2em}h2{border-bottom:2px solid #ddd;padding-bottom:.2em;margin-top:1.8em}
-table{border-collapse:collapse;margin:.6em 0;font-size:.92em}th,td{border:1px solid #ccc;padding:.25em .6em;text-align:left;vertical-align:top}
-th{background:#f2f2f2}td.num{text-align:right;font-variant-numeric:tabular-nums;font-family:DejaVu Sans Mono,Consolas,monospace}
+*,*::before,*::after{box-sizing:border-box}
+body{font-family:-apple-system,'Segoe UI',DejaVu Sans,Helvetica,Arial,sans-serif;margin:0 auto;max-width:1480px;padding:1em clamp(.6em,2vw,2em);color:#1a1a1a;line-height:1.4}
+h1{font-size:1.6em;margin-bottom:.2em;overflow-wrap:anywhere}h2{border-bottom:2px solid #ddd;padding-bottom:.2em;margin-top:1.8em}
+.scroll{max-width:100%;overflow-x:auto;margin:.6em 0}
+table{border-collapse:collapse;font-size:.92em}th,td{border:1px solid #ccc;padding:.25em .6em;text-align:left;vertical-align:top;overflow-wrap:break-word}
+thead th{background:#f2f2f2;vertical-align:bottom}tbody th{background:#fafafa;font-weight:normal}
+td.num{text-align:right;font-variant-numeric:tabular-nums;font-family:DejaVu Sans Mono,Consolas,monospace;white-space:nowrap}
+td.text{min-width:8em;max-width:36em}td.num.wrap{white-space:normal;min-width:7em}td.quantity{min-width:14em}.small{font-size:.88em}
+tr.groups th{text-align:center;font-weight:normal;font-style:italic;border-bottom:none}tr.groups th:empty{background:#f2f2f2}
+ul.decided{margin:.2em 0 .8em}
 .badge{display:inline-block;padding:.1em .6em;border-radius:.8em;font-weight:bold;font-size:.85em;color:#fff}
-.pass{background:#2c8a2c}.fail{background:#c62828}.na{background:#888}
-.verdict{font-size:1.1em;margin:.5em 0}
-pre{background:#f7f7f7;border:1px solid #ddd;padding:.8em;overflow:auto;font-size:.85em}
-figure{margin:1.2em 0}figure svg{max-width:100%;height:auto;border:1px solid #eee}figcaption{color:#555;font-size:.9em}
-.muted{color:#666}code{background:#f2f2f2;padding:0 .2em}
-nav a{margin-right:1em}
+.badge.pass{background:#2c8a2c}.badge.fail{background:#c62828}
+td.verdict{font-weight:bold;text-align:center;white-space:nowrap}td.verdict.pass{background:#e3f4e3;color:#1b5e20}td.verdict.fail{background:#fbe0e0;color:#b71c1c}
+tr.req-head th{background:#eef1f6;font-weight:bold}tr.req-head .definition{font-weight:normal;margin-top:.2em}
+tr.decisive td{background:#fff3cd}tr.decisive td.verdict.fail{background:#f8c6c6}
+mark.decisive{background:#ffb74d;color:#000;font-weight:bold;padding:0 .2em;border-radius:.2em}
+.verdict-line{font-size:1.1em;margin:.5em 0}
+.over{color:#8a4b00;font-weight:bold}
+pre{background:#f7f7f7;border:1px solid #ddd;padding:.8em;max-width:100%;overflow-x:auto;font-size:.85em}
+pre.wrap{white-space:pre-wrap;overflow-wrap:anywhere}
+figure{margin:1.2em 0;max-width:100%}figure svg{max-width:100%;height:auto;border:1px solid #eee}figcaption{color:#555;font-size:.9em}
+.muted{color:#666}code{background:#f2f2f2;padding:0 .2em;overflow-wrap:anywhere}
+.note{font-size:.9em;color:#444;max-width:60em}
+nav{display:flex;flex-wrap:wrap;gap:.3em 1em}
+@media (max-width:1000px){table{font-size:.8em}th,td{padding:.2em .35em}td.quantity{min-width:11em}}
 ";
 
 /// Render the report as one HTML document.
@@ -75,45 +98,55 @@ pub fn render_report(input: &ReportInput) -> String {
     let e = escape_html;
     let _ = write!(
         h,
-        "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n<title>{}</title>\n<style>\n{CSS}</style>\n</head>\n<body>\n<h1>{}</h1>\n<p class=\"muted\">Generated by hauv {}.</p>\n",
+        "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n<title>{}</title>\n<style>\n{CSS}</style>\n</head>\n<body>\n<h1>{}</h1>\n",
         e(input.title),
         e(input.title),
-        e(env!("CARGO_PKG_VERSION")),
     );
     h.push_str(
-        "<nav><a href=\"#scenario\">Scenario</a><a href=\"#requirements\">Requirements</a><a href=\"#metrics\">Metrics</a><a href=\"#figures\">Figures</a><a href=\"#body\">Combined body</a></nav>\n",
+        "<nav><a href=\"#scenario\">Scenario and provenance</a><a href=\"#requirements\">Requirements</a><a href=\"#run\">Run settings</a><a href=\"#metrics\">Metrics</a><a href=\"#figures\">Figures</a><a href=\"#scenario-file\">Scenario file</a><a href=\"#body\">Combined body</a></nav>\n",
     );
 
-    // Scenario.
-    let _ = write!(
-        h,
-        "<h2 id=\"scenario\">Scenario</h2>\n<table>\n<tr><th>name</th><td>{}</td></tr>\n<tr><th>description</th><td>{}</td></tr>\n<tr><th>source</th><td><code>{}</code></td></tr>\n</table>\n",
-        e(input.scenario_name),
-        e(input.scenario_description),
-        e(input.scenario_source),
+    // Scenario and provenance.
+    let p = &input.summary.provenance;
+    let commit = match &p.git_commit {
+        Some(c) => format!("<code>{}</code>", e(c)),
+        None => "unknown (built outside a git checkout)".into(),
+    };
+    h.push_str("<h2 id=\"scenario\">Scenario and provenance</h2>\n");
+    key_value_table(
+        &mut h,
+        "provenance",
+        &[
+            ("scenario", e(input.scenario_name)),
+            ("description", e(input.scenario_description)),
+            ("scenario source", format!("<code>{}</code>", e(input.scenario_source))),
+            ("scenario SHA-256 (of the file's exact text)", format!("<code>{}</code>", e(&p.scenario_sha256))),
+            ("run at (UTC, ISO 8601)", e(&p.run_at_utc)),
+            ("hauv version", e(&p.hauv_version)),
+            ("git commit of the build", commit),
+        ],
     );
-    if !input.scenario_text.is_empty() {
-        let _ = write!(
-            h,
-            "<details>\n<summary>Scenario file</summary>\n<pre>{}</pre>\n</details>\n",
-            e(input.scenario_text)
-        );
-    }
 
     // Requirements and metrics.
     let cl = input.summary.closed_loop.as_ref();
     h.push_str("<h2 id=\"requirements\">Requirements</h2>\n");
     match cl {
-        Some(c) => render_requirements(&mut h, &c.requirements),
+        Some(c) => render_requirements(&mut h, &c.requirements, &c.metrics.connections),
         None => h.push_str("<p class=\"muted\">No requirements evaluated (open-loop run).</p>\n"),
     }
+    h.push_str("<h2 id=\"run\">Run settings</h2>\n");
+    render_settings(&mut h, input.summary);
     h.push_str("<h2 id=\"metrics\">Metrics</h2>\n");
     match cl {
-        Some(c) => render_metrics(&mut h, &c.metrics),
+        Some(c) => render_metrics(&mut h, &c.metrics, &c.events, c.failure_impact.as_deref()),
         None => h.push_str("<p class=\"muted\">No metrics recorded.</p>\n"),
     }
     let pretty = serde_json::to_string_pretty(input.summary).unwrap_or_else(|e| format!("(not serializable: {e})"));
-    let _ = write!(h, "<details>\n<summary>Full summary (JSON)</summary>\n<pre>{}</pre>\n</details>\n", e(&pretty));
+    let _ = write!(
+        h,
+        "<details>\n<summary>Full summary (<code>summary.json</code>)</summary>\n<pre class=\"wrap\">{}</pre>\n</details>\n",
+        e(&pretty)
+    );
 
     // Figures.
     h.push_str("<h2 id=\"figures\">Figures</h2>\n");
@@ -132,6 +165,19 @@ pub fn render_report(input: &ReportInput) -> String {
         );
     }
 
+    // The scenario file.
+    h.push_str("<h2 id=\"scenario-file\">Scenario file</h2>\n");
+    if input.scenario_text.is_empty() {
+        h.push_str("<p class=\"muted\">No scenario text.</p>\n");
+    } else {
+        let _ = write!(
+            h,
+            "<details>\n<summary><code>{}</code></summary>\n<pre class=\"wrap\">{}</pre>\n</details>\n",
+            e(input.scenario_source),
+            e(input.scenario_text)
+        );
+    }
+
     // Combined body.
     h.push_str("<h2 id=\"body\">Combined body</h2>\n");
     if let Some(b) = input.body {
@@ -141,230 +187,671 @@ pub fn render_report(input: &ReportInput) -> String {
     if input.params.is_empty() {
         h.push_str("<p class=\"muted\">No parameter records.</p>\n");
     } else {
-        h.push_str("<table>\n<tr><th>key</th><th>value (SI)</th><th>unit</th><th>status</th><th>source</th><th>note</th></tr>\n");
-        for p in input.params {
-            let pr = &p.provenance;
-            let _ = writeln!(
-                h,
-                "<tr><td><code>{}</code></td><td class=\"num\">{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
-                e(&p.key),
-                e(&p.value),
-                e(pr.unit.as_deref().unwrap_or("")),
-                e(pr.status.map(|s| s.as_str()).unwrap_or("(not stated)")),
-                e(pr.source.as_deref().unwrap_or("")),
-                e(pr.note.as_deref().unwrap_or("")),
-            );
-        }
-        h.push_str("</table>\n");
+        let rows: Vec<Vec<String>> = input
+            .params
+            .iter()
+            .map(|p| {
+                let pr = &p.provenance;
+                vec![
+                    format!("<code>{}</code>", e(&p.key)),
+                    e(&p.value),
+                    e(pr.unit.as_deref().unwrap_or("")),
+                    e(pr.status.map(|s| s.as_str()).unwrap_or("(not stated)")),
+                    e(pr.source.as_deref().unwrap_or("")),
+                    e(pr.note.as_deref().unwrap_or("")),
+                ]
+            })
+            .collect();
+        table(
+            &mut h,
+            "parameters",
+            &[],
+            &[
+                Col::text("key"),
+                Col { head: "value (SI)", class: "num wrap" },
+                Col::plain("unit"),
+                Col::plain("status"),
+                Col::text("source"),
+                Col::text("note"),
+            ],
+            &rows,
+        );
     }
     h.push_str("</body>\n</html>\n");
     h
 }
 
-/// The requirement table: one row per requirement, PASS/FAIL badge, its numbers.
-fn render_requirements(h: &mut String, r: &Requirements) {
+/// One checked quantity of a requirement: a row of the requirement table.
+struct Check {
+    /// What is checked, short (HTML, escaped): `arm2 utilisation`, `z error`.
+    quantity: String,
+    /// Where, when or how it was measured (HTML, escaped; may be empty).
+    detail: String,
+    /// Unit of value, limit and margin.
+    unit: &'static str,
+    /// The measured value (`None`: nothing to measure, e.g. an unrated connection).
+    value: Option<f64>,
+    /// The limit with its comparison, e.g. `< 100` (HTML, escaped).
+    limit: String,
+    /// How far the value is inside the limit (negative: beyond it), in `unit`.
+    margin: Option<f64>,
+    /// The margin as a % of the limit (`None` for a limit of 0).
+    margin_pct: Option<f64>,
+    /// Whether this quantity meets its limit.
+    pass: bool,
+}
+
+impl Check {
+    /// A value that must stay below `limit` (`strict`: `<`, else `<=`).
+    fn below(
+        quantity: String,
+        detail: String,
+        unit: &'static str,
+        value: f64,
+        limit: f64,
+        strict: bool,
+        pass: bool,
+    ) -> Self {
+        let margin = limit - value;
+        Check {
+            quantity,
+            detail,
+            unit,
+            value: Some(value),
+            limit: format!("{} {}", if strict { "&lt;" } else { "&le;" }, fmt_num(limit)),
+            margin: Some(margin),
+            margin_pct: (limit != 0.0).then(|| margin / limit * 100.0),
+            pass,
+        }
+    }
+
+    /// A row without a measured value.
+    fn unmeasured(quantity: String, detail: String, limit: &str, pass: bool) -> Self {
+        Check { quantity, detail, unit: "", value: None, limit: limit.into(), margin: None, margin_pct: None, pass }
+    }
+
+    /// The key that orders failing checks: the one furthest beyond its limit first.
+    fn severity(&self) -> f64 {
+        self.margin_pct.or(self.margin).unwrap_or(f64::NEG_INFINITY)
+    }
+}
+
+/// One requirement: its name, verdict, definition and checks.
+struct Group {
+    key: &'static str,
+    title: String,
+    pass: bool,
+    definition: String,
+    checks: Vec<Check>,
+}
+
+impl Group {
+    /// The check that decides a failing requirement: the failing one furthest beyond its limit
+    /// (relative to the limit), `None` when the requirement passes.
+    fn decisive(&self) -> Option<usize> {
+        if self.pass {
+            return None;
+        }
+        self.checks
+            .iter()
+            .enumerate()
+            .filter(|(_, c)| !c.pass)
+            .min_by(|a, b| a.1.severity().total_cmp(&b.1.severity()))
+            .map(|(i, _)| i)
+    }
+}
+
+fn end_words(end: ArmEnd) -> &'static str {
+    match end {
+        ArmEnd::Root => "at the root (payload side)",
+        ArmEnd::Joint => "at the joint (vehicle side)",
+    }
+}
+
+fn groups(r: &Requirements, conn_metrics: &[ConnectionMetrics]) -> Vec<Group> {
     let e = escape_html;
-    let verdicts = r.verdicts();
-    let failed = verdicts.iter().filter(|v| !v.1).count();
-    let _ = writeln!(
-        h,
-        "<p class=\"verdict\">{} {} of {} requirements pass{}.</p>",
-        badge(failed == 0),
-        verdicts.len() - failed,
-        verdicts.len(),
-        if failed > 0 { format!(", {failed} fail") } else { String::new() },
-    );
-    h.push_str("<table>\n<tr><th>requirement</th><th>verdict</th><th>numbers</th></tr>\n");
+    let mut out = Vec::new();
     let c = &r.connection_intact;
-    let arms: Vec<String> = c
+    let checks = c
         .connections
         .iter()
         .map(|a| {
-            format!(
-                "{}: root peak |F| {} N, |M| {} N m; joint peak |F| {} N, |M| {} N m (ratings {} N, {} N m); |F|/F_r + |M|/M_r up to {}{}",
-                e(&a.name),
-                fmt_num(a.peak_force),
-                fmt_num(a.peak_moment),
-                fmt_num(a.joint_peak_force),
-                fmt_num(a.joint_peak_moment),
-                opt(a.rated_force),
-                opt(a.rated_moment),
-                a.utilisation.map(|u| format!("{:.1}%", u * 100.0)).unwrap_or_else(|| "n/a".into()),
-                match a.governing_end {
-                    Some(crate::analysis::metrics::ArmEnd::Root) => " at the root",
-                    Some(crate::analysis::metrics::ArmEnd::Joint) => " at the joint",
-                    None => "",
+            let quantity = format!("{} utilisation |F|/F<sub>r</sub> + |M|/M<sub>r</sub>", e(&a.name));
+            match a.utilisation {
+                Some(u) => {
+                    let when = conn_metrics
+                        .iter()
+                        .find(|m| m.name == a.name)
+                        .and_then(|m| m.time_of_max_utilisation)
+                        .map(|t| format!(", t = {} s", fmt_num(t)))
+                        .unwrap_or_default();
+                    let detail = format!("peak {}{when}", a.governing_end.map(end_words).unwrap_or("over both ends"));
+                    Check::below(quantity, detail, "% of rating", u * 100.0, 100.0, true, a.pass)
                 }
-            )
+                None => Check::unmeasured(quantity, "no rating given: not judged".into(), "none", a.pass),
+            }
         })
         .collect();
-    let _ = writeln!(h, "<tr><td>connection_intact</td><td>{}</td><td>{}</td></tr>", badge(c.pass), arms.join("<br>"));
+    out.push(Group {
+        key: "connection_intact",
+        title: "Connections intact (requirement 1)".into(),
+        pass: c.pass,
+        definition: e(&c.definition),
+        checks,
+    });
     let t = &r.tracking_within_tolerance;
-    let axes: Vec<String> = t
+    let mut checks: Vec<Check> = t
         .axes
         .iter()
         .map(|a| {
-            format!(
-                "{} ({}): max |e| {} {} of band {} {}{}",
-                a.axis,
-                if a.moving { "moving" } else { "hold" },
-                fmt_num(a.judged_max_error),
+            let how = match (a.moving, a.max_abs_error_after_settling) {
+                (false, _) => "holding; max |e| over every sample",
+                (true, Some(_)) => "moving; max |e| after it settled into its band",
+                (true, None) if a.settling_time.is_none() && !a.pass => {
+                    "moving; never settled into its band: max |e| over every sample"
+                }
+                (true, None) => "moving; max |e| over every sample",
+            };
+            Check::below(
+                format!("{} error", a.axis),
+                how.into(),
                 a.axis.unit(),
-                fmt_num(a.tolerance),
-                a.axis.unit(),
-                if a.pass { String::new() } else { " <b>FAIL</b>".into() }
+                a.judged_max_error,
+                a.tolerance,
+                false,
+                a.pass,
             )
         })
         .collect();
-    let _ = writeln!(
-        h,
-        "<tr><td>tracking_within_tolerance ({}%)</td><td>{}</td><td>{}<br><span class=\"muted\">{}</span></td></tr>",
-        fmt_num(t.tolerance_fraction * 100.0),
-        badge(t.pass),
-        axes.join("<br>"),
-        e(&t.definition)
-    );
-    let a = &r.attitude_stable;
-    let _ = writeln!(
-        h,
-        "<tr><td>attitude_stable</td><td>{}</td><td>max |roll| {} deg, max |pitch| {} deg (limit {} deg)</td></tr>",
-        badge(a.pass),
-        fmt_num(a.max_abs_roll_deg),
-        fmt_num(a.max_abs_pitch_deg),
-        fmt_num(a.limit_deg)
-    );
-    if let Some(s) = &r.submerged {
-        let _ = writeln!(
-            h,
-            "<tr><td>submerged</td><td>{}</td><td>smallest clearance of any part below the surface {} m ({}, at t = {} s)</td></tr>",
-            badge(s.pass),
-            fmt_num(s.min_clearance_m),
-            e(&s.part),
-            fmt_num(s.time)
-        );
+    if !t.axes.iter().any(|a| a.moving) {
+        checks.push(Check::unmeasured(
+            "a moving axis".into(),
+            "the mission moves no axis: there is no motion to track".into(),
+            "at least one",
+            false,
+        ));
     }
-    h.push_str("</table>\n");
+    out.push(Group {
+        key: "tracking_within_tolerance",
+        title: format!("Tracking within &plusmn;{}% of travel (requirement 2)", fmt_num(t.tolerance_fraction * 100.0)),
+        pass: t.pass,
+        definition: e(&t.definition),
+        checks,
+    });
+    let a = &r.attitude_stable;
+    let angle = |name: &str, v: f64| {
+        Check::below(format!("max |{name}|"), "over the run".into(), "deg", v, a.limit_deg, true, v < a.limit_deg)
+    };
+    out.push(Group {
+        key: "attitude_stable",
+        title: "Attitude stable".into(),
+        pass: a.pass,
+        definition: format!("max |roll| and max |pitch| over the run below {} deg", fmt_num(a.limit_deg)),
+        checks: vec![angle("roll", a.max_abs_roll_deg), angle("pitch", a.max_abs_pitch_deg)],
+    });
+    if let Some(s) = &r.submerged {
+        out.push(Group {
+            key: "submerged",
+            title: "Submerged throughout".into(),
+            pass: s.pass,
+            definition: "the highest point of every part stays below the free surface at every sample".into(),
+            checks: vec![Check {
+                quantity: "smallest clearance below the surface".into(),
+                detail: format!("{}, t = {} s", e(&s.part), fmt_num(s.time)),
+                unit: "m",
+                value: Some(s.min_clearance_m),
+                limit: "&gt; 0".into(),
+                margin: Some(s.min_clearance_m),
+                margin_pct: None,
+                pass: s.pass,
+            }],
+        });
+    }
+    out
 }
 
-fn opt(v: Option<f64>) -> String {
-    v.map(fmt_num).unwrap_or_else(|| "none".into())
+/// The requirement table: a heading row per requirement, then one row per checked quantity
+/// with value, limit, margin and a PASS/FAIL cell; the decisive value of a failing requirement
+/// is marked.
+fn render_requirements(h: &mut String, r: &Requirements, conn_metrics: &[ConnectionMetrics]) {
+    let groups = groups(r, conn_metrics);
+    let failed = groups.iter().filter(|g| !g.pass).count();
+    let _ = writeln!(
+        h,
+        "<p class=\"verdict-line\">{} {} of {} requirements pass{}.</p>",
+        badge(failed == 0),
+        groups.len() - failed,
+        groups.len(),
+        if failed > 0 { format!(", {failed} fail") } else { String::new() },
+    );
+    let decided: Vec<String> = groups
+        .iter()
+        .filter_map(|g| {
+            let c = &g.checks[g.decisive()?];
+            Some(format!(
+                "<li><a href=\"#decisive-{}\">{}</a>: {} = <b>{} {}</b>, limit {}</li>",
+                g.key,
+                g.title,
+                c.quantity,
+                c.value.map(fmt_num).unwrap_or_else(|| "none".into()),
+                escape_html(c.unit),
+                c.limit
+            ))
+        })
+        .collect();
+    if !decided.is_empty() {
+        let _ = writeln!(h, "<p>Decided by:</p>\n<ul class=\"decided\">\n{}\n</ul>", decided.join("\n"));
+    }
+    h.push_str("<div class=\"scroll\"><table id=\"requirements-table\" class=\"requirements\">\n<thead><tr><th scope=\"col\">checked quantity</th><th scope=\"col\">unit</th><th scope=\"col\">value [unit]</th><th scope=\"col\">limit [unit]</th><th scope=\"col\">margin [unit]</th><th scope=\"col\">margin [% of limit]</th><th scope=\"col\">verdict</th></tr></thead>\n");
+    for g in &groups {
+        let decisive = g.decisive();
+        let _ = writeln!(
+            h,
+            "<tbody id=\"req-{}\">\n<tr class=\"req-head {}\"><th colspan=\"7\" scope=\"rowgroup\">{} {}<div class=\"definition muted\">{}</div></th></tr>",
+            g.key,
+            pass_class(g.pass),
+            g.title,
+            badge(g.pass),
+            g.definition
+        );
+        for (i, c) in g.checks.iter().enumerate() {
+            let is_decisive = decisive == Some(i);
+            let value = c.value.map(fmt_num).unwrap_or_else(|| "none".into());
+            let value = if is_decisive { format!("<mark class=\"decisive\">{value}</mark>") } else { value };
+            let _ = writeln!(
+                h,
+                "<tr class=\"check {}{}\"{}><td class=\"quantity\">{}<div class=\"muted small\">{}</div></td><td>{}</td><td class=\"num value\">{}</td><td class=\"num limit\">{}</td><td class=\"num margin\">{}</td><td class=\"num\">{}</td><td class=\"verdict {}\">{}</td></tr>",
+                pass_class(c.pass),
+                if is_decisive { " decisive" } else { "" },
+                if is_decisive { format!(" id=\"decisive-{}\"", g.key) } else { String::new() },
+                c.quantity,
+                c.detail,
+                escape_html(c.unit),
+                value,
+                c.limit,
+                c.margin.map(fmt_margin).unwrap_or_else(|| "&mdash;".into()),
+                c.margin_pct.map(fmt_margin).unwrap_or_else(|| "&mdash;".into()),
+                pass_class(c.pass),
+                if c.pass { "PASS" } else { "FAIL" },
+            );
+        }
+        h.push_str("</tbody>\n");
+    }
+    h.push_str("</table></div>\n<p class=\"note\">Margin = limit &minus; value for an upper limit, value &minus; limit for a lower one: positive inside the limit, negative beyond it.");
+    if failed > 0 {
+        h.push_str(" The <mark class=\"decisive\">marked</mark> value of a failing requirement is its failing quantity furthest beyond the limit, relative to the limit: it decides the failure.");
+    }
+    h.push_str("</p>\n");
+}
+
+fn pass_class(pass: bool) -> &'static str {
+    if pass { "pass" } else { "fail" }
 }
 
 fn badge(pass: bool) -> &'static str {
     if pass { "<span class=\"badge pass\">PASS</span>" } else { "<span class=\"badge fail\">FAIL</span>" }
 }
 
-/// A table with a header row and rows of cells (already formatted text, escaped here).
-fn table(h: &mut String, title: &str, header: &[&str], rows: &[Vec<String>]) {
-    let _ = writeln!(h, "<h3>{}</h3>\n<table>\n<tr>", escape_html(title));
-    for k in header {
-        let _ = write!(h, "<th>{}</th>", escape_html(k));
+fn mode_words(m: RunMode) -> &'static str {
+    match m {
+        RunMode::OpenLoop => "open loop, a constant generalized force",
+        RunMode::OpenLoopThrusters => "open loop, constant thruster commands",
+        RunMode::ClosedLoop => "closed loop, the centralized controller",
     }
-    h.push_str("</tr>\n");
-    for r in rows {
-        h.push_str("<tr>");
-        for v in r {
-            let _ = write!(h, "<td class=\"num\">{}</td>", escape_html(v));
+}
+
+fn reference_words(r: ReferenceKind) -> &'static str {
+    match r {
+        ReferenceKind::Trajectory => "trajectory (the minimum-snap mission)",
+        ReferenceKind::Setpoint => "set point (a fixed target from the start)",
+    }
+}
+
+fn allocation_words(a: AllocationMethod) -> &'static str {
+    match a {
+        AllocationMethod::PseudoInverse => "pseudo-inverse of T_a, then clipping to the limits (the paper's method)",
+        AllocationMethod::Constrained => "constrained least squares within the thrust limits (box QP)",
+    }
+}
+
+fn on_off(b: bool) -> &'static str {
+    if b { "on" } else { "off" }
+}
+
+fn render_settings(h: &mut String, s: &RunSummary) {
+    let mut rows = vec![
+        ("mode", mode_words(s.mode).to_string()),
+        ("duration [s]", fmt_num(s.duration)),
+        ("step dt [s]", fmt_num(s.dt)),
+        ("steps", s.steps.to_string()),
+        ("mass of the combined body [kg]", fmt_num(s.mass)),
+    ];
+    if let Some(c) = &s.closed_loop {
+        rows.extend(closed_loop_settings(c));
+    }
+    key_value_table(h, "settings", &rows);
+}
+
+fn closed_loop_settings(c: &ClosedLoopSummary) -> Vec<(&'static str, String)> {
+    let v = c.current_assumed_by_controller;
+    let mut rows = vec![
+        ("reference", reference_words(c.reference).to_string()),
+        ("thrust allocation", escape_html(allocation_words(c.allocation))),
+        (
+            "feedforward",
+            format!(
+                "restoring (net hydrostatic force): {}; model (force of the desired motion): {}",
+                on_off(c.feedforward.restoring),
+                on_off(c.feedforward.model)
+            ),
+        ),
+        (
+            "current assumed by the controller, NED [m/s]",
+            format!("north {}, east {}, down {}", fmt_num(v[0]), fmt_num(v[1]), fmt_num(v[2])),
+        ),
+    ];
+    let feasibility = match &c.feasibility {
+        None => "not checked".to_string(),
+        Some(f) if f.feasible => "the thrusters can produce the mission's demand at every sample".to_string(),
+        Some(f) => {
+            let v = f.violations();
+            if v.is_empty() {
+                "the demand cannot be allocated jointly at every sample (see summary.json)".to_string()
+            } else {
+                format!("not feasible: {}", escape_html(&v.join("; ")))
+            }
+        }
+    };
+    rows.push(("feasibility check before the run", feasibility));
+    if c.perturbation.is_some() {
+        rows.push(("plant", "perturbed (robustness run; see summary.json)".to_string()));
+    }
+    rows
+}
+
+/// A two-column table of (name, value HTML) rows.
+fn key_value_table(h: &mut String, id: &str, rows: &[(&str, String)]) {
+    let _ = writeln!(h, "<div class=\"scroll\"><table id=\"{id}\">");
+    for (k, v) in rows {
+        let _ = writeln!(h, "<tr><th scope=\"row\">{}</th><td class=\"text\">{v}</td></tr>", escape_html(k));
+    }
+    h.push_str("</table></div>\n");
+}
+
+/// A column of a table: its header text and the cell class.
+struct Col {
+    head: &'static str,
+    class: &'static str,
+}
+
+impl Col {
+    /// A right-aligned number.
+    fn num(head: &'static str) -> Self {
+        Col { head, class: "num" }
+    }
+    /// Short text.
+    fn plain(head: &'static str) -> Self {
+        Col { head, class: "" }
+    }
+    /// Text that may wrap.
+    fn text(head: &'static str) -> Self {
+        Col { head, class: "text" }
+    }
+}
+
+/// A table with a header row and rows of cells (already escaped HTML), inside a box that
+/// scrolls when the table is wider than the page.
+/// `groups` (text, number of columns) adds a row above the headers that spans columns sharing a
+/// unit; empty: none.
+fn table(h: &mut String, id: &str, groups: &[(&str, usize)], cols: &[Col], rows: &[Vec<String>]) {
+    let _ = write!(h, "<div class=\"scroll\"><table id=\"{id}\">\n<thead>");
+    if !groups.is_empty() {
+        h.push_str("<tr class=\"groups\">");
+        for (g, n) in groups {
+            let _ = write!(h, "<th scope=\"colgroup\" colspan=\"{n}\">{}</th>", escape_html(g));
         }
         h.push_str("</tr>\n");
     }
-    h.push_str("</table>\n");
+    h.push_str("<tr>");
+    for c in cols {
+        let _ = write!(h, "<th scope=\"col\">{}</th>", escape_html(c.head));
+    }
+    h.push_str("</tr></thead>\n<tbody>\n");
+    for r in rows {
+        h.push_str("<tr>");
+        for (v, c) in r.iter().zip(cols) {
+            if c.class.is_empty() {
+                let _ = write!(h, "<td>{v}</td>");
+            } else {
+                let _ = write!(h, "<td class=\"{}\">{v}</td>", c.class);
+            }
+        }
+        h.push_str("</tr>\n");
+    }
+    h.push_str("</tbody>\n</table></div>\n");
 }
 
-fn render_metrics(h: &mut String, m: &Metrics) {
-    let o = |v: Option<f64>| v.map(fmt_num).unwrap_or_else(|| "n/a".into());
+fn render_metrics(h: &mut String, m: &Metrics, events: &[NamedEvent], impact: Option<&[FailureImpact]>) {
+    let e = escape_html;
+    let o = |v: Option<f64>| v.map(fmt_num).unwrap_or_else(|| "&mdash;".into());
     let axes: Vec<Vec<String>> = m
         .axes
         .iter()
         .map(|a| {
             vec![
-                a.axis.to_string(),
-                a.unit.to_string(),
-                if a.moving { "yes".into() } else { "no".into() },
+                axis_cell(a.axis, if a.moving { "moving" } else { "holding" }),
                 fmt_num(a.travel),
                 fmt_num(a.tolerance),
                 fmt_num(a.judged_max_error),
-                fmt_num(a.time_of_max_error),
+                fmt_num(a.max_abs_error),
+                o(a.max_abs_error_after_settling),
                 fmt_num(a.rms_error),
-                o(a.max_error_pct_of_travel),
+                fmt_num(a.time_of_max_error),
                 o(a.settling_time),
+                o(a.max_error_pct_of_travel),
                 fmt_num(a.overshoot_pct),
+                if a.within_tolerance { "yes".into() } else { "no".into() },
+            ]
+        })
+        .collect();
+    h.push_str("<h3>Tracking per axis</h3>\n");
+    table(
+        h,
+        "axes",
+        &[("", 1), (UNIT_M_RAD, 6), ("[s]", 2), ("[% of travel]", 2), ("", 1)],
+        &[
+            Col::plain("axis [unit], desired value"),
+            Col::num("travel"),
+            Col::num("band ±"),
+            Col::num("judged max |e|"),
+            Col::num("max |e|, every sample"),
+            Col::num("max |e| after settling"),
+            Col::num("RMS e"),
+            Col::num("t of max |e|"),
+            Col::num("settling time after the motion"),
+            Col::num("judged max |e|"),
+            Col::num("overshoot"),
+            Col::plain("within band"),
+        ],
+        &axes,
+    );
+    h.push_str("<p class=\"note\">The judged max |e| is the one the tracking requirement uses: after settling for a set-point run whose axis settles, else over every sample. &mdash;: not applicable (axis not moving, run judged on every sample, or never settled).</p>\n");
+
+    h.push_str("<h3>Attitude and control effort</h3>\n");
+    table(
+        h,
+        "effort",
+        &[],
+        &[
+            Col::num("max |roll| [deg]"),
+            Col::num("max |pitch| [deg]"),
+            Col::num("thrust impulse Σ|f| dt [N s]"),
+            Col::num("RMS thrust [N]"),
+        ],
+        &[vec![
+            fmt_num(m.max_abs_roll_deg),
+            fmt_num(m.max_abs_pitch_deg),
+            fmt_num(m.control_effort.thrust_impulse),
+            fmt_num(m.control_effort.rms_thrust),
+        ]],
+    );
+
+    h.push_str("<h3>Thrusters</h3>\n");
+    let mut any_over = false;
+    let th: Vec<Vec<String>> = m
+        .thrusters
+        .iter()
+        .map(|t| {
+            let pct = t.peak_fraction_of_limit * 100.0;
+            let over = t.peak_fraction_of_limit > 1.0;
+            any_over |= over;
+            vec![
+                e(&t.name),
+                fmt_num(t.min),
+                fmt_num(t.max),
+                fmt_num(t.peak_reverse_thrust),
+                fmt_num(t.peak_forward_thrust),
+                if over { format!("<span class=\"over\">{}*</span>", fmt_num(pct)) } else { fmt_num(pct) },
+                fmt_num(t.near_limit_fraction * 100.0),
+                fmt_num(t.saturated_fraction * 100.0),
             ]
         })
         .collect();
     table(
         h,
-        "Axes",
+        "thrusters",
+        &[("", 1), ("bollard limit", 2), ("peak delivered thrust", 3), ("share of samples [%]", 2)],
         &[
-            "axis",
-            "unit",
-            "moving",
-            "travel",
-            "band",
-            "max |e|",
-            "at t [s]",
-            "RMS e",
-            "max |e| [% travel]",
-            "settling [s]",
-            "overshoot [%]",
+            Col::plain("thruster"),
+            Col::num("reverse [N]"),
+            Col::num("forward [N]"),
+            Col::num("reverse [N]"),
+            Col::num("forward [N]"),
+            Col::num("[% of limit]"),
+            Col::num("near limit (≥ 95%)"),
+            Col::num("saturated"),
         ],
-        &axes,
+        &th,
     );
     let _ = writeln!(
         h,
-        "<p>max |roll| {} deg, max |pitch| {} deg; thrust impulse {} N s, RMS thrust {} N.</p>",
-        fmt_num(m.max_abs_roll_deg),
-        fmt_num(m.max_abs_pitch_deg),
-        fmt_num(m.control_effort.thrust_impulse),
-        fmt_num(m.control_effort.rms_thrust)
+        "<p class=\"note\">{}Delivered thrust depends on the advance ratio J<sub>a</sub> = V<sub>a</sub>/(n D) (the inflow, eq. 1.8), so it can exceed the bollard limit (the thrust at zero inflow) while the shaft speed stays inside its limit. <b>Saturated</b> means the shaft speed or the commanded force is at its limit; it is not judged on the delivered force. Reverse thrust is negative; 0: the thruster never pushed that way.</p>",
+        if any_over { "* Above 100%: " } else { "" }
     );
-    let th: Vec<Vec<String>> = m
-        .thrusters
-        .iter()
-        .map(|t| {
-            vec![
-                t.name.clone(),
-                fmt_num(t.min),
-                fmt_num(t.max),
-                fmt_num(t.peak_abs_thrust),
-                fmt_num(t.saturated_fraction * 100.0),
-            ]
-        })
-        .collect();
-    table(h, "Thrusters", &["thruster", "min [N]", "max [N]", "peak |f| [N]", "saturated [% of samples]"], &th);
-    let cs: Vec<Vec<String>> = m
-        .connections
-        .iter()
-        .map(|c| {
-            vec![
-                c.name.clone(),
-                fmt_num(c.peak_force),
-                fmt_num(c.peak_moment),
-                fmt_num(c.joint_peak_force),
-                fmt_num(c.joint_peak_moment),
-                o(c.rated_force),
-                o(c.rated_moment),
-                o(c.utilisation.map(|u| u * 100.0)),
-            ]
-        })
-        .collect();
-    if !cs.is_empty() {
+
+    if !m.connections.is_empty() {
+        h.push_str("<h3>Connections</h3>\n");
+        let cs: Vec<Vec<String>> = m
+            .connections
+            .iter()
+            .map(|c| {
+                vec![
+                    e(&c.name),
+                    o(c.rated_force),
+                    o(c.rated_moment),
+                    fmt_num(c.peak_force),
+                    fmt_num(c.peak_moment),
+                    fmt_num(c.joint_peak_force),
+                    fmt_num(c.joint_peak_moment),
+                    o(c.utilisation.map(|u| u * 100.0)),
+                    match c.governing_end {
+                        Some(ArmEnd::Root) => "root".into(),
+                        Some(ArmEnd::Joint) => "joint".into(),
+                        None => "&mdash;".into(),
+                    },
+                    o(c.time_of_max_utilisation),
+                ]
+            })
+            .collect();
         table(
             h,
-            "Connections (root: payload side; joint: vehicle side)",
+            "connections",
             &[
-                "connection",
-                "root |F| [N]",
-                "root |M| [N m]",
-                "joint |F| [N]",
-                "joint |M| [N m]",
-                "rated |F| [N]",
-                "rated |M| [N m]",
-                "|F|/F_r + |M|/M_r [%]",
+                ("", 1),
+                ("rating", 2),
+                ("peak at the root (payload side)", 2),
+                ("peak at the joint (vehicle side)", 2),
+                ("max |F|/F_r + |M|/M_r", 3),
+            ],
+            &[
+                Col::plain("connection"),
+                Col::num("|F| [N]"),
+                Col::num("|M| [N m]"),
+                Col::num("|F| [N]"),
+                Col::num("|M| [N m]"),
+                Col::num("|F| [N]"),
+                Col::num("|M| [N m]"),
+                Col::num("[% of rating]"),
+                Col::plain("at"),
+                Col::num("t [s]"),
             ],
             &cs,
         );
+        h.push_str("<p class=\"note\">&mdash;: no rating given.</p>\n");
     }
+
+    if !events.is_empty() {
+        h.push_str("<h3>Events</h3>\n");
+        let rows: Vec<Vec<String>> = events.iter().map(|ev| vec![fmt_num(ev.time), e(&ev.describe())]).collect();
+        table(h, "events", &[], &[Col::num("t [s]"), Col::text("event")], &rows);
+    }
+    if let Some(impact) = impact {
+        h.push_str("<h3>Cost of the thruster failures</h3>\n");
+        let rows: Vec<Vec<String>> = impact
+            .iter()
+            .map(|f| {
+                vec![
+                    axis_cell(f.axis, ""),
+                    fmt_num(f.tolerance),
+                    fmt_num(f.max_abs_error_without_failure),
+                    fmt_num(f.max_abs_error_with_failure),
+                    fmt_num(f.tolerance_used_pct_without_failure),
+                    fmt_num(f.tolerance_used_pct_with_failure),
+                    fmt_num(f.tolerance_lost_pct),
+                ]
+            })
+            .collect();
+        table(
+            h,
+            "failure-impact",
+            &[("", 1), (UNIT_M_RAD, 3), ("[% of band]", 3)],
+            &[
+                Col::plain("axis [unit]"),
+                Col::num("band ±"),
+                Col::num("max |e| without the failures"),
+                Col::num("max |e| with them"),
+                Col::num("band used without"),
+                Col::num("band used with"),
+                Col::num("band lost"),
+            ],
+            &rows,
+        );
+    }
+}
+
+/// An axis with its unit and a note under it: `x [m]`.
+fn axis_cell(axis: crate::base::dof::Axis, note: &str) -> String {
+    let note = if note.is_empty() { String::new() } else { format!("<br><span class=\"muted small\">{note}</span>") };
+    format!("<b>{axis}</b> [{}]{note}", axis.unit())
+}
+
+/// The unit of an axis column: the header of a column group.
+const UNIT_M_RAD: &str = "[m for x, y, z; rad for psi]";
+
+/// A margin: 4 significant digits, `+` before a positive value.
+fn fmt_margin(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() {
+        return fmt_num(v);
+    }
+    let a = v.abs();
+    let s = if (1e-3..1e6).contains(&a) {
+        let d = (3 - a.log10().floor() as i32).clamp(0, 9) as usize;
+        let s = format!("{v:.d$}");
+        if s.contains('.') { s.trim_end_matches('0').trim_end_matches('.').to_string() } else { s }
+    } else {
+        format!("{v:.3e}")
+    };
+    if v > 0.0 { format!("+{s}") } else { s }
 }
 
 /// A number for tables: 0 as `0`, moderate magnitudes with 6 significant digits, others in
@@ -390,7 +877,7 @@ fn render_body(h: &mut String, b: &BodyModel) {
     let v3 = |v: &Vector3| format!("[{}, {}, {}]", fmt_num(v[0]), fmt_num(v[1]), fmt_num(v[2]));
     let _ = write!(
         h,
-        "<table>\n<tr><th>mass</th><td class=\"num\">{} kg</td></tr>\n<tr><th>weight W</th><td class=\"num\">{} N</td></tr>\n<tr><th>buoyancy B</th><td class=\"num\">{} N</td></tr>\n<tr><th>W - B</th><td class=\"num\">{} N</td></tr>\n<tr><th>centre of gravity r_g (body axes)</th><td class=\"num\">{} m</td></tr>\n<tr><th>centre of buoyancy r_b (body axes)</th><td class=\"num\">{} m</td></tr>\n</table>\n",
+        "<div class=\"scroll\"><table id=\"hydrostatics\">\n<tr><th>mass</th><td class=\"num\">{} kg</td></tr>\n<tr><th>weight W</th><td class=\"num\">{} N</td></tr>\n<tr><th>buoyancy B</th><td class=\"num\">{} N</td></tr>\n<tr><th>W - B</th><td class=\"num\">{} N</td></tr>\n<tr><th>centre of gravity r_g (body axes)</th><td class=\"num\">{} m</td></tr>\n<tr><th>centre of buoyancy r_b (body axes)</th><td class=\"num\">{} m</td></tr>\n</table></div>\n",
         fmt_num(b.mass),
         fmt_num(b.weight),
         fmt_num(b.buoyancy),
@@ -415,7 +902,7 @@ fn render_matrix(h: &mut String, name: &str, unit: &str, m: &Matrix6) {
     const DOF: [&str; 6] = crate::base::dof::NU_NAMES;
     let _ = write!(
         h,
-        "<h3>{} <span class=\"muted\">[{}]</span></h3>\n<table>\n<tr><th></th>",
+        "<h3>{} <span class=\"muted\">[{}]</span></h3>\n<div class=\"scroll\"><table class=\"matrix\">\n<tr><th></th>",
         escape_html(name),
         escape_html(unit)
     );
@@ -430,7 +917,7 @@ fn render_matrix(h: &mut String, name: &str, unit: &str, m: &Matrix6) {
         }
         h.push_str("</tr>\n");
     }
-    h.push_str("</table>\n");
+    h.push_str("</table></div>\n");
 }
 
 #[cfg(test)]
