@@ -76,10 +76,10 @@ if (!rt) {
   let pass = 0, fail = 0;
   for (const tr of rows) {
     const v = tr.querySelectorAll('td.verdict');
-    if (v.length !== 1) { out.failures.push(`row "${tr.cells[0].textContent}" has ${v.length} verdict cells`); continue; }
+    if (v.length !== 1) { out.failures.push(`row "${tr.cells[0].innerText.replace(/\s+/g, " ")}" has ${v.length} verdict cells`); continue; }
     const text = v[0].textContent.trim();
     const cls = v[0].classList.contains('pass') ? 'PASS' : v[0].classList.contains('fail') ? 'FAIL' : '?';
-    if (text !== cls) out.failures.push(`row "${tr.cells[0].textContent}": verdict text ${text}, class ${cls}`);
+    if (text !== cls) out.failures.push(`row "${tr.cells[0].innerText.replace(/\s+/g, " ")}": verdict text ${text}, class ${cls}`);
     const rgb = getComputedStyle(v[0]).backgroundColor.match(/\d+/g).map(Number);
     if (text === 'PASS') { pass++; if (!(rgb[1] > rgb[0])) out.failures.push(`PASS cell not green: ${rgb}`); }
     if (text === 'FAIL') { fail++; if (!(rgb[0] > rgb[1])) out.failures.push(`FAIL cell not red: ${rgb}`); }
@@ -96,7 +96,8 @@ if (!rt) {
   const r = rt.getBoundingClientRect();
   out.info.requirement_table_fits = r.right <= vw + 0.5;
 }
-out.info.sections = Array.from(document.querySelectorAll('h2[id]')).map(h => h.id);
+out.info.sections = Array.from(document.querySelectorAll('h2[id], table#thrusters, table#connections, table#events'))
+  .map(h => h.id);
 return out;
 """
 
@@ -209,7 +210,12 @@ def check(driver, report, width, shots):
     driver.run_js("window.scrollTo(0, 0);")
     driver.screenshot(shots / f"{stem}-{width}-top.png")
     for section in result["info"]["sections"]:
-        driver.run_js(f"document.getElementById({json.dumps(section)}).scrollIntoView();")
+        # a table: show the heading above it too
+        driver.run_js(
+            f"const el = document.getElementById({json.dumps(section)});"
+            "const h = el.tagName === 'TABLE' ? el.parentElement.previousElementSibling : el;"
+            "(h || el).scrollIntoView();"
+        )
         driver.screenshot(shots / f"{stem}-{width}-{section}.png")
     info = result["info"]
     print(

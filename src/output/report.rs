@@ -74,7 +74,7 @@ thead th{background:#f2f2f2;vertical-align:bottom}tbody th{background:#fafafa;fo
 td.num{text-align:right;font-variant-numeric:tabular-nums;font-family:DejaVu Sans Mono,Consolas,monospace;white-space:nowrap}
 td.text{min-width:8em;max-width:36em}td.num.wrap{white-space:normal;min-width:7em}td.quantity{min-width:14em}.small{font-size:.88em}
 tr.groups th{text-align:center;font-weight:normal;font-style:italic;border-bottom:none}tr.groups th:empty{background:#f2f2f2}
-ul.decided{margin:.2em 0 .8em}
+ul.decided{margin:.2em 0 .8em}#axes td:first-child,#failure-impact td:first-child{white-space:nowrap}
 .badge{display:inline-block;padding:.1em .6em;border-radius:.8em;font-weight:bold;font-size:.85em;color:#fff}
 .badge.pass{background:#2c8a2c}.badge.fail{background:#c62828}
 td.verdict{font-weight:bold;text-align:center;white-space:nowrap}td.verdict.pass{background:#e3f4e3;color:#1b5e20}td.verdict.fail{background:#fbe0e0;color:#b71c1c}
@@ -787,7 +787,9 @@ fn render_metrics(h: &mut String, m: &Metrics, events: &[NamedEvent], impact: Op
             ],
             &cs,
         );
-        h.push_str("<p class=\"note\">&mdash;: no rating given.</p>\n");
+        if m.connections.iter().any(|c| c.utilisation.is_none()) {
+            h.push_str("<p class=\"note\">&mdash;: no rating given.</p>\n");
+        }
     }
 
     if !events.is_empty() {
