@@ -26,7 +26,9 @@ fn default_run_writes_everything_into_a_new_directory_each_time() {
     let png = std::fs::read(run1.join("plots/tracking.png")).unwrap();
     assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
     let html = std::fs::read_to_string(run1.join("report.html")).unwrap();
-    assert!(html.contains("<svg") && html.contains("tracking_within_tolerance (5%)") && html.contains("found-2nd"));
+    assert!(
+        html.contains("<svg") && html.contains("Tracking within &plusmn;5% of travel") && html.contains("found-2nd")
+    );
     assert!(!html.contains("src=\"http") && !html.contains("href=\"http"));
     let (code, _, _) = hauv(&["run", "-q"], &d);
     assert_eq!(code, 0);

@@ -334,15 +334,17 @@ fn report_is_self_contained_and_escaped() {
     for f in &figs {
         assert!(html.contains(&f.svg), "figure {} not inlined", f.name);
     }
-    assert!(html.contains("<tr><td>connection_intact</td><td><span class=\"badge pass\">PASS</span>"));
-    assert!(html.contains("<tr><td>tracking_within_tolerance (0.1%)</td><td><span class=\"badge fail\">FAIL</span>"));
+    assert!(html.contains("<tbody id=\"req-connection_intact\">\n<tr class=\"req-head pass\">"));
+    assert!(html.contains("<tbody id=\"req-tracking_within_tolerance\">\n<tr class=\"req-head fail\">"));
+    assert!(html.contains("Tracking within &plusmn;0.1% of travel"));
     assert!(html.contains("3 of 4 requirements pass, 1 fail"), "verdict line");
-    assert!(html.contains("<tr><td>submerged</td><td><span class=\"badge pass\">PASS</span>"), "clearance row");
+    assert!(html.contains("<tbody id=\"req-submerged\">\n<tr class=\"req-head pass\">"), "clearance row");
+    assert!(html.contains("<mark class=\"decisive\">"), "the failing requirement marks its decisive value");
     assert!(
-        html.contains("arm1: root peak |F|")
-            && html.contains("joint peak |F|")
+        html.contains("arm1 utilisation")
+            && html.contains("<table id=\"thrusters\">")
             && html.contains("V1.lat")
-            && html.contains("saturated [% of samples]")
+            && html.contains("<th scope=\"col\">saturated</th>")
     );
     // escaping
     assert!(!html.contains("<script"), "unescaped script tag");

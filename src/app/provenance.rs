@@ -30,12 +30,17 @@ pub struct Provenance {
     pub scenario_sha256: String,
     /// When the run started, UTC, ISO 8601 (`YYYY-MM-DDThh:mm:ssZ`).
     pub run_at_utc: String,
+    /// The `--set KEY=VALUE` overrides applied on top of the scenario text, in order.
+    pub overrides: Vec<String>,
 }
 
 impl Provenance {
     /// The provenance of a run of `s` starting now.
     pub fn for_scenario(s: &Scenario) -> Self {
-        Self::new(&s.source.display().to_string(), &s.text, SystemTime::now())
+        Self {
+            overrides: s.overrides.clone(),
+            ..Self::new(&s.source.display().to_string(), &s.text, SystemTime::now())
+        }
     }
 
     /// The provenance of a run of the scenario `text` read from `source`, started at `at`.
@@ -48,6 +53,7 @@ impl Provenance {
             scenario_source: source.to_string(),
             scenario_sha256: sha256_hex(text.as_bytes()),
             run_at_utc: utc_iso8601(secs),
+            overrides: Vec::new(),
         }
     }
 }

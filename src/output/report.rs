@@ -124,6 +124,14 @@ pub fn render_report(input: &ReportInput) -> String {
             ("run at (UTC, ISO 8601)", e(&p.run_at_utc)),
             ("hauv version", e(&p.hauv_version)),
             ("git commit of the build", commit),
+            (
+                "--set overrides (applied on top of the file)",
+                if p.overrides.is_empty() {
+                    "none".into()
+                } else {
+                    p.overrides.iter().map(|o| format!("<code>{}</code>", e(o))).collect::<Vec<_>>().join("<br>")
+                },
+            ),
         ],
     );
 
