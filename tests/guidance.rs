@@ -272,7 +272,7 @@ fn values_too_large_to_represent_are_errors_naming_axis_piece_and_time() {
 
     // finite coefficients, overflowing derivatives: 1e306 over 0.5 s, jerk above f64::MAX
     let tr = Trajectory::new(&[0.0, 0.5], &[vec![0.0], vec![1e306]], &[]).unwrap();
-    let e = peaks::peaks(&tr, 0.01).unwrap_err();
+    let e = peaks::peaks(&tr).unwrap_err();
     assert!(
         matches!(&e, GuidanceError::TooLarge { axis: Some(0), quantity, piece: 0, time: Some(t), value, .. }
             if quantity == "jerk" && *t > 0.0 && *t < 0.5 && !value.is_finite()),
@@ -280,7 +280,7 @@ fn values_too_large_to_represent_are_errors_naming_axis_piece_and_time() {
     );
     // 1e306 over 1 s: peaks of v, a, j are finite but the snap at t = 0 is 840e306 = inf
     let tr = Trajectory::new(&[0.0, 1.0], &[vec![0.0], vec![1e306]], &[]).unwrap();
-    assert!(peaks::peaks(&tr, 0.01).is_ok());
+    assert!(peaks::peaks(&tr).is_ok());
     assert!(tr.check_samples(&[0.0, 0.5, 1.0], 3).is_ok());
     let e = tr.check_samples(&[0.5, 0.0, 1.0], 4).unwrap_err();
     assert_eq!(
@@ -345,7 +345,7 @@ fn bad_input_query_time_out_of_range() {
 fn paper_mission_reading_a_peaks() {
     let m = Mission::paper_default();
     assert_eq!(m.duration(), 30.0);
-    let pk = peaks::peaks(m.trajectory(), 1e-3).unwrap();
+    let pk = peaks::peaks(m.trajectory()).unwrap();
     // reading A: max |v| x 0.875, z 0.4375; |jerk| x 0.21; |a| x 0.30053
     assert!((pk[0].vel.value - 0.875).abs() < 1e-12, "{:?}", pk[0]);
     assert!((pk[0].vel.time - 15.0).abs() < 1e-9);
@@ -371,13 +371,13 @@ fn paper_mission_reading_a_peaks() {
 #[test]
 fn paper_mission_other_readings() {
     let b = Mission::paper(Reading::SingleSpline);
-    let pb = peaks::peaks(b.trajectory(), 1e-3).unwrap();
+    let pb = peaks::peaks(b.trajectory()).unwrap();
     assert!((pb[0].vel.value - 0.520_131).abs() < 1e-5, "{:?}", pb[0]);
     let zmax = (0..=30_000).map(|k| b.sample(k as f64 * 1e-3).pos[2]).fold(f64::MIN, f64::max);
     assert!((zmax - 3.1805).abs() < 1e-3, "overshoot {zmax}");
     let c = Mission::paper(Reading::PaperLinearSamples);
     assert_eq!(c.trajectory().times().len(), 3 * 999 + 1);
-    let pc = peaks::peaks(c.trajectory(), 1e-3).unwrap();
+    let pc = peaks::peaks(c.trajectory()).unwrap();
     assert!(pc[0].acc.value > 140.0 && pc[0].acc.value < 150.0, "{:?}", pc[0]);
     assert!(pc[2].acc.value > 70.0 && pc[2].acc.value < 76.0, "{:?}", pc[2]);
 }
@@ -446,7 +446,7 @@ fn feasibility_reports_violations_with_axis_time_and_numbers() {
     assert!(peaks::check_mission(&m, &ok, 0.01).unwrap().is_feasible());
     let bad = ForceLimits { effective_mass: [0.0; 6], ..ok };
     assert!(matches!(peaks::check_mission(&m, &bad, 0.01), Err(GuidanceError::InvalidParameter { .. })));
-    assert!(peaks::peaks(m.trajectory(), 0.0).is_err());
+    assert!(peaks::sampled_peaks(m.trajectory(), 0.0).is_err());
 }
 
 // ---------- CLI ----------
@@ -620,5 +620,233 @@ fn strongly_nonuniform_times_still_match_literal_system() {
         let r = rel_diff(&fast, &lit);
         println!("neighbour ratio up to {ratio}: {r:?}");
         assert!(r.iter().all(|e| *e < tol), "ratio {ratio}: {r:?}");
+    }
+}
+
+// ---------- exact peaks (issue 11) ----------
+
+/// Peak |d^k p / dt^k| (k = 1, 2, 3) of `p` sampled at `m + 1` evenly spaced points of every
+/// piece (both ends included), with the time of each: the dense-sampling oracle.
+fn dense_peaks(p: &PiecewisePoly, m: usize) -> [(f64, f64); 3] {
+    let mut out = [(0.0f64, 0.0f64); 3];
+    let t = p.times();
+    for i in 0..p.pieces() {
+        for j in 0..=m {
+            let ti = t[i] + (t[i + 1] - t[i]) * j as f64 / m as f64;
+            let d = p.eval_piece(i, ti);
+            for k in 0..3 {
+                if d[k + 1].abs() > out[k].0 {
+                    out[k] = (d[k + 1].abs(), ti);
+                }
+            }
+        }
+    }
+    out
+}
+
+/// Checks the exact peaks of `p` against the dense oracle: never below a sample (up to
+/// rounding, 1e-13 relative), and within `rtol` of the finest sampling.
+fn check_against_oracle(p: &PiecewisePoly, m: usize, rtol: f64, what: &str) {
+    let exact = peaks::poly_peaks(p).unwrap();
+    let dense = dense_peaks(p, m);
+    for (k, (e, (d, dt))) in [exact.vel, exact.acc, exact.jerk].iter().zip(dense).enumerate() {
+        assert!(e.value >= d * (1.0 - 1e-13), "{what}: order {}: exact {} < sampled {d} at {dt}", k + 1, e.value);
+        assert!(e.value - d <= rtol * d.max(1e-300), "{what}: order {}: exact {} vs sampled {d}", k + 1, e.value);
+        // the reported time holds the reported value
+        let at = p.eval(e.time)[k + 1].abs();
+        let left = p.locate(e.time).saturating_sub(1);
+        let at_left = p.eval_piece(left, e.time)[k + 1].abs();
+        assert!(
+            (at - e.value).abs() <= 1e-12 * e.value || (at_left - e.value).abs() <= 1e-12 * e.value,
+            "{what}: order {}: value {} at t = {} but p there gives {at}",
+            k + 1,
+            e.value,
+            e.time
+        );
+    }
+}
+
+/// Random single pieces (random coefficients of mixed sizes, random start and duration), a
+/// Chebyshev piece with the most extrema a septic can have, and random minimum-snap splines:
+/// the exact peaks are never below a dense sampling and agree with 200 000 samples per piece to
+/// 1e-9 relative.
+#[test]
+fn exact_peaks_match_a_dense_sampling() {
+    let mut rng = Rng(11);
+    for case in 0..200 {
+        let mut c = [0.0; 8];
+        for (j, cj) in c.iter_mut().enumerate() {
+            *cj = rng.normal() * 10f64.powf(3.0 * rng.next() - 1.5) / (1.0 + j as f64);
+        }
+        let t0 = 100.0 * rng.normal();
+        let h = 10f64.powf(4.0 * rng.next() - 2.0);
+        let p = PiecewisePoly::new(vec![t0, t0 + h], vec![c]).unwrap();
+        check_against_oracle(&p, 200_000, 1e-9, &format!("random piece {case}"));
+    }
+    // T7(2s - 1) = 64u^7 - 112u^5 + 56u^3 - 7u (u = 2s - 1), in powers of s: its derivatives
+    // 1..4 have 6, 5, 4, 3 real roots in (0, 1), all found by the cascade
+    let cheb_u = [0.0, -7.0, 0.0, 56.0, 0.0, -112.0, 0.0, 64.0];
+    let mut c = [0.0; 8];
+    for (k, &a) in cheb_u.iter().enumerate() {
+        // (2s - 1)^k = sum_j C(k, j) 2^j s^j (-1)^(k - j)
+        let mut binom = 1.0;
+        for j in 0..=k {
+            c[j] += a * binom * 2f64.powi(j as i32) * if (k - j) % 2 == 0 { 1.0 } else { -1.0 };
+            binom = binom * (k - j) as f64 / (j + 1) as f64;
+        }
+    }
+    let p = PiecewisePoly::new(vec![0.0, 1.0], vec![c]).unwrap();
+    check_against_oracle(&p, 200_000, 1e-9, "Chebyshev T7");
+    for (seed, nonuniform) in [(1, false), (2, true), (3, true)] {
+        let (t, y) = random_case(40, 0.1, nonuniform, seed);
+        let p = minsnap::solve(&t, &y, &[5, 17]).unwrap();
+        check_against_oracle(&p, 200_000, 1e-9, &format!("spline seed {seed}"));
+    }
+}
+
+/// Closed form: `p(t) = t - (t - 1.3)^3 / 3` on `[0.4, 2]` has `v = 1 - (t - 1.3)^2`, whose
+/// peak |v| = 1 is inside the piece at t = 1.3 (a root of `a = -2 (t - 1.3)`); |a| peaks at the
+/// far end t = 0.4 (1.8) and the constant jerk -2 at the first time, 0.4.
+#[test]
+fn exact_peaks_of_a_cubic_with_a_known_extremum() {
+    let (t0, h, ts) = (0.4, 1.6, 1.3);
+    let d: f64 = t0 - ts;
+    // p(t0 + h s) = t0 + h s - (d + h s)^3 / 3
+    let c = [t0 - d.powi(3) / 3.0, h - d * d * h, -d * h * h, -h.powi(3) / 3.0, 0.0, 0.0, 0.0, 0.0];
+    let p = PiecewisePoly::new(vec![t0, t0 + h], vec![c]).unwrap();
+    let pk = peaks::poly_peaks(&p).unwrap();
+    assert!((pk.vel.value - 1.0).abs() < 1e-14, "{pk:?}");
+    assert!((pk.vel.time - ts).abs() < 1e-14, "{pk:?}");
+    assert!((pk.acc.value - 1.8).abs() < 1e-13 && pk.acc.time == t0, "{pk:?}");
+    assert!((pk.jerk.value - 2.0).abs() < 1e-13 && pk.jerk.time == t0, "{pk:?}");
+    // the rest-to-rest septic 35s^4 - 84s^5 + 70s^6 - 20s^7 over 1 s: g'' = 420 u^2 (1 - 2s) with
+    // u = s (1 - s) peaks where (1 - 2s)^2 = u, i.e. u = 1/5: s = (1 - 1/sqrt(5)) / 2, peak
+    // 420 / 25 / sqrt(5); |v| = 140 u^3 peaks at s = 1/2 with 35/16
+    let tr = Trajectory::from_columns(&[0.0, 1.0], &[vec![0.0, 1.0]], &[]).unwrap();
+    let exact = peaks::peaks(&tr).unwrap()[0];
+    let s_acc = (1.0 - 1.0 / 5f64.sqrt()) / 2.0;
+    assert!((exact.acc.value - 16.8 / 5f64.sqrt()).abs() < 1e-13, "{exact:?}");
+    // |a| is the same at s_acc and 1 - s_acc (accelerating, braking): rounding picks either
+    assert!((exact.acc.time - s_acc).abs() < 1e-14 || (exact.acc.time - (1.0 - s_acc)).abs() < 1e-14, "{exact:?}");
+    assert!((exact.vel.value - 2.1875).abs() < 1e-14 && (exact.vel.time - 0.5).abs() < 1e-15, "{exact:?}");
+    // a grid that misses s_acc reports less: the exact peak is what sampling cannot give
+    let coarse = peaks::sampled_peaks(&tr, 0.3).unwrap()[0];
+    assert!(coarse.acc.value < exact.acc.value - 1e-3, "{coarse:?}");
+}
+
+/// The pieces skipped by the bound cannot hide a peak: on a spline whose pieces grow in size
+/// (every piece raises the peak: nothing can be skipped) and one whose largest piece comes
+/// first (nearly everything is skipped), the exact peaks equal those of every piece computed
+/// alone.
+#[test]
+fn pruned_peaks_equal_the_peaks_of_every_piece() {
+    for growing in [true, false] {
+        let n = 300;
+        let t: Vec<f64> = (0..n).map(|i| i as f64 * 0.05).collect();
+        let mut rng = Rng(7);
+        let y: Vec<f64> = (0..n)
+            .map(|i| {
+                let amp = if growing { 1.0 + i as f64 } else { 1.0 + (n - i) as f64 };
+                amp * rng.normal()
+            })
+            .collect();
+        let p = minsnap::solve(&t, &y, &[]).unwrap();
+        let all = peaks::poly_peaks(&p).unwrap();
+        let mut best = [(0.0f64, 0.0f64); 3];
+        for i in 0..p.pieces() {
+            let one = PiecewisePoly::new(p.times()[i..i + 2].to_vec(), vec![p.coeffs()[i]]).unwrap();
+            let pk = peaks::poly_peaks(&one).unwrap();
+            for (k, q) in [pk.vel, pk.acc, pk.jerk].iter().enumerate() {
+                if q.value > best[k].0 {
+                    best[k] = (q.value, q.time);
+                }
+            }
+        }
+        for (k, q) in [all.vel, all.acc, all.jerk].iter().enumerate() {
+            assert_eq!((q.value, q.time), best[k], "growing {growing}, order {}", k + 1);
+        }
+    }
+}
+
+/// `hauv trajectory` writes every number as `format!("{v}")` prints the library's own sample
+/// (the fast formatter changes no byte), and parses values straight into columns: a two-axis
+/// file with query times, integers and non-integers.
+#[test]
+fn cli_csv_is_the_library_sample_printed_in_shortest_form() {
+    let dir = scratch();
+    let input = dir.path().join("w.json");
+    let (t, y) = random_case(30, 0.37, true, 5);
+    let rows: Vec<String> = y.iter().enumerate().map(|(i, v)| format!("[{v}, {}]", i as i64 - 7)).collect();
+    let q: Vec<String> = (0..500).map(|k| format!("{}", t[29] * k as f64 / 499.0)).collect();
+    let times: Vec<String> = t.iter().map(|x| format!("{x}")).collect();
+    std::fs::write(
+        &input,
+        format!(
+            r#"{{"times": [{}], "values": [{}], "rest_at": [{}], "query_times": [{}]}}"#,
+            times.join(", "),
+            rows.join(", "),
+            times[9],
+            q.join(", ")
+        ),
+    )
+    .unwrap();
+    let o = hauv(&["trajectory".as_ref(), input.as_os_str()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let csv = String::from_utf8(o.stdout).unwrap();
+    let cols: Vec<Vec<f64>> = vec![y.clone(), (0..30).map(|i| (i - 7) as f64).collect()];
+    let tr = Trajectory::from_columns(&t, &cols, &[t[9]]).unwrap();
+    let mut s = tr.sampler();
+    let mut lines = csv.lines();
+    assert_eq!(lines.next(), Some("t,q0,q0_v,q0_a,q0_j,q0_s,q1,q1_v,q1_a,q1_j,q1_s"));
+    let mut n = 0;
+    for (line, qt) in lines.zip(&q) {
+        let tq: f64 = qt.parse().unwrap();
+        let mut want = vec![format!("{tq}")];
+        for a in 0..2 {
+            let d = s.eval_axis(a, tq);
+            want.extend(d[..5].iter().map(|v| format!("{v}")));
+        }
+        assert_eq!(line, want.join(","));
+        n += 1;
+    }
+    assert_eq!(n, 500);
+}
+
+/// The typed parser names the key at fault, as the former `serde_json::Value` walk did, and
+/// refuses what it used to take silently (a key given twice).
+#[test]
+fn cli_typed_parser_names_the_key_at_fault() {
+    let dir = scratch();
+    let cases = [
+        (
+            r#"{"times": [0, 1, 2], "values": [[1, 2], [3, "x"], [5, 6]]}"#,
+            "key `values[1][1]`: must be a number, got \"x\"",
+        ),
+        (
+            r#"{"times": [0, 1, 2], "values": [1, [2], 3]}"#,
+            "key `values[1]`: must be a number like values[0], got a list",
+        ),
+        (r#"{"times": [0, 1, 2], "values": [[1], 2, [3]]}"#, "key `values[1]`: must be a list of numbers"),
+        (
+            r#"{"times": [0, 1, 2], "values": [[1, 2], [3], [5, 6]]}"#,
+            "key `values[1]`: values[1] has 1 axes, expected 2",
+        ),
+        (r#"{"times": [0, 1], "values": [1, 2], "names": ["a", 3]}"#, "key `names[1]`: must be a string, got 3"),
+        (r#"{"times": [0, 1], "values": [1, 2], "times": [0, 1]}"#, "key `times`: is given twice"),
+        (r#"{"times": 5, "values": [1, 2]}"#, "key `times`: must be a list of numbers"),
+        (r#"{"values": [1, 2]}"#, "key `times`: missing"),
+        (r#"[1, 2]"#, "top level must be a JSON object"),
+        (r#"{"times": [0, 1], "values": [1, 2]} x"#, "invalid JSON"),
+        (r#"{"times": [0, 1], "values": [1, 2], "query_times": []}"#, "key `query_times`: is empty"),
+    ];
+    for (i, (json, want)) in cases.iter().enumerate() {
+        let input = dir.path().join(format!("p{i}.json"));
+        std::fs::write(&input, json).unwrap();
+        let o = hauv(&["trajectory".as_ref(), input.as_os_str()]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(1), "case {i}: {err}");
+        assert!(err.starts_with("error: ") && err.contains(&format!("p{i}.json")), "case {i}: {err}");
+        assert!(err.contains(want), "case {i}: expected `{want}` in: {err}");
+        assert!(o.stdout.is_empty(), "case {i}: nothing on stdout");
     }
 }
