@@ -644,13 +644,18 @@ fn dense_peaks(p: &PiecewisePoly, m: usize) -> [(f64, f64); 3] {
     out
 }
 
-/// Checks the exact peaks of `p` against the dense oracle: never below a sample (up to
-/// rounding, 1e-13 relative), and within `rtol` of the finest sampling.
+/// Checks the exact peaks of `p` against the dense oracle: never below a sample (up to the tie
+/// margin `peaks::TIE_RELATIVE` and rounding), and within `rtol` of the finest sampling.
 fn check_against_oracle(p: &PiecewisePoly, m: usize, rtol: f64, what: &str) {
     let exact = peaks::poly_peaks(p).unwrap();
     let dense = dense_peaks(p, m);
     for (k, (e, (d, dt))) in [exact.vel, exact.acc, exact.jerk].iter().zip(dense).enumerate() {
-        assert!(e.value >= d * (1.0 - 1e-13), "{what}: order {}: exact {} < sampled {d} at {dt}", k + 1, e.value);
+        assert!(
+            e.value >= d * (1.0 - peaks::TIE_RELATIVE - 1e-14),
+            "{what}: order {}: exact {} < sampled {d} at {dt}",
+            k + 1,
+            e.value
+        );
         assert!(e.value - d <= rtol * d.max(1e-300), "{what}: order {}: exact {} vs sampled {d}", k + 1, e.value);
         // the reported time holds the reported value
         let at = p.eval(e.time)[k + 1].abs();
@@ -690,8 +695,8 @@ fn exact_peaks_match_a_dense_sampling() {
     for (k, &a) in cheb_u.iter().enumerate() {
         // (2s - 1)^k = sum_j C(k, j) 2^j s^j (-1)^(k - j)
         let mut binom = 1.0;
-        for j in 0..=k {
-            c[j] += a * binom * 2f64.powi(j as i32) * if (k - j) % 2 == 0 { 1.0 } else { -1.0 };
+        for (j, cj) in c.iter_mut().enumerate().take(k + 1) {
+            *cj += a * binom * 2f64.powi(j as i32) * if (k - j) % 2 == 0 { 1.0 } else { -1.0 };
             binom = binom * (k - j) as f64 / (j + 1) as f64;
         }
     }
@@ -726,8 +731,9 @@ fn exact_peaks_of_a_cubic_with_a_known_extremum() {
     let exact = peaks::peaks(&tr).unwrap()[0];
     let s_acc = (1.0 - 1.0 / 5f64.sqrt()) / 2.0;
     assert!((exact.acc.value - 16.8 / 5f64.sqrt()).abs() < 1e-13, "{exact:?}");
-    // |a| is the same at s_acc and 1 - s_acc (accelerating, braking): rounding picks either
-    assert!((exact.acc.time - s_acc).abs() < 1e-14 || (exact.acc.time - (1.0 - s_acc)).abs() < 1e-14, "{exact:?}");
+    // |a| is the same at s_acc and 1 - s_acc (accelerating, braking), up to the last bits: a tie,
+    // the first is reported
+    assert!((exact.acc.time - s_acc).abs() < 1e-14, "{exact:?}");
     assert!((exact.vel.value - 2.1875).abs() < 1e-14 && (exact.vel.time - 0.5).abs() < 1e-15, "{exact:?}");
     // a grid that misses s_acc reports less: the exact peak is what sampling cannot give
     let coarse = peaks::sampled_peaks(&tr, 0.3).unwrap()[0];

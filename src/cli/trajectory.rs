@@ -700,7 +700,7 @@ pub mod number {
         }
         let s = &out[start..];
         // an exponent (`e+16`, `e-7`, `e-324`) sits in the last 5 bytes
-        let exponent = s[s.len().saturating_sub(5)..].iter().any(|&c| c == b'e');
+        let exponent = s[s.len().saturating_sub(5)..].contains(&b'e');
         // common case: plain notation with a fractional part, identical to the standard form
         if !exponent && !s.ends_with(b".0") {
             return;
@@ -931,7 +931,8 @@ mod tests {
     /// fail otherwise).
     #[test]
     fn a_tie_is_caught_by_the_guard() {
-        let v = 0.752_021_789_550_781_25_f64;
+        // 0.75202178955078125 exactly: the midpoint of two 16-digit decimals
+        let v: f64 = "0.75202178955078125".parse().unwrap();
         assert!(number::tie_possible(v));
         let mut buf = [0u8; 40];
         let mut w: &mut [u8] = &mut buf;

@@ -43,7 +43,25 @@ impl Peak {
         }
         Ok(())
     }
+
+    /// Like [`Self::update`], but a value at most [`TIE_RELATIVE`] above the peak (relative) is a
+    /// tie and keeps the earlier time: equal extrema computed at different points (accelerating
+    /// and braking on a rest-to-rest piece) differ in their last bits, and the first is reported.
+    /// The peak is then at most that much below the largest value.
+    fn update_keep_first(&mut self, v: f64, t: f64) -> Result<(), f64> {
+        if !v.is_finite() {
+            return Err(v);
+        }
+        if v.abs() > self.value * (1.0 + TIE_RELATIVE) {
+            self.value = v.abs();
+            self.time = t;
+        }
+        Ok(())
+    }
 }
+
+/// Relative margin within which two exact peaks are a tie (the earlier is kept).
+pub const TIE_RELATIVE: f64 = 1e-12;
 
 /// Peaks of one axis.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -106,7 +124,7 @@ const PIECE_SAMPLES: usize = 16;
 
 /// Peak |v|, |a|, |j| of every axis of `traj`, exact: on every piece the candidates are the two
 /// ends and the real roots inside it of the next derivative ([`piece_extrema`]), so no extremum
-/// between samples is missed. On a tie the earliest time is kept. A peak that is not finite is
+/// between samples is missed. On a tie (within [`TIE_RELATIVE`]) the earliest time is kept. A peak that is not finite is
 /// [`GuidanceError::TooLarge`] (axis, derivative, piece, time), never a peak. An axis that never
 /// moves has peaks 0 at time 0. Cost: O(pieces), no allocation per piece.
 pub fn peaks(traj: &Trajectory) -> Result<Vec<AxisPeaks>, GuidanceError> {
@@ -160,7 +178,7 @@ pub fn poly_peaks(p: &PiecewisePoly) -> Result<AxisPeaks, GuidanceError> {
                         value *= inv_h;
                     }
                 }
-                peak.update(value, t).map_err(|bad| p.sample_too_large(i, k, t, bad))?;
+                peak.update_keep_first(value, t).map_err(|bad| p.sample_too_large(i, k, t, bad))?;
             }
         }
     }
@@ -327,7 +345,7 @@ fn bracketed_root(p: &[f64; NCOEF], deg: usize, mut lo: f64, mut hi: f64, flo: f
 /// changes sign. These roots are found from the top: `g^(6)` is linear; between consecutive
 /// sign-changing roots of `g^(m+1)` (and the ends) `g^(m)` is monotone, so it has a root there
 /// exactly when its values at the two points have opposite signs, and that root is bracketed
-/// ([`bracketed_root`]); a value exactly 0 at an inner point is a root too. Going down from
+/// (Newton kept in the bracket); a value exactly 0 at an inner point is a root too. Going down from
 /// `m = 6` to `m = 2` gives the sign-changing real roots of `g^(4)`, `g^(3)` and `g^(2)` in
 /// `(0, 1)`. A root of even multiplicity is no extremum of the derivative below and is not
 /// needed. The derivatives are divided by the largest |coefficient| (`out.scale`) first, so no
