@@ -2,14 +2,20 @@
 //! (uniform dt = 0.01 s, random values), the paper's 1000-waypoint case, the paper's literal
 //! system by banded LU for comparison, and evaluation throughput.
 //!
-//! Run: `cargo bench --bench trajectory` (a couple of minutes).
+//! `hauv trajectory`'s stages on 10^6 waypoints (issue 11): parse the JSON text, solve, exact
+//! peaks, sample and write the CSV (into memory, `std::io::sink`).
+//!
+//! Run: `cargo bench --bench trajectory` (a couple of minutes); the stages alone:
+//! `cargo bench --bench trajectory -- cli_stages`.
 
 use std::hint::black_box;
 use std::time::Duration;
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
+use hauv::cli::trajectory as cli;
 use hauv::guidance::minsnap::{self, Workspace};
 use hauv::guidance::paper_system::{Scaling, Solver, solve_paper};
+use hauv::guidance::peaks;
 
 fn case(n: usize) -> (Vec<f64>, Vec<f64>) {
     let mut state: u64 = 0x9E37_79B9_7F4A_7C15;
@@ -120,5 +126,33 @@ fn evaluation(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, solve_scaling, solve_nonuniform, paper_case, evaluation);
+/// The stages of `hauv trajectory W.json --out W.csv` on the 10^6-waypoint case of
+/// `scripts/trajectory_vs_scipy.py` (1-D, times k * 0.01 s, random values, CSV every 0.01 s).
+fn cli_stages(c: &mut Criterion) {
+    let n = 1_000_000;
+    let (t, y) = case(n);
+    let list = |v: &[f64]| v.iter().map(|x| format!("{x}")).collect::<Vec<_>>().join(", ");
+    let text = format!(r#"{{"times": [{}], "values": [{}], "names": ["x"]}}"#, list(&t), list(&y));
+    let file = std::path::Path::new("w.json");
+    let input = cli::parse(file, &text).unwrap();
+    let (traj, names) = cli::build(file, &input).unwrap();
+    let times = cli::output_times(file, &input, &traj, 0.01).unwrap();
+    let mut g = c.benchmark_group("cli_stages_1e6");
+    g.sample_size(10).warm_up_time(Duration::from_millis(300)).measurement_time(Duration::from_secs(3));
+    g.throughput(Throughput::Elements(n as u64));
+    g.bench_function("parse_json", |b| b.iter(|| black_box(cli::parse(file, black_box(&text)).unwrap())));
+    g.bench_function("solve", |b| b.iter(|| black_box(cli::build(file, black_box(&input)).unwrap())));
+    g.bench_function("peaks_exact", |b| b.iter(|| black_box(peaks::peaks(black_box(&traj)).unwrap())));
+    g.bench_function("check_samples", |b| b.iter(|| traj.check_samples(black_box(&times), 4).unwrap()));
+    g.bench_function("sample_and_write_csv", |b| {
+        b.iter(|| cli::write_csv(&mut std::io::sink(), &names, black_box(&traj), black_box(&times)).unwrap())
+    });
+    // the former peaks (grid of the CSV step plus 16 points in every piece shorter than 16 steps)
+    g.bench_function("peaks_sampled_before", |b| {
+        b.iter(|| black_box(peaks::sampled_peaks(black_box(&traj), 0.01).unwrap()))
+    });
+    g.finish();
+}
+
+criterion_group!(benches, solve_scaling, solve_nonuniform, paper_case, evaluation, cli_stages);
 criterion_main!(benches);
