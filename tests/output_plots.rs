@@ -8,7 +8,9 @@ use hauv::base::math::{Matrix6, Vector3};
 use hauv::fleet::Rating;
 use hauv::model::dynamics::BodyModel;
 use hauv::model::hydrodynamics::Hydrodynamics;
-use hauv::output::plots::{Figure, PlotSpec, PlotThruster, PlotVehicle, render_all};
+use hauv::output::plots::{
+    Figure, FormationPart, FormationRole, FormationShape, PlotEvent, PlotSpec, PlotThruster, PlotVehicle, render_all,
+};
 use hauv::output::report::{ReportInput, render_report};
 use hauv::output::{ColumnLayout, TimeSeries};
 use hauv::record::NoRecorder;
@@ -46,10 +48,13 @@ fn spec() -> PlotSpec {
                         max: *lim,
                     })
                     .collect(),
+                mount_rpy_deg: [0.0, 0.0, if k == 0 { 180.0 } else { 0.0 }],
             })
             .collect(),
         ratings: ARMS.iter().map(|_| Rating { force: Some(400.0), moment: Some(80.0) }).collect(),
         tolerance: Some(0.05),
+        events: Vec::new(),
+        formation: Vec::new(),
     }
 }
 
@@ -174,7 +179,15 @@ fn all_figures_render_with_labels_and_legends() {
         ),
         (
             "tracking_error",
-            &["Tracking error", "e_x [m]", "e_psi [deg]", "allowed band", "OUTSIDE band", "inside band throughout"],
+            &[
+                "Tracking error",
+                "e_x [m]",
+                "e_psi [deg]",
+                "band ±tol_x = ±0.5 to 1 m",
+                "band ±tol_z = ±0.2 m",
+                "OUTSIDE band",
+                "inside band throughout",
+            ],
         ),
         ("attitude", &["roll and pitch", "phi (roll) [deg]", "theta (pitch) [deg]", "combined body", "V2.theta"]),
         (
@@ -421,4 +434,369 @@ fn dump_figures_for_inspection() {
     });
     eprintln!("render_report: {:?}, {} bytes", start.elapsed(), html.len());
     std::fs::write(dir.join("report.html"), html).unwrap();
+}
+
+/// Renders the figures of a real scenario run: `HAUV_PLOT_SCENARIO` (default
+/// `scenarios/paper-trajectory.toml`), prints the time of `render_all` (best of 3) and, when
+/// `HAUV_PLOT_DIR` is set, writes the PNG and SVG files there.
+#[test]
+#[ignore]
+fn render_time_of_a_scenario_run() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let file = std::env::var("HAUV_PLOT_SCENARIO").unwrap_or_else(|_| "scenarios/paper-trajectory.toml".into());
+    let s = hauv::scenario::load(&root.join(&file)).unwrap();
+    let mut ts = TimeSeries::new(ColumnLayout::for_scenario(&s), s.steps() + 1);
+    run_scenario(&s, &RunOptions::default(), &mut ts).unwrap();
+    let spec = PlotSpec::for_scenario(&s);
+    let mut best = f64::INFINITY;
+    let mut figs = Vec::new();
+    for _ in 0..3 {
+        let start = std::time::Instant::now();
+        figs = render_all(&ts, &spec).expect("render");
+        best = best.min(start.elapsed().as_secs_f64());
+    }
+    eprintln!("{file}: {} rows, {} figures, render_all best of 3: {:.1} ms", ts.len(), figs.len(), 1e3 * best);
+    if let Ok(dir) = std::env::var("HAUV_PLOT_DIR") {
+        let dir = std::path::Path::new(&dir);
+        std::fs::create_dir_all(dir).unwrap();
+        for f in &figs {
+            std::fs::write(dir.join(format!("{}.png", f.name)), &f.png).unwrap();
+            std::fs::write(dir.join(format!("{}.svg", f.name)), &f.svg).unwrap();
+        }
+    }
+}
+
+// ---- issue 11: legends, identical traces, events, error scale, formation, open loop ----
+
+/// Every `<text>` element: its attributes and its (trimmed) content.
+fn texts(svg: &str) -> Vec<(String, String)> {
+    svg.split("<text")
+        .skip(1)
+        .filter_map(|chunk| {
+            let open_end = chunk.find('>')?;
+            let close = chunk.find("</text>")?;
+            Some((chunk[..open_end].to_string(), chunk[open_end + 1..close].trim().to_string()))
+        })
+        .collect()
+}
+
+/// The value of attribute `name` in an element's attribute text.
+fn attr(attrs: &str, name: &str) -> Option<String> {
+    let key = format!(" {name}=\"");
+    let i = attrs.find(&key)? + key.len();
+    Some(attrs[i..].split('"').next()?.to_string())
+}
+
+/// The legend entries of a figure. The figure title is drawn at 26 px and legend labels at
+/// 12 px (src/output/plots/draw.rs); no other text uses 12/26 of the title's size.
+fn legend_entries(svg: &str) -> Vec<String> {
+    let all = texts(svg);
+    let size = |a: &str| attr(a, "font-size").and_then(|s| s.parse::<f64>().ok()).unwrap_or(0.0);
+    let title = all.iter().map(|(a, _)| size(a)).fold(0.0, f64::max);
+    let legend = title * 12.0 / 26.0;
+    all.into_iter().filter(|(a, _)| (size(a) - legend).abs() < 1e-6 * legend).map(|(_, t)| t).collect()
+}
+
+/// `(x, y)` pixel points of every `<polyline>` with this stroke colour and opacity 1.
+fn polylines(svg: &str, stroke: &str) -> Vec<Vec<(f64, f64)>> {
+    svg.split("<polyline")
+        .skip(1)
+        .filter_map(|chunk| {
+            let head = &chunk[..chunk.find("/>")?];
+            if attr(head, "stroke")? != stroke || attr(head, "opacity")? != "1" {
+                return None;
+            }
+            let pts = attr(head, "points")?
+                .split_whitespace()
+                .filter_map(|p| {
+                    let (x, y) = p.split_once(',')?;
+                    Some((x.parse().ok()?, y.parse().ok()?))
+                })
+                .collect();
+            Some(pts)
+        })
+        .collect()
+}
+
+/// The y-axis tick values of each panel whose ticks are drawn right-aligned at pixel column `x`,
+/// top panel first (a panel's ticks decrease downward; a jump up starts the next panel).
+fn y_ticks_by_panel(svg: &str, x: &str) -> Vec<Vec<f64>> {
+    let mut ticks: Vec<(f64, f64)> = texts(svg)
+        .into_iter()
+        .filter(|(a, _)| attr(a, "text-anchor").as_deref() == Some("end") && attr(a, "x").as_deref() == Some(x))
+        .filter_map(|(a, t)| Some((attr(&a, "y")?.parse().ok()?, t.parse().ok()?)))
+        .collect();
+    ticks.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut panels: Vec<Vec<f64>> = Vec::new();
+    for (_, v) in ticks {
+        match panels.last_mut() {
+            Some(p) if p.last().is_some_and(|&last| v < last) => p.push(v),
+            _ => panels.push(vec![v]),
+        }
+    }
+    panels
+}
+
+/// A real run of a scenario file and its spec.
+fn scenario_run(file: &str) -> (TimeSeries, PlotSpec) {
+    let s = hauv::scenario::load(&std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(file)).unwrap();
+    let mut ts = TimeSeries::new(ColumnLayout::for_scenario(&s), s.steps() + 1);
+    run_scenario(&s, &RunOptions::default(), &mut ts).unwrap();
+    (ts, PlotSpec::for_scenario(&s))
+}
+
+#[test]
+fn no_legend_entry_is_repeated_within_a_figure() {
+    let (paper_ts, paper_spec) = scenario_run("scenarios/failure-trajectory.toml");
+    for (what, figs) in [
+        ("synthetic", render_all(&synthetic(600), &spec()).unwrap()),
+        ("failure-trajectory", render_all(&paper_ts, &paper_spec).unwrap()),
+    ] {
+        for f in &figs {
+            let entries = legend_entries(&f.svg);
+            assert!(!entries.is_empty(), "{what} {}: no legend found", f.name);
+            let mut seen = std::collections::HashSet::new();
+            for e in &entries {
+                assert!(seen.insert(e), "{what} {}: legend entry {e:?} drawn twice ({entries:?})", f.name);
+            }
+        }
+    }
+}
+
+/// One vehicle `V1` with thrusters `a` and `b` (limits +-40 N), open loop, `rows` rows over 100 s.
+fn two_thrusters(rows: usize, b_of_a: impl Fn(f64) -> f64) -> (TimeSeries, PlotSpec) {
+    let l = ColumnLayout { closed_loop: false, thrusters: vec!["V1.a".into(), "V1.b".into()], ..Default::default() };
+    let mut ts = TimeSeries::new(l.clone(), rows);
+    for i in 0..rows {
+        let t = 100.0 * i as f64 / (rows - 1) as f64;
+        let mut row = vec![0.0; l.width()];
+        row[ColumnLayout::T] = t;
+        row[l.state(0)] = 0.1 * t;
+        let a = 30.0 * (t / 5.0).sin();
+        row[l.thruster(0)] = a;
+        row[l.thruster(1)] = b_of_a(a);
+        ts.push(&row).unwrap();
+    }
+    let th = |index: usize, label: &str| PlotThruster { index, label: label.into(), min: -40.0, max: 40.0 };
+    let spec = PlotSpec {
+        title: "two thrusters".into(),
+        vehicles: vec![PlotVehicle {
+            name: "V1".into(),
+            thrusters: vec![th(0, "a"), th(1, "b")],
+            ..Default::default()
+        }],
+        ..Default::default()
+    };
+    (ts, spec)
+}
+
+#[test]
+fn identical_thruster_traces_share_one_entry_and_overlapping_ones_have_their_own_dashes() {
+    const A: &str = "#1F77B4"; // palette colour 0: thruster a
+    const B: &str = "#FF7F0E"; // palette colour 1: thruster b
+    // exactly equal, and equal within round-off: one entry `a = b`, one line
+    for eps in [0.0, 1e-9] {
+        let (ts, spec) = two_thrusters(2001, |a| a + eps);
+        let f = render_all(&ts, &spec).unwrap();
+        let svg = &figure(&f, "thrusters").svg;
+        assert_eq!(legend_entries(svg), ["a = b [-40, 40] N"], "eps {eps}");
+        assert!(polylines(svg, B).is_empty(), "eps {eps}: b drawn although equal to a");
+    }
+    // 0.3 N apart (under a pixel at this scale, more than the 4e-5 N tolerance): two entries, and
+    // b is dashed where a is solid, so both stay visible
+    let (ts, spec) = two_thrusters(2001, |a| a + 0.3);
+    let f = render_all(&ts, &spec).unwrap();
+    let svg = &figure(&f, "thrusters").svg;
+    assert_eq!(legend_entries(svg), ["a [-40, 40] N", "b [-40, 40] N"]);
+    let (na, nb) = (polylines(svg, A).len(), polylines(svg, B).len());
+    assert!(na >= 1 && nb > 10 * na, "dash patterns do not differ: {na} pieces of a, {nb} of b");
+}
+
+#[test]
+fn events_are_marked_at_their_time_on_every_time_axis() {
+    // a subsampled series (every 7th row): the marker must follow the `t` column, not the row
+    let full = synthetic(3001);
+    let mut ts = TimeSeries::new(layout(), 500);
+    for i in (0..full.len()).step_by(7) {
+        ts.push(full.row(i)).unwrap();
+    }
+    let mut sp = spec();
+    sp.events = vec![
+        PlotEvent { time: 150.0, label: "V1.vert_a fails".into() },
+        PlotEvent { time: 1000.0, label: "after the end".into() },
+    ];
+    let figs = render_all(&ts, &sp).unwrap();
+    for name in ["tracking", "tracking_error", "attitude", "thrusters", "connections", "path"] {
+        let svg = &figure(&figs, name).svg;
+        assert!(has_text(svg, "V1.vert_a fails"), "{name}: no event label");
+        assert!(!has_text(svg, "after the end"), "{name}: an event after the run is drawn");
+    }
+    // attitude has one column: every panel maps t to the same pixel column
+    let svg = &figure(&figs, "attitude").svg;
+    let tick_x = |label: &str| -> f64 {
+        texts(svg)
+            .iter()
+            .find(|(a, t)| t == label && attr(a, "text-anchor").as_deref() == Some("middle"))
+            .and_then(|(a, _)| attr(a, "x")?.parse().ok())
+            .unwrap_or_else(|| panic!("no x tick {label}"))
+    };
+    let expect = 0.5 * (tick_x("100") + tick_x("200"));
+    let marker = polylines(svg, "#7B2D8E");
+    assert!(!marker.is_empty(), "no event line");
+    for piece in &marker {
+        for &(x, _) in piece {
+            assert!((x - expect).abs() <= 2.0, "event line at x = {x} px, t = 150 s is at {expect} px");
+        }
+    }
+    // an event at a non-finite time is refused, naming it
+    sp.events.push(PlotEvent { time: f64::NAN, label: "bad".into() });
+    let e = render_all(&ts, &sp).unwrap_err().to_string();
+    assert!(e.contains("`bad`") && e.contains("non-finite"), "{e}");
+}
+
+#[test]
+fn a_one_centimetre_error_under_a_wide_band_is_not_drawn_flat() {
+    let full = synthetic(1201);
+    let l = layout();
+    let (ei, bi) = (l.error(Axis::X).unwrap(), l.band(Axis::X).unwrap());
+    let with = |band: f64| {
+        let mut ts = TimeSeries::new(l.clone(), full.len());
+        for i in 0..full.len() {
+            let mut r = full.row(i).to_vec();
+            r[ei] = 0.01 * (std::f64::consts::TAU * r[ColumnLayout::T] / 100.0).sin();
+            r[bi] = band;
+            ts.push(&r).unwrap();
+        }
+        render_all(&ts, &spec()).unwrap()
+    };
+    // the band 10x the error: the axis follows the error (span a few times 2 cm), the band's value
+    // is in the legend
+    let figs = with(0.1);
+    let svg = &figure(&figs, "tracking_error").svg;
+    let left = y_ticks_by_panel(svg, "72");
+    let ex = &left[0];
+    let span = ex.iter().copied().fold(f64::MIN, f64::max) - ex.iter().copied().fold(f64::MAX, f64::min);
+    assert!((0.015..=0.06).contains(&span), "e_x axis spans {span} m for a +-0.01 m error: {ex:?}");
+    assert!(has_text(svg, "band ±tol_x = ±0.1 m (off scale: 10x the largest error)"), "{:?}", legend_entries(svg));
+    // a band 2x the error is drawn to scale, with its edges
+    let figs = with(0.02);
+    let svg = &figure(&figs, "tracking_error").svg;
+    let ex = &y_ticks_by_panel(svg, "72")[0];
+    assert!(ex.iter().any(|&v| v >= 0.02) && ex.iter().any(|&v| v <= -0.02), "band not in view: {ex:?}");
+    assert!(has_text(svg, "band ±tol_x = ±0.02 m") && !has_text(svg, "off scale: 2x"));
+    assert!(!polylines(svg, "#2CA02C").is_empty(), "no band edge lines");
+}
+
+/// The formation of the synthetic run: a payload sphere at O, arms to 1 m, vehicle boxes at 1.5 m.
+fn formation() -> Vec<FormationPart> {
+    let v = |i: usize, x: f64| FormationPart {
+        name: VEHICLES[i].into(),
+        role: FormationRole::Vehicle(i),
+        shape: FormationShape::Hull(
+            (0..8)
+                .map(|k| {
+                    let s = |b: usize| if k & (1 << b) == 0 { -1.0 } else { 1.0 };
+                    Vector3::new(x + 0.7 * s(0), 0.4 * s(1), 0.4 * s(2))
+                })
+                .collect(),
+        ),
+        bow: Some((Vector3::new(x, 0.0, 0.0), Vector3::new(x - x.signum() * 0.7, 0.0, 0.0))),
+    };
+    let arm = |name: &str, x: f64| FormationPart {
+        name: name.into(),
+        role: FormationRole::Arm,
+        shape: FormationShape::Segment(Vector3::new(0.3 * x.signum(), 0.0, 0.0), Vector3::new(x, 0.0, 0.0)),
+        bow: None,
+    };
+    vec![
+        v(0, 1.5),
+        v(1, -1.5),
+        arm("arm1", 0.8),
+        arm("arm2", -0.8),
+        FormationPart {
+            name: "payload".into(),
+            role: FormationRole::Payload,
+            shape: FormationShape::Sphere { centre: Vector3::zeros(), radius: 0.3 },
+            bow: None,
+        },
+    ]
+}
+
+#[test]
+fn the_path_view_draws_the_formation_at_a_few_instants() {
+    const FRAME: &str = "#5A5A5A"; // payload and arms
+    let mut sp = spec();
+    let plain = render_all(&synthetic(401), &sp).unwrap();
+    assert!(polylines(&figure(&plain, "path").svg, FRAME).is_empty(), "a formation drawn without one");
+    sp.formation = formation();
+    let figs = render_all(&synthetic(401), &sp).unwrap();
+    let svg = &figure(&figs, "path").svg;
+    assert!(has_text(svg, "formation at t = 0, 75, 150, 225, 300 s"), "{:?}", legend_entries(svg));
+    for t in ["t = 0 s", "t = 150 s", "t = 300 s"] {
+        assert!(has_text(svg, t), "no snapshot label {t}");
+    }
+    // per view and snapshot: one closed payload circle and two arm segments (plus the legend sample)
+    let frame = polylines(svg, FRAME);
+    let circles = frame.iter().filter(|p| p.len() > 8 && p.first() == p.last()).count();
+    let segments = frame.iter().filter(|p| p.len() == 2).count();
+    assert!(circles >= 2 * 5, "{circles} payload circles");
+    assert!(segments >= 2 * 5 * 2, "{segments} arm segments");
+    // V1's box: a closed outline in its colour per view and snapshot
+    let boxes =
+        polylines(svg, "#1F77B4").iter().filter(|p| (5..=7).contains(&p.len()) && p.first() == p.last()).count();
+    assert!(boxes >= 2 * 5, "{boxes} outlines of V1");
+    // a non-finite coordinate is refused
+    sp.formation[4].shape = FormationShape::Sphere { centre: Vector3::zeros(), radius: f64::NAN };
+    assert!(render_all(&synthetic(50), &sp).unwrap_err().to_string().contains("`payload`"));
+}
+
+#[test]
+fn the_spec_of_a_scenario_has_its_failures_formation_and_mounting() {
+    let (ts, sp) = scenario_run("scenarios/failure-trajectory.toml");
+    assert_eq!(sp.events, [PlotEvent { time: 22.0, label: "V1.vert_a fails".into() }]);
+    let roles: Vec<FormationRole> = sp.formation.iter().map(|p| p.role).collect();
+    assert_eq!(
+        roles,
+        [
+            FormationRole::Vehicle(0),
+            FormationRole::Vehicle(1),
+            FormationRole::Arm,
+            FormationRole::Arm,
+            FormationRole::Payload
+        ]
+    );
+    // V1 sits at +1.52 m turned 180 deg: its bow points back towards the payload (-x)
+    let (from, to) = sp.formation[0].bow.unwrap();
+    assert!(from.x > 1.0 && to.x < from.x, "V1 bow {from:?} -> {to:?}");
+    assert!((sp.vehicles[0].mount_rpy_deg[2].abs() - 180.0).abs() < 1e-9 && sp.vehicles[1].mount_rpy_deg == [0.0; 3]);
+    let figs = render_all(&ts, &sp).unwrap();
+    let att = &figure(&figs, "attitude").svg;
+    assert!(has_text(att, "V1 is mounted turned 180 deg about z") && has_text(att, "opposite sign"));
+    assert!(!has_text(att, "V2 is mounted"), "V2 is mounted as the body");
+    let (ts, sp) = scenario_run("scenarios/three-vehicles-box.toml");
+    let figs = render_all(&ts, &sp).unwrap();
+    let att = &figure(&figs, "attitude").svg;
+    assert!(has_text(att, "V2 is mounted turned -60 deg about z") && has_text(att, "V2.theta = 0.87 phi + 0.50 theta"));
+}
+
+#[test]
+fn open_loop_runs_give_states_tau_thrusters_and_path() {
+    for (file, names) in [
+        ("scenarios/open-loop-composed.toml", &["states", "tau", "path"][..]),
+        ("scenarios/open-loop-thrusters.toml", &["states", "tau", "thrusters", "path"][..]),
+        ("scenarios/open-loop-explicit.toml", &["states", "tau", "path"][..]),
+    ] {
+        let (ts, sp) = scenario_run(file);
+        let figs = render_all(&ts, &sp).unwrap_or_else(|e| panic!("{file}: {e}"));
+        let got: Vec<&str> = figs.iter().map(|f| f.name.as_str()).collect();
+        assert_eq!(got, names, "{file}");
+        for f in &figs {
+            assert!(!f.svg.contains("NaN") && !has_text(&f.svg, "desired"), "{file} {}", f.name);
+            assert_eq!(png_size(&f.png), svg_size(&f.svg));
+        }
+        let tau = &figure(&figs, "tau").svg;
+        assert!(has_text(tau, "force [N]") && has_text(tau, "moment [N m]"), "{file}");
+        let states = &figure(&figs, "states").svg;
+        assert!(has_text(states, "u (surge) [m/s]") && has_text(states, "psi (yaw) [deg]"), "{file}");
+    }
 }

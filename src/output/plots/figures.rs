@@ -1,10 +1,17 @@
-//! The six figures, described backend-independently from the recorded columns (found by layout
-//! index, never by name).
+//! The figures, described backend-independently from the recorded columns (found by layout
+//! index, never by name). A closed-loop layout gives `tracking`, `tracking_error`, `attitude`,
+//! `thrusters`, `connections` and `path`; an open-loop one (no desired values) gives `states`,
+//! `tau`, `thrusters` and `path`. Nothing here assumes one row per simulation step: times come
+//! from the `t` column.
 
-use super::PlotSpec;
-use super::data::{decimate_minmax, thin_path};
-use super::model::{ALERT, Band, FigureSpec, HLine, INK, Line, Panel, Stroke, color};
-use crate::base::dof::Axis;
+use super::data::{decimate_minmax, min_max, padded_range, thin_path};
+use super::model::{
+    ALERT, Band, EVENT, FRAME, FigureSpec, HLine, INK, Line, Mark, Panel, Stroke, VLine, color, pattern,
+};
+use super::{FormationRole, FormationShape, PlotSpec, PlotThruster};
+use crate::base::dof::{Axis, TAU_NAMES};
+use crate::base::math::Vector3;
+use crate::model::kinematics::rzyx;
 use crate::output::{ColumnLayout, TimeSeries};
 
 /// Most points drawn per time line (min/max decimation keeps the extrema).
@@ -13,14 +20,32 @@ const MAX_POINTS: usize = 1600;
 const PATH_TOL: f64 = 0.0015;
 /// Width of every figure, px.
 const WIDTH: u32 = 1400;
+/// Height added per line of figure notes, px.
+const NOTE_H: u32 = 20;
+/// An error panel shows its band to scale when the band is at most this many times the error's
+/// largest magnitude; a wider band is clipped (the whole panel is inside it) and its value given
+/// in the legend, so that a 1 cm error under a 10 cm band is not drawn flat.
+const BAND_IN_VIEW: f64 = 4.0;
+/// An error whose largest magnitude is below this fraction of its band is numerically zero (a
+/// symmetric mission's sway): its panel shows the band instead of magnifying round-off.
+const ZERO_ERROR: f64 = 1e-6;
+/// Two thrust traces are the same (one legend entry `a = b`) when they differ nowhere by more
+/// than this fraction of the larger thrust limit (or of the larger trace magnitude if the limits
+/// are not finite), non-finite samples agreeing in place.
+const SAME_TRACE: f64 = 1e-6;
+/// Formation snapshots in the path view, evenly spaced in time from start to end (plus one at
+/// each event).
+const SNAPSHOTS: usize = 5;
 
 /// Every figure of the run.
 pub(crate) fn build_all(ts: &TimeSeries, spec: &PlotSpec) -> Vec<FigureSpec> {
     let c = Cols::new(ts, spec);
-    [tracking(&c), tracking_error(&c), attitude(&c), thrusters(&c), connections(&c), path(&c)]
-        .into_iter()
-        .flatten()
-        .collect()
+    let figs = if c.layout().closed_loop {
+        vec![tracking(&c), tracking_error(&c), attitude(&c), thrusters(&c), connections(&c), path(&c)]
+    } else {
+        vec![states(&c), tau(&c), thrusters(&c), path(&c)]
+    };
+    figs.into_iter().flatten().collect()
 }
 
 /// Column access by layout index, with the time vector fetched once.
@@ -41,6 +66,8 @@ enum Col {
     Error(Axis),
     /// Band of an axis.
     Band(Axis),
+    /// Applied generalized force component `k` (0..6).
+    Tau(usize),
     /// Field `k` of vehicle `v` ([`crate::output::columns::VEHICLE_FIELDS`]).
     Vehicle(usize, usize),
     /// Thrust of thruster `j`.
@@ -67,6 +94,7 @@ impl<'a> Cols<'a> {
             Col::Desired(a) => l.desired(a),
             Col::Error(a) => l.error(a),
             Col::Band(a) => l.band(a),
+            Col::Tau(k) => (k < 6).then(|| l.tau(k)),
             Col::Vehicle(v, k) => (v < l.vehicles.len()).then(|| l.vehicle(v, k)),
             Col::Thruster(j) => (j < l.thrusters.len()).then(|| l.thruster(j)),
             Col::Connection(c, k) => (c < l.connections.len()).then(|| l.connection(c, k)),
@@ -100,6 +128,13 @@ impl<'a> Cols<'a> {
     /// Names of the vehicles whose poses are recorded.
     fn vehicles(&self) -> &[String] {
         &self.layout().vehicles
+    }
+
+    /// A panel against time, with a marker at each event.
+    fn time_panel(&self, title: String, y_label: &str) -> Panel {
+        let vlines =
+            self.spec.events.iter().map(|e| VLine { label: e.label.clone(), x: e.time, color: EVENT }).collect();
+        Panel { title, x_label: T_LABEL.into(), y_label: y_label.into(), tight_x: true, vlines, ..Panel::default() }
     }
 }
 
@@ -144,10 +179,6 @@ const AXES: [PlotAxis; 4] = [
 
 const T_LABEL: &str = "t [s]";
 
-fn time_panel(title: String, y_label: &str) -> Panel {
-    Panel { title, x_label: T_LABEL.into(), y_label: y_label.into(), tight_x: true, ..Panel::default() }
-}
-
 /// Figure 1: combined body x, y, z, psi against desired; each vehicle's beside it.
 fn tracking(c: &Cols) -> Option<FigureSpec> {
     c.t.as_ref()?;
@@ -156,7 +187,7 @@ fn tracking(c: &Cols) -> Option<FigureSpec> {
     let mut panels = Vec::new();
     for a in &AXES {
         let eta = a.axis.eta_index();
-        let mut left = time_panel(format!("Combined body: {} vs desired", a.key), a.label);
+        let mut left = c.time_panel(format!("Combined body: {} vs desired", a.key), a.label);
         if let Some(d) = c.get_axis(Col::Desired(a.axis), a.angle, true) {
             left.lines.extend(c.tline(&d, &format!("{}_d desired", a.key), ALERT, Stroke::Dashed(2)));
         } else {
@@ -166,7 +197,7 @@ fn tracking(c: &Cols) -> Option<FigureSpec> {
         if let Some(x) = &actual {
             left.lines.extend(c.tline(x, &format!("{} actual", a.key), INK, Stroke::Solid(2)));
         }
-        let mut right = time_panel(format!("Vehicles: {}", a.key), a.label);
+        let mut right = c.time_panel(format!("Vehicles: {}", a.key), a.label);
         for (i, v) in vehicles.iter().enumerate() {
             if let Some(y) = c.get_axis(Col::Vehicle(i, eta), a.angle, true) {
                 right.lines.extend(c.tline(&y, &format!("{v}.{}", a.key), color(i), Stroke::Solid(2)));
@@ -202,15 +233,18 @@ fn tracking(c: &Cols) -> Option<FigureSpec> {
         cols,
         panels,
         size: (WIDTH, 60 + 270 * rows),
+        notes: Vec::new(),
     })
 }
 
-/// Figure 2: tracking error with the allowed band.
+/// Figure 2: tracking error with the allowed band. The vertical axis follows the error: the band
+/// is drawn to scale (shaded, with its edges) when it is at most [`BAND_IN_VIEW`] times the
+/// error's largest magnitude; a wider band is clipped to the panel (all of it is inside the band)
+/// and its value stated in the legend. A numerically zero error shows the band.
 fn tracking_error(c: &Cols) -> Option<FigureSpec> {
     let t = c.t.as_ref()?;
-    let axes: Vec<&PlotAxis> = AXES.iter().collect();
     let mut panels = Vec::new();
-    for a in axes {
+    for a in &AXES {
         let Some(mut e) = c.get(Col::Error(a.axis)) else { continue };
         let mut tol = c.get(Col::Band(a.axis));
         if a.angle {
@@ -221,13 +255,40 @@ fn tracking_error(c: &Cols) -> Option<FigureSpec> {
         }
         let y_label = format!("e_{} [{}]", a.key, a.unit);
         let mut title = format!("Error e_{0} = {0}_d - {0}", a.key);
-        let mut p = time_panel(String::new(), &y_label);
+        let mut p = c.time_panel(String::new(), &y_label);
+        let e_range = min_max(e.iter().copied());
+        let e_mag = e_range.map_or(0.0, |(lo, hi)| lo.abs().max(hi.abs()));
         if let Some(tol) = &tol {
             title.push_str(&format!(": {}", band_verdict(t, &e, tol, a.unit)));
+            let band_range = min_max(tol.iter().map(|v| v.abs()));
             let (xs, hi) = decimate_band(t, tol);
-            let lo = hi.iter().map(|v| -v.abs()).collect();
-            let hi = hi.iter().map(|v| v.abs()).collect();
-            p.bands.push(Band { label: "allowed band ±tol".into(), xs, lo, hi, color: color(2) });
+            let lo: Vec<f64> = hi.iter().map(|v| -v.abs()).collect();
+            let hi: Vec<f64> = hi.iter().map(|v| v.abs()).collect();
+            if let Some((b_lo, b_hi)) = band_range.filter(|r| r.1 > 0.0) {
+                let value = if b_hi - b_lo <= 1e-9 * b_hi {
+                    format!("{} {}", num_sig(b_hi), a.unit)
+                } else {
+                    format!("{} to {} {}", num_sig(b_lo), num_sig(b_hi), a.unit)
+                };
+                let mut label = format!("band ±tol_{} = ±{value}", a.key);
+                if e_mag <= ZERO_ERROR * b_hi {
+                    p.y_range = Some((-1.15 * b_hi, 1.15 * b_hi));
+                } else if b_hi > BAND_IN_VIEW * e_mag {
+                    // the error's own range, a little wider so that its extremes are not on the frame
+                    p.y_range = Some(padded_range(e.iter().copied()));
+                    label.push_str(&format!(" (off scale: {:.0}x the largest error)", b_hi / e_mag));
+                }
+                p.bands.push(Band { label, xs: xs.clone(), lo: lo.clone(), hi: hi.clone(), color: color(2) });
+                for edge in [hi, lo] {
+                    p.lines.push(Line {
+                        label: String::new(),
+                        xs: xs.clone(),
+                        ys: edge,
+                        color: color(2),
+                        stroke: Stroke::Solid(1),
+                    });
+                }
+            }
         }
         p.title = title;
         p.lines.extend(c.tline(&e, &format!("e_{}", a.key), INK, Stroke::Solid(2)));
@@ -256,6 +317,7 @@ fn tracking_error(c: &Cols) -> Option<FigureSpec> {
         cols,
         panels,
         size: (WIDTH, 60 + 330 * rows),
+        notes: Vec::new(),
     })
 }
 
@@ -264,7 +326,10 @@ fn tracking_error(c: &Cols) -> Option<FigureSpec> {
 fn decimate_band(t: &[f64], tol: &[f64]) -> (Vec<f64>, Vec<f64>) {
     let neg: Vec<f64> = tol.iter().map(|v| -v.abs()).collect();
     let (xs, ys) = decimate_minmax(t, &neg, MAX_POINTS);
-    (xs, ys.into_iter().map(|v| -v).collect())
+    // a constant stretch needs only its two ends (a constant band is a 4-corner polygon)
+    let n = xs.len();
+    let keep = |i: usize| i == 0 || i + 1 == n || !(ys[i - 1] == ys[i] && ys[i] == ys[i + 1]);
+    (0..n).filter(|&i| keep(i)).map(|i| (xs[i], -ys[i])).unzip()
 }
 
 /// "inside the band" or how long and how far the error left it.
@@ -306,7 +371,7 @@ fn attitude(c: &Cols) -> Option<FigureSpec> {
     let vehicles = c.vehicles();
     let mut panels = Vec::new();
     for (k, key, name) in [(3, "phi", "roll"), (4, "theta", "pitch")] {
-        let mut p = time_panel(format!("{} {key}", capitalise(name)), &format!("{key} ({name}) [deg]"));
+        let mut p = c.time_panel(format!("{} {key}", capitalise(name)), &format!("{key} ({name}) [deg]"));
         if let Some(v) = c.get_axis(Col::State(k), true, false) {
             p.lines.extend(c.tline(&v, "combined body", INK, Stroke::Solid(2)));
         }
@@ -323,13 +388,61 @@ fn attitude(c: &Cols) -> Option<FigureSpec> {
         return None;
     }
     let rows = panels.len() as u32;
+    let notes: Vec<String> = c
+        .spec
+        .vehicles
+        .iter()
+        .filter(|v| vehicles.contains(&v.name))
+        .filter_map(|v| mount_note(&v.name, v.mount_rpy_deg))
+        .collect();
     Some(FigureSpec {
         name: "attitude".into(),
         title: c.title("Attitude: roll and pitch"),
         cols: 1,
         panels,
-        size: (WIDTH, 60 + 320 * rows),
+        size: (WIDTH, 60 + 320 * rows + NOTE_H * notes.len() as u32),
+        notes,
     })
+}
+
+/// Angles within this of each other (deg) count as equal in the mounting note.
+const MOUNT_EPS_DEG: f64 = 0.5;
+
+/// The attitude figure's note for a vehicle mounted with roll, pitch and yaw `rpy` (deg) in the
+/// body: how its own roll and pitch relate to the body's. For a mounting yaw `a` only, small
+/// angles give `phi_v = cos(a) phi + sin(a) theta`, `theta_v = -sin(a) phi + cos(a) theta` (the
+/// body's small rotation `(phi, theta)` seen in axes turned by `a` about z); `None` when the
+/// vehicle is mounted as the body (its angles are the body's).
+fn mount_note(name: &str, rpy: [f64; 3]) -> Option<String> {
+    let wrap = |a: f64| (a + 180.0).rem_euclid(360.0) - 180.0;
+    let [r, p, y] = rpy.map(wrap);
+    if !(r.is_finite() && p.is_finite() && y.is_finite()) {
+        return None;
+    }
+    if r.abs() > MOUNT_EPS_DEG || p.abs() > MOUNT_EPS_DEG {
+        return Some(format!(
+            "{name} is mounted at roll {r:.0}, pitch {p:.0}, yaw {y:.0} deg in the body: its roll and pitch are in its own axes."
+        ));
+    }
+    if y.abs() <= MOUNT_EPS_DEG {
+        return None;
+    }
+    if 180.0 - y.abs() <= MOUNT_EPS_DEG {
+        return Some(format!(
+            "{name} is mounted turned 180 deg about z (facing the other way): in its own axes it sees the body's pitch and roll \
+             with the opposite sign ({name}.theta = -theta, {name}.phi = -phi)."
+        ));
+    }
+    let (sa, ca) = y.to_radians().sin_cos();
+    let term = |k: f64, v: &str| format!("{}{:.2} {v}", if k < 0.0 { "- " } else { "+ " }, k.abs());
+    let lead = |k: f64, v: &str| format!("{}{:.2} {v}", if k < 0.0 { "-" } else { "" }, k.abs());
+    Some(format!(
+        "{name} is mounted turned {y:.0} deg about z: in its own axes, for small angles, {name}.phi = {} {} and {name}.theta = {} {}.",
+        lead(ca, "phi"),
+        term(sa, "theta"),
+        lead(-sa, "phi"),
+        term(ca, "theta")
+    ))
 }
 
 fn capitalise(s: &str) -> String {
@@ -340,22 +453,50 @@ fn capitalise(s: &str) -> String {
     }
 }
 
-/// Figure 4: thruster forces, one panel per vehicle, with limits.
+/// Figure 4: thruster forces, one panel per vehicle, with limits (faint lines in the thruster's
+/// colour). Within a vehicle each thruster has its own dash pattern, so traces on top of each
+/// other show both colours in turn; traces equal within [`SAME_TRACE`] over the whole run are
+/// drawn once with one legend entry `vert_a = vert_b`.
 fn thrusters(c: &Cols) -> Option<FigureSpec> {
     c.t.as_ref()?;
     let mut panels = Vec::new();
     for veh in &c.spec.vehicles {
-        let mut p = time_panel(format!("Vehicle {}: thruster forces (dashed: limits)", veh.name), "thrust [N]");
+        let mut p = c.time_panel(format!("Vehicle {}: thruster forces (faint lines: limits)", veh.name), "thrust [N]");
+        let traces: Vec<(usize, &PlotThruster, Vec<f64>)> = veh
+            .thrusters
+            .iter()
+            .enumerate()
+            .filter_map(|(i, th)| c.get(Col::Thruster(th.index)).map(|y| (i, th, y)))
+            .collect();
+        let mut groups: Vec<Vec<usize>> = Vec::new();
+        for k in 0..traces.len() {
+            match groups.iter_mut().find(|g| same_trace(&traces[g[0]], &traces[k])) {
+                Some(g) => g.push(k),
+                None => groups.push(vec![k]),
+            }
+        }
         let mut drawn: Vec<(f64, f64)> = Vec::new();
-        for (i, th) in veh.thrusters.iter().enumerate() {
-            let Some(y) = c.get(Col::Thruster(th.index)) else { continue };
-            let label = format!("{} [{}, {}] N", th.label, num(th.min), num(th.max));
-            p.lines.extend(c.tline(&y, &label, color(i), Stroke::Solid(1)));
-            let l = (th.min, th.max);
-            if !drawn.contains(&l) {
-                drawn.push(l);
-                p.hlines.push(HLine { label: String::new(), y: l.1, color: color(i) });
-                p.hlines.push(HLine { label: String::new(), y: l.0, color: color(i) });
+        for g in &groups {
+            let (i, th, y) = &traces[g[0]];
+            let members: Vec<&PlotThruster> = g.iter().map(|&k| traces[k].1).collect();
+            let same_limits = members.iter().all(|m| m.min == th.min && m.max == th.max);
+            let label = if same_limits {
+                let names: Vec<&str> = members.iter().map(|m| m.label.as_str()).collect();
+                format!("{} [{}, {}] N", names.join(" = "), num(th.min), num(th.max))
+            } else {
+                let names: Vec<String> =
+                    members.iter().map(|m| format!("{} [{}, {}]", m.label, num(m.min), num(m.max))).collect();
+                format!("{} N", names.join(" = "))
+            };
+            p.lines.extend(c.tline(y, &label, color(*i), pattern(*i, 2)));
+            for m in members {
+                let l = (m.min, m.max);
+                if !drawn.contains(&l) {
+                    drawn.push(l);
+                    for y in [l.1, l.0] {
+                        p.hlines.push(HLine { label: String::new(), y, color: color(*i), faint: true });
+                    }
+                }
             }
         }
         if p.is_empty() {
@@ -373,6 +514,30 @@ fn thrusters(c: &Cols) -> Option<FigureSpec> {
         cols: 1,
         panels,
         size: (WIDTH, 60 + 380 * rows),
+        notes: Vec::new(),
+    })
+}
+
+/// Whether two thrust traces are the same over the whole run: equal lengths, non-finite samples
+/// at the same places, and every finite pair within [`SAME_TRACE`] of the scale (the larger
+/// finite thrust limit of the two, else the larger finite magnitude of the traces).
+fn same_trace(a: &(usize, &PlotThruster, Vec<f64>), b: &(usize, &PlotThruster, Vec<f64>)) -> bool {
+    let (ya, yb) = (&a.2, &b.2);
+    if ya.len() != yb.len() {
+        return false;
+    }
+    let limits =
+        [a.1.min, a.1.max, b.1.min, b.1.max].iter().filter(|v| v.is_finite()).fold(0.0_f64, |m, v| m.max(v.abs()));
+    let scale = if limits > 0.0 {
+        limits
+    } else {
+        ya.iter().chain(yb).filter(|v| v.is_finite()).fold(0.0_f64, |m, v| m.max(v.abs()))
+    };
+    let tol = SAME_TRACE * scale;
+    ya.iter().zip(yb).all(|(&u, &v)| match (u.is_finite(), v.is_finite()) {
+        (true, true) => (u - v).abs() <= tol,
+        (false, false) => u.to_bits() == v.to_bits() || (u.is_nan() && v.is_nan()),
+        _ => false,
     })
 }
 
@@ -422,7 +587,7 @@ fn connections(c: &Cols) -> Option<FigureSpec> {
                     title.push_str(&format!(" ({:.0}% of rating)", 100.0 * peak.max(peak_joint) / r));
                 }
             }
-            let mut p = time_panel(title, &format!("{kind} [{unit}]"));
+            let mut p = c.time_panel(title, &format!("{kind} [{unit}]"));
             p.lines.extend(c.tline(&mag, &format!("|{letter}| root"), INK, Stroke::Solid(2)));
             if peak_joint.is_finite() {
                 p.lines.extend(c.tline(&mag_joint, &format!("|{letter}| joint"), color(4), Stroke::Dashed(2)));
@@ -433,7 +598,12 @@ fn connections(c: &Cols) -> Option<FigureSpec> {
                 }
             }
             if let Some(r) = rating {
-                p.hlines.push(HLine { label: format!("rating {} {unit}", num_sig(*r)), y: *r, color: ALERT });
+                p.hlines.push(HLine {
+                    label: format!("rating {} {unit}", num_sig(*r)),
+                    y: *r,
+                    color: ALERT,
+                    faint: false,
+                });
             }
             panels.push(p);
         }
@@ -448,6 +618,7 @@ fn connections(c: &Cols) -> Option<FigureSpec> {
         cols: 2,
         panels,
         size: (WIDTH, 60 + 320 * rows),
+        notes: Vec::new(),
     })
 }
 
@@ -465,7 +636,22 @@ fn num_sig(v: f64) -> String {
     }
 }
 
-/// Figure 6: side view (x-z, depth down) and top view (north up, east right).
+/// A view of the path: which NED components go across and up.
+#[derive(Debug, Clone, Copy)]
+struct View {
+    /// NED index drawn horizontally.
+    h: usize,
+    /// NED index drawn vertically.
+    v: usize,
+}
+
+/// Side view: x across, z up the page (drawn reversed: depth increases downward).
+const SIDE: View = View { h: 0, v: 2 };
+/// Top view: y (east) across, x (north) up.
+const TOP: View = View { h: 1, v: 0 };
+
+/// Figure 6: side view (x-z, depth down) and top view (north up, east right), with the
+/// formation (payload, arms, vehicles) drawn at a few instants and a marker at each event.
 fn path(c: &Cols) -> Option<FigureSpec> {
     let vehicles = c.vehicles();
     let mut side = Panel {
@@ -473,6 +659,7 @@ fn path(c: &Cols) -> Option<FigureSpec> {
         x_label: "x (north) [m]".into(),
         y_label: "z (depth, positive down) [m]".into(),
         flip_y: true,
+        equal_aspect: true,
         ..Panel::default()
     };
     let mut top = Panel {
@@ -498,17 +685,291 @@ fn path(c: &Cols) -> Option<FigureSpec> {
         add(Col::Vehicle(i, 0), Col::Vehicle(i, 2), v, color(i), Stroke::Solid(1), &mut side);
         add(Col::Vehicle(i, 1), Col::Vehicle(i, 0), v, color(i), Stroke::Solid(1), &mut top);
     }
+    let poses = snapshots(c);
+    for (p, view) in [(&mut side, SIDE), (&mut top, TOP)] {
+        draw_formation(c, &poses, view, p);
+        mark_events(c, view, p);
+    }
     let panels: Vec<Panel> = [side, top].into_iter().filter(|p| !p.is_empty()).collect();
     if panels.is_empty() {
         return None;
     }
     let cols = panels.len();
+    let what = if c.layout().closed_loop { ", desired and actual" } else { "" };
+    let title = if c.spec.formation.is_empty() || poses.is_empty() {
+        format!("Path: side view and top view{what}")
+    } else {
+        format!("Path: side and top view{what}, with the formation at a few instants")
+    };
     Some(FigureSpec {
         name: "path".into(),
-        title: c.title("Path: side view and top view, desired and actual"),
+        title: c.title(&title),
         cols,
         panels,
         size: (WIDTH, 640),
+        notes: Vec::new(),
+    })
+}
+
+/// The body's pose at the formation instants: `(t, position NED, phi, theta, psi)` at the rows
+/// nearest (by the `t` column) to [`SNAPSHOTS`] evenly spaced times and to each event inside the
+/// run; rows with a non-finite pose are skipped, a row is used once.
+fn snapshots(c: &Cols) -> Vec<(f64, Vector3, [f64; 3])> {
+    let Some(t) = c.t.as_ref() else { return Vec::new() };
+    if c.spec.formation.is_empty() {
+        return Vec::new();
+    }
+    let Some((t0, t1)) = min_max(t.iter().copied()) else { return Vec::new() };
+    let eta: Vec<Vec<f64>> = (0..6).filter_map(|k| c.get(Col::State(k))).collect();
+    if eta.len() != 6 {
+        return Vec::new();
+    }
+    let mut wanted: Vec<f64> = (0..SNAPSHOTS).map(|k| t0 + (t1 - t0) * k as f64 / (SNAPSHOTS - 1) as f64).collect();
+    wanted.extend(c.spec.events.iter().map(|e| e.time).filter(|&x| x >= t0 && x <= t1));
+    let mut rows: Vec<usize> = Vec::new();
+    for w in wanted {
+        let nearest = t
+            .iter()
+            .enumerate()
+            .filter(|(_, x)| x.is_finite())
+            .min_by(|a, b| (a.1 - w).abs().total_cmp(&(b.1 - w).abs()))
+            .map(|(i, _)| i);
+        if let Some(i) = nearest
+            && !rows.contains(&i)
+        {
+            rows.push(i);
+        }
+    }
+    rows.sort_unstable();
+    rows.into_iter()
+        .filter_map(|i| {
+            let e: Vec<f64> = eta.iter().map(|col| col[i]).collect();
+            e.iter().all(|v| v.is_finite()).then(|| (t[i], Vector3::new(e[0], e[1], e[2]), [e[3], e[4], e[5]]))
+        })
+        .collect()
+}
+
+/// The 2-D convex hull (counter-clockwise, closed) of `pts` (Andrew's monotone chain).
+fn convex_hull(mut pts: Vec<(f64, f64)>) -> Vec<(f64, f64)> {
+    pts.retain(|p| p.0.is_finite() && p.1.is_finite());
+    pts.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
+    pts.dedup();
+    if pts.len() < 3 {
+        return pts;
+    }
+    let cross = |o: (f64, f64), a: (f64, f64), b: (f64, f64)| (a.0 - o.0) * (b.1 - o.1) - (a.1 - o.1) * (b.0 - o.0);
+    let mut hull: Vec<(f64, f64)> = Vec::with_capacity(2 * pts.len());
+    for pass in 0..2 {
+        let start = hull.len();
+        let iter: Box<dyn Iterator<Item = &(f64, f64)>> =
+            if pass == 0 { Box::new(pts.iter()) } else { Box::new(pts.iter().rev()) };
+        for &p in iter {
+            while hull.len() >= start + 2 && cross(hull[hull.len() - 2], hull[hull.len() - 1], p) <= 0.0 {
+                hull.pop();
+            }
+            hull.push(p);
+        }
+        hull.pop();
+    }
+    if let Some(&first) = hull.first() {
+        hull.push(first);
+    }
+    hull
+}
+
+/// Draw the formation at each snapshot into `p` (outlines without legend entries, one legend
+/// entry for the whole formation and the snapshot time beside the payload).
+fn draw_formation(c: &Cols, poses: &[(f64, Vector3, [f64; 3])], view: View, p: &mut Panel) {
+    if poses.is_empty() {
+        return;
+    }
+    let to_2d = |q: &Vector3| (q[view.h], q[view.v]);
+    // snapshot times closer than 4% of the body's excursion in this view share one label
+    let (hs, vs): (Vec<f64>, Vec<f64>) = poses.iter().map(|(_, q, _)| to_2d(q)).unzip();
+    let extent = |v: &[f64]| min_max(v.iter().copied()).map_or(0.0, |(a, b)| b - a);
+    let merge_dist = (0.04 * extent(&hs).hypot(extent(&vs))).max(0.05);
+    let mut placed: Vec<((f64, f64), usize)> = Vec::new();
+    let mut first = true;
+    let times: Vec<String> = poses.iter().map(|(t, ..)| num_sig(*t)).collect();
+    for (k, (t, pos, [phi, theta, psi])) in poses.iter().enumerate() {
+        let r = rzyx(*phi, *theta, *psi);
+        let ned = |q: &Vector3| pos + r * q;
+        for part in &c.spec.formation {
+            let (col, stroke) = match part.role {
+                FormationRole::Vehicle(i) => (color(i), Stroke::Solid(1)),
+                FormationRole::Arm => (FRAME, Stroke::Solid(2)),
+                FormationRole::Payload => (FRAME, Stroke::Solid(1)),
+            };
+            let outline: Vec<(f64, f64)> = match &part.shape {
+                FormationShape::Sphere { centre, radius } => {
+                    let (cx, cy) = to_2d(&ned(centre));
+                    (0..=32)
+                        .map(|j| {
+                            let a = std::f64::consts::TAU * f64::from(j) / 32.0;
+                            (cx + radius * a.cos(), cy + radius * a.sin())
+                        })
+                        .collect()
+                }
+                FormationShape::Hull(pts) => convex_hull(pts.iter().map(|q| to_2d(&ned(q))).collect()),
+                FormationShape::Segment(a, b) => vec![to_2d(&ned(a)), to_2d(&ned(b))],
+                FormationShape::Point(q) => {
+                    let (x, y) = to_2d(&ned(q));
+                    vec![(x - 0.05, y), (x + 0.05, y), (x, y), (x, y - 0.05), (x, y + 0.05)]
+                }
+            };
+            // the legend: the formation once (on its first grey part), each vehicle by name
+            let label = match part.role {
+                FormationRole::Vehicle(i) if k == 0 => {
+                    c.spec.vehicles.get(i).map(|v| v.name.clone()).unwrap_or_default()
+                }
+                FormationRole::Vehicle(_) => String::new(),
+                _ if first => {
+                    first = false;
+                    format!("formation at t = {} s", times.join(", "))
+                }
+                _ => String::new(),
+            };
+            let (xs, ys) = outline.into_iter().unzip();
+            p.lines.push(Line { label, xs, ys, color: col, stroke });
+            if let Some((from, to)) = &part.bow {
+                let (a, b) = (to_2d(&ned(from)), to_2d(&ned(to)));
+                p.lines.push(Line {
+                    label: String::new(),
+                    xs: vec![a.0, b.0],
+                    ys: vec![a.1, b.1],
+                    color: col,
+                    stroke: Stroke::Solid(2),
+                });
+            }
+        }
+        // one time label per place: snapshots at (nearly) the same place share it
+        let here = to_2d(pos);
+        let near = |q: (f64, f64)| (q.0 - here.0).hypot(q.1 - here.1) <= merge_dist;
+        match placed.iter_mut().find(|(q, _)| near(*q)) {
+            Some((_, m)) => {
+                let mark: &mut Mark = &mut p.marks[*m];
+                mark.text.push_str(&format!(", {} s", num_sig(*t)));
+            }
+            None => {
+                placed.push((here, p.marks.len()));
+                p.marks.push(Mark {
+                    text: format!("t = {} s", num_sig(*t)),
+                    x: here.0,
+                    y: here.1,
+                    color: FRAME,
+                    below: false,
+                });
+            }
+        }
+    }
+}
+
+/// A cross and the event's label on the body's path at each event time (the nearest row).
+fn mark_events(c: &Cols, view: View, p: &mut Panel) {
+    let (Some(t), Some(h), Some(v)) = (c.t.as_ref(), c.get(Col::State(view.h)), c.get(Col::State(view.v))) else {
+        return;
+    };
+    let Some((t0, t1)) = min_max(t.iter().copied()) else { return };
+    let mut first = true;
+    for e in c.spec.events.iter().filter(|e| e.time >= t0 && e.time <= t1) {
+        let Some(i) = t
+            .iter()
+            .enumerate()
+            .filter(|(_, x)| x.is_finite())
+            .min_by(|a, b| (a.1 - e.time).abs().total_cmp(&(b.1 - e.time).abs()))
+            .map(|(i, _)| i)
+        else {
+            continue;
+        };
+        let (x, y) = (h[i], v[i]);
+        if !(x.is_finite() && y.is_finite()) {
+            continue;
+        }
+        let d = 0.08;
+        let label = if first { "event".to_string() } else { String::new() };
+        first = false;
+        p.lines.push(Line {
+            label,
+            xs: vec![x - d, x + d, f64::NAN, x - d, x + d],
+            ys: vec![y - d, y + d, f64::NAN, y + d, y - d],
+            color: EVENT,
+            stroke: Stroke::Solid(2),
+        });
+        p.marks.push(Mark {
+            text: format!("{} (t = {} s)", e.label, num_sig(e.time)),
+            x: x + d,
+            y,
+            color: EVENT,
+            below: true,
+        });
+    }
+}
+
+/// Open-loop figure 1: the combined body's pose (left) and velocity (right) against time.
+fn states(c: &Cols) -> Option<FigureSpec> {
+    c.t.as_ref()?;
+    let pose = [
+        ("x (north) [m]", false),
+        ("y (east) [m]", false),
+        ("z (depth, down) [m]", false),
+        ("phi (roll) [deg]", true),
+        ("theta (pitch) [deg]", true),
+        ("psi (yaw) [deg]", true),
+    ];
+    let vel = [
+        "u (surge) [m/s]",
+        "v (sway) [m/s]",
+        "w (heave) [m/s]",
+        "p (roll rate) [deg/s]",
+        "q (pitch rate) [deg/s]",
+        "r (yaw rate) [deg/s]",
+    ];
+    let mut panels = Vec::new();
+    for k in 0..6 {
+        let (label, angle) = pose[k];
+        let mut left = c.time_panel(format!("Combined body: {}", label.split(' ').next().unwrap_or(label)), label);
+        if let Some(v) = c.get_axis(Col::State(k), angle, k == 5) {
+            left.lines.extend(c.tline(&v, "combined body", INK, Stroke::Solid(2)));
+        }
+        let mut right = c.time_panel(format!("Combined body: {}", vel[k].split(' ').next().unwrap_or(vel[k])), vel[k]);
+        if let Some(v) = c.get_axis(Col::State(6 + k), k >= 3, false) {
+            right.lines.extend(c.tline(&v, "combined body", INK, Stroke::Solid(2)));
+        }
+        panels.push(left);
+        panels.push(right);
+    }
+    Some(FigureSpec {
+        name: "states".into(),
+        title: c.title("States of the combined body: pose (NED) and velocity (body axes)"),
+        cols: 2,
+        panels,
+        size: (WIDTH, 60 + 230 * 6),
+        notes: Vec::new(),
+    })
+}
+
+/// Open-loop figure 2: the applied generalized force, forces and moments.
+fn tau(c: &Cols) -> Option<FigureSpec> {
+    c.t.as_ref()?;
+    let mut panels = Vec::new();
+    for (base, what, unit) in
+        [(0, "Forces X, Y, Z (body axes)", "force [N]"), (3, "Moments K, M, N (about O)", "moment [N m]")]
+    {
+        let mut p = c.time_panel(format!("Applied {what}"), unit);
+        for k in 0..3 {
+            if let Some(v) = c.get(Col::Tau(base + k)) {
+                p.lines.extend(c.tline(&v, TAU_NAMES[base + k], color(k), pattern(k, 2)));
+            }
+        }
+        panels.push(p);
+    }
+    Some(FigureSpec {
+        name: "tau".into(),
+        title: c.title("Applied generalized force tau"),
+        cols: 2,
+        panels,
+        size: (WIDTH, 60 + 360),
+        notes: Vec::new(),
     })
 }
 
@@ -521,6 +982,34 @@ mod tests {
         let mut v = vec![3.0, 3.1, -3.1, -3.0];
         unwrap_angles(&mut v);
         assert!(v.windows(2).all(|w| (w[1] - w[0]).abs() < 1.0));
+    }
+
+    #[test]
+    fn hull_of_a_square_with_an_inner_point() {
+        let h = convex_hull(vec![(0.0, 0.0), (1.0, 0.0), (0.5, 0.5), (1.0, 1.0), (0.0, 1.0), (f64::NAN, 0.0)]);
+        assert_eq!(h.len(), 5, "{h:?}");
+        assert_eq!(h.first(), h.last());
+        assert!(!h.contains(&(0.5, 0.5)));
+    }
+
+    #[test]
+    fn mounting_notes() {
+        assert_eq!(mount_note("V2", [0.0, 0.0, 0.2]), None);
+        assert!(mount_note("V1", [0.0, 0.0, -180.0]).unwrap().contains("V1.theta = -theta"));
+        // turned 90 deg: the body's pitch is the vehicle's roll
+        let n = mount_note("V3", [0.0, 0.0, 90.0]).unwrap();
+        assert!(n.contains("V3.phi = 0.00 phi + 1.00 theta") && n.contains("V3.theta = -1.00 phi + 0.00 theta"), "{n}");
+        assert!(mount_note("V4", [10.0, 0.0, 0.0]).unwrap().contains("roll 10"));
+    }
+
+    #[test]
+    fn same_trace_needs_every_sample() {
+        let th = PlotThruster { index: 0, label: "a".into(), min: -100.0, max: 100.0 };
+        let a = vec![1.0, f64::NAN, 3.0];
+        assert!(same_trace(&(0, &th, a.clone()), &(1, &th, vec![1.0, f64::NAN, 3.0 + 1e-5])));
+        assert!(!same_trace(&(0, &th, a.clone()), &(1, &th, vec![1.0, f64::NAN, 3.001])));
+        assert!(!same_trace(&(0, &th, a.clone()), &(1, &th, vec![1.0, 2.0, 3.0])));
+        assert!(!same_trace(&(0, &th, a), &(1, &th, vec![1.0, f64::NAN])));
     }
 
     #[test]

@@ -1,9 +1,10 @@
-//! Motion-response plots of a closed-loop run, as SVG text and PNG bytes.
+//! Motion-response plots of a run (closed-loop or open-loop), as SVG text and PNG bytes.
 //!
 //! [`render_all`] reads the recorded [`TimeSeries`] through its column layout (by index) and
-//! a [`PlotSpec`] (vehicles, thrusters, ratings by index) and draws six figures: `tracking`,
-//! `tracking_error`, `attitude`, `thrusters`, `connections` and `path`. A figure with nothing to
-//! draw is left out. Nothing here panics on odd data: empty, constant or non-finite columns give
+//! a [`PlotSpec`] (vehicles, thrusters, ratings by index, events, the formation's geometry) and
+//! draws, for a closed-loop run, `tracking`, `tracking_error`, `attitude`, `thrusters`,
+//! `connections` and `path`; for an open-loop run `states`, `tau`, `thrusters` and `path`. A
+//! figure with nothing to draw is left out. Nothing here panics on odd data: empty, constant or non-finite columns give
 //! padded, finite axis ranges.
 //!
 //! Text is drawn with DejaVu Sans, embedded in the binary (`assets/DejaVuSans.ttf`, Bitstream
@@ -19,9 +20,12 @@ use std::sync::OnceLock;
 
 use plotters::style::{FontStyle, register_font};
 
+use crate::base::math::{Matrix3, Vector3};
 use crate::fleet::Rating;
-use crate::output::TimeSeries;
-use crate::scenario::Scenario;
+use crate::model::part::{PartKind, Pose};
+use crate::model::submerged::{Hull, HullShape};
+use crate::output::{ColumnLayout, TimeSeries};
+use crate::scenario::{Body, Scenario};
 
 /// The embedded font (DejaVu Sans).
 static FONT_BYTES: &[u8] = include_bytes!("../../../assets/DejaVuSans.ttf");
@@ -70,56 +74,219 @@ pub struct PlotThruster {
 }
 
 /// One vehicle to draw, with its thrusters.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct PlotVehicle {
     /// Display name (e.g. `V1`).
     pub name: String,
-    /// Its thrusters.
+    /// Its thrusters (empty when the run records no thrust).
     pub thrusters: Vec<PlotThruster>,
+    /// How the vehicle is mounted in the combined body: roll, pitch and yaw of its axes relative
+    /// to frame `O` (zyx Euler angles), deg. A vehicle turned to face the other way has yaw 180:
+    /// its own pitch and roll are then the body's with the opposite sign (noted on the attitude
+    /// figure).
+    pub mount_rpy_deg: [f64; 3],
+}
+
+/// A moment of the run worth marking on every time axis (e.g. a thruster failure).
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlotEvent {
+    /// Time, s (as the series' `t` column).
+    pub time: f64,
+    /// Short label drawn beside the marker (e.g. `V1.vert_a fails`).
+    pub label: String,
+}
+
+/// What a part of the formation is, for its colour and legend.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FormationRole {
+    /// Vehicle `i` of [`PlotSpec::vehicles`] (drawn in that vehicle's colour).
+    Vehicle(usize),
+    /// A manipulator (drawn as a line from its root to its joint).
+    Arm,
+    /// The payload.
+    Payload,
+}
+
+/// The geometry of one part, fixed in frame `O` of the combined body (m).
+#[derive(Debug, Clone, PartialEq)]
+pub enum FormationShape {
+    /// A sphere: a circle of `radius` around the projected centre in every view.
+    Sphere {
+        /// Centre in frame `O`, m.
+        centre: Vector3,
+        /// Radius, m.
+        radius: f64,
+    },
+    /// A convex solid given by points on its outline (a box's corners, a cylinder's rims), frame
+    /// `O`, m: drawn as the convex hull of their projection.
+    Hull(Vec<Vector3>),
+    /// A line from one point to another (an arm from its payload-side root to its joint), m.
+    Segment(Vector3, Vector3),
+    /// A part without geometry: a small marker at its origin, m.
+    Point(Vector3),
+}
+
+/// One part of the formation drawn in the path view.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FormationPart {
+    /// Display name (e.g. `V1`, `arm1`, `payload`).
+    pub name: String,
+    /// Its role (colour).
+    pub role: FormationRole,
+    /// Its geometry in frame `O`.
+    pub shape: FormationShape,
+    /// For a vehicle: the centre of its bow face in frame `O` (m), drawn as a line from the
+    /// part's centre so that a turned vehicle is visibly turned.
+    pub bow: Option<(Vector3, Vector3)>,
 }
 
 /// What the figures need to know beyond the time series, by index: vehicles in the layout's
-/// order with their thrusters, connection ratings in the layout's order, and the tracked axes.
+/// order with their thrusters, connection ratings in the layout's order, the run's events and the
+/// geometry of the formation.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct PlotSpec {
     /// Run title, shown in every figure title (e.g. the scenario name).
     pub title: String,
     /// Vehicles, in the order of [`crate::output::ColumnLayout::vehicles`] (thrusters are drawn
-    /// for these; vehicle poses when the layout records them).
+    /// for these; vehicle poses when the layout records them). Their thrusters must be exactly
+    /// the layout's thruster columns.
     pub vehicles: Vec<PlotVehicle>,
     /// Rating of each connection, in the order of [`crate::output::ColumnLayout::connections`].
     pub ratings: Vec<Rating>,
     /// The tracking band as a fraction of each moving axis's travel (0.05: the paper's +-5%), for
     /// the titles; `None` for an open-loop run.
     pub tolerance: Option<f64>,
+    /// Events marked on every time axis (and on the path), e.g. thruster failures.
+    pub events: Vec<PlotEvent>,
+    /// The parts of the combined body, fixed in frame `O`, drawn in the path view at a few
+    /// instants from the recorded pose of the body (empty: no formation drawn).
+    pub formation: Vec<FormationPart>,
+}
+
+/// Roll, pitch and yaw (zyx Euler, deg) of a rotation matrix (axes -> `O`).
+fn rpy_deg(r: &Matrix3) -> [f64; 3] {
+    let theta = (-r[(2, 0)]).clamp(-1.0, 1.0).asin();
+    let phi = r[(2, 1)].atan2(r[(2, 2)]);
+    let psi = r[(1, 0)].atan2(r[(0, 0)]);
+    [phi.to_degrees(), theta.to_degrees(), psi.to_degrees()]
+}
+
+/// The outline points of `hull` on `part`, frame `O`.
+fn hull_shape(pose: &Pose, hull: &Hull) -> FormationShape {
+    let c = *hull.center();
+    match hull.shape() {
+        HullShape::Sphere { radius } => FormationShape::Sphere { centre: pose.transform_point(&c), radius: *radius },
+        HullShape::Box { dims } => {
+            let h = [0.5 * dims[0], 0.5 * dims[1], 0.5 * dims[2]];
+            let pts = (0..8)
+                .map(|k| {
+                    let s = |b: usize| if k & (1 << b) == 0 { -1.0 } else { 1.0 };
+                    pose.transform_point(&(c + Vector3::new(s(0) * h[0], s(1) * h[1], s(2) * h[2])))
+                })
+                .collect();
+            FormationShape::Hull(pts)
+        }
+        HullShape::Cylinder { radius, length } => {
+            let mut pts = Vec::with_capacity(48);
+            for end in [-0.5 * length, 0.5 * length] {
+                for k in 0..24 {
+                    let a = std::f64::consts::TAU * f64::from(k) / 24.0;
+                    let p = c + Vector3::new(end, radius * a.cos(), radius * a.sin());
+                    pts.push(pose.transform_point(&p));
+                }
+            }
+            FormationShape::Hull(pts)
+        }
+    }
+}
+
+/// The formation of a composed body with a fleet: each vehicle (hull, bow), each arm (root to
+/// joint) and the payload, in frame `O`.
+fn formation(s: &Scenario) -> Vec<FormationPart> {
+    let (Body::Composed { body, .. }, Some(f)) = (&s.body, s.fleet()) else { return Vec::new() };
+    let mut out = Vec::new();
+    for (i, v) in f.vehicles.iter().enumerate() {
+        let Some(part) = body.parts.get(v.part) else { continue };
+        let (shape, bow) = match &part.hull {
+            Some(h) => {
+                let bow = match h.shape() {
+                    HullShape::Box { dims } => Some(0.5 * dims[0]),
+                    HullShape::Cylinder { length, .. } => Some(0.5 * length),
+                    HullShape::Sphere { radius } => Some(*radius),
+                };
+                let centre = v.pose.transform_point(h.center());
+                let bow = bow.map(|d| (centre, v.pose.transform_point(&(h.center() + Vector3::new(d, 0.0, 0.0)))));
+                (hull_shape(&v.pose, h), bow)
+            }
+            None => (FormationShape::Point(v.pose.position), None),
+        };
+        out.push(FormationPart { name: v.name.clone(), role: FormationRole::Vehicle(i), shape, bow });
+    }
+    for c in &f.connections {
+        out.push(FormationPart {
+            name: c.name.clone(),
+            role: FormationRole::Arm,
+            shape: FormationShape::Segment(c.root, c.joint),
+            bow: None,
+        });
+    }
+    for p in body.parts.iter().filter(|p| p.kind == PartKind::Payload) {
+        let shape = match &p.hull {
+            Some(h) => hull_shape(&p.pose, h),
+            None => FormationShape::Point(p.pose.position),
+        };
+        out.push(FormationPart { name: p.name.clone(), role: FormationRole::Payload, shape, bow: None });
+    }
+    out
 }
 
 impl PlotSpec {
-    /// The spec of a run of `s`.
+    /// The spec of a run of `s`, consistent with [`ColumnLayout::for_scenario`]: thrusters only
+    /// when the run records thrust, ratings only when it records connection loads, the
+    /// scheduled thruster failures of a closed-loop run as events, and the formation of a
+    /// composed body.
     pub fn for_scenario(s: &Scenario) -> Self {
+        let layout = ColumnLayout::for_scenario(s);
         let tolerance = s.closed_loop().map(|c| c.tolerance);
         let Some(f) = s.fleet() else {
             return Self { title: s.name.clone(), tolerance, ..Self::default() };
         };
         let p = &f.propulsion;
+        let with_thrust = !layout.thrusters.is_empty();
         let vehicles = f
             .vehicles
             .iter()
             .map(|v| PlotVehicle {
                 name: v.name.clone(),
-                thrusters: v
-                    .thrusters
-                    .clone()
-                    .map(|j| PlotThruster {
-                        index: j,
-                        label: p.thrusters()[j].label().to_string(),
-                        min: p.f_min()[j],
-                        max: p.f_max()[j],
-                    })
-                    .collect(),
+                thrusters: if with_thrust {
+                    v.thrusters
+                        .clone()
+                        .map(|j| PlotThruster {
+                            index: j,
+                            label: p.thrusters()[j].label().to_string(),
+                            min: p.f_min()[j],
+                            max: p.f_max()[j],
+                        })
+                        .collect()
+                } else {
+                    Vec::new()
+                },
+                mount_rpy_deg: rpy_deg(&v.pose.rotation),
             })
             .collect();
-        Self { title: s.name.clone(), vehicles, ratings: f.connections.iter().map(|c| c.rating).collect(), tolerance }
+        let ratings =
+            if layout.connections.is_empty() { Vec::new() } else { f.connections.iter().map(|c| c.rating).collect() };
+        let names = p.names();
+        let events = match s.closed_loop() {
+            Some(_) => s
+                .allocation
+                .failures
+                .iter()
+                .filter_map(|e| names.get(e.thruster).map(|n| PlotEvent { time: e.time, label: format!("{n} fails") }))
+                .collect(),
+            None => Vec::new(),
+        };
+        Self { title: s.name.clone(), vehicles, ratings, tolerance, events, formation: formation(s) }
     }
 }
 
@@ -136,12 +303,38 @@ pub struct Figure {
     pub png: Vec<u8>,
 }
 
+/// Refuse a spec with a non-finite event time or formation coordinate (naming it).
+fn check_finite_spec(spec: &PlotSpec) -> Result<(), PlotError> {
+    if let Some(e) = spec.events.iter().find(|e| !e.time.is_finite()) {
+        return Err(PlotError::Mismatch(format!("event `{}` has a non-finite time {} s", e.label, e.time)));
+    }
+    for p in &spec.formation {
+        let finite = |v: &Vector3| v.iter().all(|c| c.is_finite());
+        let ok = match &p.shape {
+            FormationShape::Sphere { centre, radius } => finite(centre) && radius.is_finite() && *radius >= 0.0,
+            FormationShape::Hull(pts) => pts.iter().all(finite),
+            FormationShape::Segment(a, b) => finite(a) && finite(b),
+            FormationShape::Point(a) => finite(a),
+        } && p.bow.as_ref().is_none_or(|(a, b)| finite(a) && finite(b));
+        if !ok {
+            return Err(PlotError::Mismatch(format!(
+                "formation part `{}` has a non-finite coordinate or size",
+                p.name
+            )));
+        }
+    }
+    Ok(())
+}
+
 /// Draw every figure of a run, in SVG and PNG.
 ///
-/// Figures come in the order `tracking`, `tracking_error`, `attitude`, `thrusters`,
-/// `connections`, `path`; one with nothing to draw (e.g. `connections` without connections, the
-/// error plots of an open-loop run) is left out. Errors when the spec does not match the series'
-/// layout (vehicles, thrusters, connections).
+/// A closed-loop series (its layout records the desired values) gives, in this order,
+/// `tracking`, `tracking_error`, `attitude`, `thrusters`, `connections`, `path`; an open-loop
+/// series gives `states`, `tau`, `thrusters`, `path`. A figure with nothing to draw (e.g.
+/// `connections` without connections, `thrusters` without recorded thrust) is left out. Rows need
+/// not be one per simulation step (a subsampled series is drawn against its `t` column). Errors
+/// when the spec does not match the series' layout (vehicles, thrusters, connections) or has a
+/// non-finite event time or formation coordinate.
 pub fn render_all(ts: &TimeSeries, spec: &PlotSpec) -> Result<Vec<Figure>, PlotError> {
     let l = ts.layout();
     let n_thr: usize = spec.vehicles.iter().map(|v| v.thrusters.len()).sum();
@@ -156,6 +349,7 @@ pub fn render_all(ts: &TimeSeries, spec: &PlotSpec) -> Result<Vec<Figure>, PlotE
             l.connections.len()
         )));
     }
+    check_finite_spec(spec)?;
     ensure_font()?;
     let specs = figures::build_all(ts, spec);
     let rendered: Vec<Result<Figure, PlotError>> = {

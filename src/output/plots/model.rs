@@ -8,8 +8,32 @@ use plotters::style::RGBColor;
 pub(crate) enum Stroke {
     /// Solid line of this width (px).
     Solid(u32),
-    /// Dashed line of this width (px).
+    /// Dashed line of this width (px): 9 px dashes, 6 px gaps.
     Dashed(u32),
+    /// Dashed line of width `.0` (px) with dashes of `.1` px and gaps of `.2` px.
+    Pattern(u32, u32, u32),
+}
+
+impl Stroke {
+    /// Width, dash and gap (px); dash 0 for a solid line.
+    pub fn parts(self) -> (u32, u32, u32) {
+        match self {
+            Stroke::Solid(w) => (w, 0, 0),
+            Stroke::Dashed(w) => (w, 9, 6),
+            Stroke::Pattern(w, on, off) => (w, on.max(1), off.max(1)),
+        }
+    }
+}
+
+/// Dash patterns that tell apart lines drawn on top of each other: pattern `i` of a panel
+/// (solid first, then dashes of decreasing length, so that two overlapping lines show both
+/// colours in turn).
+pub(crate) fn pattern(i: usize, width: u32) -> Stroke {
+    const P: [(u32, u32); 6] = [(0, 0), (14, 6), (7, 5), (3, 4), (20, 4), (10, 10)];
+    match P[i % P.len()] {
+        (0, _) => Stroke::Solid(width),
+        (on, off) => Stroke::Pattern(width, on, off),
+    }
 }
 
 /// One labelled polyline. Non-finite points split the line into separate pieces.
@@ -51,6 +75,34 @@ pub(crate) struct HLine {
     pub y: f64,
     /// Colour.
     pub color: RGBColor,
+    /// Drawn as a faint solid line (limits behind the data) instead of dashed.
+    pub faint: bool,
+}
+
+/// A vertical marker across the whole panel at `x` with a short label at its top (an event).
+#[derive(Debug, Clone)]
+pub(crate) struct VLine {
+    /// Label drawn beside the line, at the top of the panel.
+    pub label: String,
+    /// Position on the horizontal axis.
+    pub x: f64,
+    /// Colour.
+    pub color: RGBColor,
+}
+
+/// A short text at a point of the data (e.g. the time of a formation snapshot).
+#[derive(Debug, Clone)]
+pub(crate) struct Mark {
+    /// The text.
+    pub text: String,
+    /// Horizontal coordinate.
+    pub x: f64,
+    /// Vertical coordinate.
+    pub y: f64,
+    /// Colour.
+    pub color: RGBColor,
+    /// Drawn below-right of the point (else above-right).
+    pub below: bool,
 }
 
 /// One chart inside a figure.
@@ -74,6 +126,13 @@ pub(crate) struct Panel {
     pub equal_aspect: bool,
     /// Horizontal range exactly the data's (time axes) instead of padded.
     pub tight_x: bool,
+    /// Vertical range fixed by the figure (before room is made for the legend) instead of
+    /// covering every line and band; what lies outside is clipped.
+    pub y_range: Option<(f64, f64)>,
+    /// Vertical markers (events), drawn when inside the horizontal range.
+    pub vlines: Vec<VLine>,
+    /// Text marks at data points.
+    pub marks: Vec<Mark>,
 }
 
 /// A corner of the plotting area (legend placement).
@@ -123,6 +182,8 @@ pub(crate) struct FigureSpec {
     pub panels: Vec<Panel>,
     /// Pixel size of the whole figure.
     pub size: (u32, u32),
+    /// Lines of explanation drawn under the panels.
+    pub notes: Vec<String>,
 }
 
 /// A categorical palette (Tableau 10), readable on white.
@@ -148,3 +209,7 @@ pub(crate) fn color(i: usize) -> RGBColor {
 pub(crate) const INK: RGBColor = RGBColor(20, 20, 20);
 /// Red for ratings and desired values.
 pub(crate) const ALERT: RGBColor = RGBColor(200, 30, 30);
+/// Purple for event markers (not in [`PALETTE`]).
+pub(crate) const EVENT: RGBColor = RGBColor(123, 45, 142);
+/// Grey for the payload and arms of the formation.
+pub(crate) const FRAME: RGBColor = RGBColor(90, 90, 90);
