@@ -35,8 +35,8 @@ use std::time::{Duration, Instant};
 
 use fuzz::{Cmd, Corpus, Mutant, RUN_OUT, baseline, mutant};
 
-/// Mutants per run of the test (about 60 s on 2 cores in release; see the report of issue 11).
-const DEFAULT_COUNT: u64 = 6000;
+/// Mutants per run of the test: about 70 s on 2 shared cores in release (about 60 mutants/s).
+const DEFAULT_COUNT: u64 = 4000;
 /// The default seed.
 const DEFAULT_SEED: u64 = 0x11_F022;
 /// A mutant still running after this is killed and reported as a hang.
@@ -242,6 +242,7 @@ fn normalize(text: &str) -> String {
 /// A failure of one mutant.
 struct Failure {
     index: u64,
+    label: String,
     desc: String,
     command: String,
     class: String,
@@ -274,9 +275,9 @@ impl Failure {
     }
 
     fn show(&self) -> String {
-        let idx = if self.index == u64::MAX { "baseline".to_string() } else { format!("mutant {}", self.index) };
         format!(
-            "{idx}: {}\n    mutation: {}\n    command:  hauv {}\n    exit:     {}{}\n    stderr:   {}{}",
+            "{}: {}\n    mutation: {}\n    command:  hauv {}\n    exit:     {}{}\n    stderr:   {}{}",
+            self.label,
             self.class,
             self.desc,
             self.command,
@@ -307,8 +308,15 @@ fn save(shared: &Shared, m: &Mutant, f: &Failure) -> Option<PathBuf> {
         }
         *n += 1;
     }
-    let name =
-        if m.index == u64::MAX { format!("baseline-{}", m.scenario.replace('/', "_")) } else { m.index.to_string() };
+    let name = if m.index == u64::MAX {
+        let tag: String = format!("{} {} {}", m.label, m.scenario, f.command.split(' ').next().unwrap_or(""))
+            .chars()
+            .map(|c| if c.is_ascii_alphanumeric() { c } else { '_' })
+            .collect();
+        tag
+    } else {
+        m.index.to_string()
+    };
     let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("fuzz-failures/seed-{:x}/{name}", shared.seed));
     let _ = std::fs::remove_dir_all(&dir);
     for (rel, bytes) in &m.files {
@@ -317,11 +325,17 @@ fn save(shared: &Shared, m: &Mutant, f: &Failure) -> Option<PathBuf> {
         std::fs::write(&p, bytes).ok()?;
     }
     let repro = format!(
-        "{}\n\nrun in this folder: hauv {}\nreproduce: HAUV_FUZZ_SEED=0x{:x} HAUV_FUZZ_ONLY={} cargo test --release --test fuzz_inputs\n",
+        "{}\n\nrun in this folder: hauv {}\n{}",
         f.show(),
         f.command,
-        shared.seed,
-        m.index
+        if m.index == u64::MAX {
+            String::new()
+        } else {
+            format!(
+                "reproduce: HAUV_FUZZ_SEED=0x{:x} HAUV_FUZZ_ONLY={} cargo test --release --test fuzz_inputs\n",
+                shared.seed, m.index
+            )
+        }
     );
     std::fs::write(dir.join("repro.txt"), repro).ok()?;
     Some(dir)
@@ -365,6 +379,7 @@ fn run_one(shared: &Shared, m: &Mutant, verbose: bool) {
     if let Err((class, detail)) = verdict {
         let mut f = Failure {
             index: m.index,
+            label: m.label.clone(),
             desc: m.desc.clone(),
             command: m.cmd.args(&m.scenario).join(" "),
             class,
@@ -418,11 +433,18 @@ fn mutants_of_the_shipped_inputs_fail_cleanly() {
         let short_ok = corpus.scenarios.len()
             - shared.failures.lock().unwrap().iter().filter(|f| f.command.starts_with("run ")).count();
         assert!(short_ok > 0, "no shortened scenario runs cleanly");
+        // then the pinned mutants, then the random ones
+        let pins = Mutex::new(fuzz::PINNED.iter().collect::<Vec<_>>());
         let next = AtomicU64::new(0);
         std::thread::scope(|s| {
             for _ in 0..THREADS {
                 s.spawn(|| {
                     loop {
+                        let pin = pins.lock().unwrap().pop();
+                        if let Some(p) = pin {
+                            run_one(&shared, &fuzz::pinned(&corpus, p), false);
+                            continue;
+                        }
                         let i = next.fetch_add(1, Ordering::Relaxed);
                         if i >= count {
                             break;

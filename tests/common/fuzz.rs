@@ -225,8 +225,10 @@ impl Cmd {
 
 /// One mutant: the files of its folder, what was changed, and the command to run.
 pub struct Mutant {
-    /// Its index under the seed.
+    /// Its index under the seed (`u64::MAX` for a baseline or pinned one).
     pub index: u64,
+    /// `mutant <index>`, `baseline` or `pinned: <name>`.
+    pub label: String,
     /// What was mutated, e.g. `params/minerva.toml: vehicle_models.minerva.mass.value = nan`.
     pub desc: String,
     /// Files to write, paths relative to the mutant's folder.
@@ -243,7 +245,124 @@ pub fn baseline(c: &Corpus, i: usize, cmd: Cmd) -> Mutant {
     let mut files: Vec<(String, Vec<u8>)> =
         c.params.iter().map(|p| (p.rel.clone(), p.text.clone().into_bytes())).collect();
     files.push((scn.rel.clone(), scn.text.clone().into_bytes()));
-    Mutant { index: u64::MAX, desc: format!("{} unchanged", scn.rel), files, scenario: scn.rel.clone(), cmd }
+    Mutant {
+        index: u64::MAX,
+        label: "baseline".into(),
+        desc: format!("{} unchanged", scn.rel),
+        files,
+        scenario: scn.rel.clone(),
+        cmd,
+    }
+}
+
+/// A fixed mutant, kept because the random ones found its failure (a regression check that does
+/// not depend on the generator): `edits` set key paths (`a.b[1].c`) of `file` to TOML values.
+pub struct Pin {
+    /// Short name.
+    pub name: &'static str,
+    /// The file edited (`params/...` or the scenario itself).
+    pub file: &'static str,
+    /// The scenario run.
+    pub scenario: &'static str,
+    /// `(key path, TOML text of the new value)`.
+    pub edits: &'static [(&'static str, &'static str)],
+    /// The command.
+    pub cmd: Cmd,
+}
+
+/// The pinned mutants (see the report of issue 11 for what each found).
+pub const PINNED: &[Pin] = &[
+    Pin {
+        name: "a parameter of the wrong type",
+        file: "params/minerva.toml",
+        scenario: "scenarios/paper-trajectory.toml",
+        edits: &[("vehicle_models.minerva.mass.value", "\"heavy\"")],
+        cmd: Cmd::Validate,
+    },
+    Pin {
+        name: "a waypoint of 10^7 s",
+        file: "scenarios/paper-trajectory.toml",
+        scenario: "scenarios/paper-trajectory.toml",
+        edits: &[("trajectory.waypoints[1].duration", "1e7")],
+        cmd: Cmd::Validate,
+    },
+    Pin {
+        name: "a step of 1e-7 s under a 30 s mission",
+        file: "scenarios/paper-trajectory.toml",
+        scenario: "scenarios/paper-trajectory.toml",
+        edits: &[("simulation.duration", "1.0"), ("simulation.dt", "1e-7")],
+        cmd: Cmd::Validate,
+    },
+    Pin {
+        name: "a run of 10^7 steps",
+        file: "scenarios/paper-setpoint.toml",
+        scenario: "scenarios/paper-setpoint.toml",
+        edits: &[("simulation.duration", "1e5")],
+        cmd: Cmd::Run { allow_infeasible: false, strict: false },
+    },
+    Pin {
+        name: "a requirement failed under --strict",
+        file: "scenarios/paper-setpoint.toml",
+        scenario: "scenarios/paper-setpoint.toml",
+        edits: &[],
+        cmd: Cmd::Run { allow_infeasible: false, strict: true },
+    },
+];
+
+fn parse_path(p: &str) -> Vec<Seg> {
+    let mut v = Vec::new();
+    for part in p.split('.') {
+        let (key, rest) = part.split_once('[').map_or((part, ""), |(k, r)| (k, r));
+        v.push(Seg::Key(key.to_string()));
+        for i in rest.split('[') {
+            if let Some(n) = i.strip_suffix(']') {
+                v.push(Seg::Idx(n.parse().unwrap_or_else(|e| panic!("{p}: {e}"))));
+            }
+        }
+    }
+    v
+}
+
+/// The mutant of pin `p` (a run's scenario is the shortened one before the edits).
+pub fn pinned(c: &Corpus, p: &Pin) -> Mutant {
+    let run = matches!(p.cmd, Cmd::Run { .. });
+    let scenarios = if run { &c.short } else { &c.scenarios };
+    let find = |rel: &str| {
+        scenarios
+            .iter()
+            .chain(&c.params)
+            .find(|s| s.rel == rel)
+            .unwrap_or_else(|| panic!("pinned mutant `{}`: no shipped {rel}", p.name))
+    };
+    let (target, scn) = (find(p.file), find(p.scenario));
+    let text = if p.edits.is_empty() {
+        target.text.clone()
+    } else {
+        let mut root = Value::Table(target.tree.clone());
+        for (path, value) in p.edits {
+            let v: toml::Table = format!("v = {value}").parse().unwrap();
+            let slot = get_mut(&mut root, &parse_path(path))
+                .unwrap_or_else(|| panic!("pinned mutant `{}`: no {path} in {}", p.name, p.file));
+            *slot = v["v"].clone();
+        }
+        toml::to_string(&root).unwrap()
+    };
+    let mut files: Vec<(String, Vec<u8>)> = Vec::new();
+    for s in c.params.iter().chain([scn]) {
+        if s.rel != target.rel {
+            files.push((s.rel.clone(), s.text.clone().into_bytes()));
+        }
+    }
+    files.push((target.rel.clone(), text.into_bytes()));
+    let edits: Vec<String> = p.edits.iter().map(|(k, v)| format!("{k} = {v}")).collect();
+    Mutant {
+        index: u64::MAX,
+        label: format!("pinned: {}", p.name),
+        desc: format!("{}: {}", p.file, if edits.is_empty() { "unchanged".into() } else { edits.join("; ") }),
+        files,
+        scenario: scn.rel.clone(),
+        cmd: p.cmd,
+    }
 }
 
 /// Mutant `index` under `seed`.
@@ -289,7 +408,7 @@ pub fn mutant(c: &Corpus, seed: u64, index: u64) -> Mutant {
     } else {
         format!("{}: {what} (under {})", target.rel, scn.rel)
     };
-    Mutant { index, desc, files, scenario: scn.rel.clone(), cmd }
+    Mutant { index, label: format!("mutant {index}"), desc, files, scenario: scn.rel.clone(), cmd }
 }
 
 /// A generated string of `len` characters, never containing `n` or `N` (see the module doc).
@@ -299,7 +418,9 @@ fn garbage_string(r: &mut SplitMix, len: usize) -> String {
     let mut s: String = (0..len).map(|_| *r.pick(ALPHABET) as char).collect();
     if r.chance(1, 4) && len > 0 {
         // a few characters outside ASCII, a control character and an escape-needing one
-        s.push_str(*r.pick(&["\u{0}", "\u{7}", "\t", "\r", "\u{fffd}", "\u{202e}", "é", "\u{1F600}", "\u{7f}"]));
+        const ODD: [&str; 9] = ["\u{0}", "\u{7}", "\t", "\r", "\u{fffd}", "\u{202e}", "é", "\u{1F600}", "\u{7f}"];
+        let extra = r.pick(&ODD);
+        s.push_str(extra);
     }
     s
 }
@@ -310,6 +431,7 @@ fn show(v: &Value) -> String {
         Value::Array(a) if a.len() > 8 => {
             format!("[array of {} x {}]", a.len(), a.first().map(show).unwrap_or_default())
         }
+        Value::Float(f) if f.is_finite() && (f.abs() >= 1e6 || (*f != 0.0 && f.abs() < 1e-4)) => format!("{f:e}"),
         Value::String(s) if s.chars().count() > 60 => {
             format!("\"{}...\" ({} chars)", s.chars().take(30).collect::<String>().escape_debug(), s.chars().count())
         }
@@ -412,6 +534,9 @@ fn special_number(r: &mut SplitMix) -> Value {
         1e12,
         -1e12,
         1e20,
+        1e5,
+        1e6,
+        1e9,
         0.5,
         2.0f64.powi(53) + 2.0,
     ];
