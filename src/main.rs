@@ -73,7 +73,8 @@ fn main() {
         Ok(true) => {}
         Ok(false) => std::process::exit(cli::exit::REQUIREMENT_FAILED),
         Err(e) => {
-            hauv::errln!("error: {e}");
+            // one line, whatever a message from below contains
+            hauv::errln!("error: {}", e.to_string().split_whitespace().collect::<Vec<_>>().join(" "));
             std::process::exit(cli::exit::ERROR);
         }
     }

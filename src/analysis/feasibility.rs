@@ -120,7 +120,8 @@ impl MissionFeasibility {
 
 /// Check `mission` for `model` against `attainable` and, when given, the whole demand against an
 /// allocator (constrained, with the scenario's failures), sampling every `dt` s in a constant
-/// NED current.
+/// NED current, up to the mission's end or `until` (the end of the run: what comes after it is
+/// never flown), whichever is first.
 pub fn mission_feasibility(
     mission: &Mission,
     model: &BodyModel,
@@ -128,11 +129,13 @@ pub fn mission_feasibility(
     mut allocator: Option<(&mut Allocator, usize)>,
     current_ned: &Vector3,
     dt: f64,
+    until: f64,
 ) -> MissionFeasibility {
     let mut f = vec![0.0; allocator.as_ref().map(|a| a.1).unwrap_or(0)];
     let mut worst: Option<(f64, JointShortfall)> = None;
     let mut sampler = mission.sampler();
-    let (t0, t1) = (mission.start_time(), mission.end_time());
+    let t0 = mission.start_time();
+    let t1 = mission.end_time().min(until).max(t0);
     let steps = ((t1 - t0) / dt).ceil().max(1.0) as usize;
     let mut maxv = [(f64::NEG_INFINITY, 0.0); 6];
     let mut minv = [(f64::INFINITY, 0.0); 6];

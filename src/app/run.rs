@@ -45,7 +45,7 @@ pub fn feasibility(s: &Scenario) -> Result<Option<MissionFeasibility>> {
             Err(e) => return Err(propulsion_error(e, &s.source, "allocation").into()),
         };
         let a = alloc.as_mut().map(|a| (a, p.len()));
-        Ok(mission_feasibility(m, s.body.model(), &p.attainable(), a, &s.current_ned, s.dt))
+        Ok(mission_feasibility(m, s.body.model(), &p.attainable(), a, &s.current_ned, s.dt, s.duration))
     };
     let mut f = run(Vec::new())?;
     if !s.allocation.failures.is_empty() {

@@ -10,6 +10,10 @@ use crate::propulsion::PropulsionError;
 /// mission.
 pub const MAX_POSITION_M: f64 = 1e5;
 
+/// Largest |angle| accepted in radians (about 1600 turns: an unwrapped heading of a long
+/// multi-turn mission fits; `1e308` does not, it is a slip).
+pub const MAX_ANGLE_RAD: f64 = 1e4;
+
 /// Validates values read from one file, and collects warnings about implausible ones.
 #[derive(Debug, Clone)]
 pub struct Checker {
@@ -42,6 +46,16 @@ impl Checker {
     /// you mean degrees?").
     pub fn radians(&self, key: &str, value: f64) -> Result<f64, ConfigError> {
         self.finite(key, value)?;
+        if value.abs() > MAX_ANGLE_RAD {
+            return Err(self.error(
+                key,
+                format!(
+                    "{} rad is more than {MAX_ANGLE_RAD:.0e} rad ({:.0} turns): not an angle",
+                    crate::base::message::num(value, 1),
+                    MAX_ANGLE_RAD / std::f64::consts::TAU
+                ),
+            ));
+        }
         if value.abs() > std::f64::consts::TAU {
             self.warn(
                 key,
@@ -58,6 +72,16 @@ impl Checker {
     /// 3.1416, ...) is accepted with a warning ("did you mean radians?").
     pub fn degrees(&self, key: &str, value: f64) -> Result<f64, ConfigError> {
         self.finite(key, value)?;
+        if value.abs() > MAX_ANGLE_RAD.to_degrees() {
+            return Err(self.error(
+                key,
+                format!(
+                    "{} deg is more than {:.0} turns: not an angle",
+                    crate::base::message::num(value, 1),
+                    MAX_ANGLE_RAD / std::f64::consts::TAU
+                ),
+            ));
+        }
         let quarter = value / std::f64::consts::FRAC_PI_4;
         if value.abs() > 0.5 && quarter.abs() <= 8.5 && (quarter - quarter.round()).abs() < 2e-4 {
             self.warn(
@@ -175,9 +199,64 @@ impl Checker {
     }
 }
 
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parser_messages_are_one_line_without_rust_type_names() {
+        assert_eq!(
+            plain_reason("invalid type: string \"heavy\", expected f64\nin `value`\n"),
+            "invalid type: string \"heavy\", expected f64 in `value`"
+        );
+        assert_eq!(
+            plain_reason("invalid type: integer `3`, expected struct PidGains"),
+            "invalid type: integer `3`, expected a table"
+        );
+        assert_eq!(
+            plain_reason("data did not match any variant of untagged enum ThrusterValues"),
+            "the value has none of the accepted forms (see the README's scenario reference)"
+        );
+    }
+}
+
 /// Line (1-based) of byte offset `pos` in `text`.
 pub fn line_of(text: &str, pos: usize) -> usize {
     text[..pos.min(text.len())].bytes().filter(|b| *b == b'\n').count() + 1
+}
+
+/// A parser message in the file's words: one line, and no Rust type names (`expected struct
+/// PidGains` is "expected a table", an untagged enum "none of the accepted forms").
+fn plain_reason(message: &str) -> String {
+    let one_line = message.split_whitespace().collect::<Vec<_>>().join(" ");
+    let mut out = String::with_capacity(one_line.len());
+    let mut rest = one_line.as_str();
+    loop {
+        let struct_at = rest.find("expected struct ");
+        let enum_at = rest.find("data did not match any variant of untagged enum ");
+        match (struct_at, enum_at) {
+            (Some(i), e) if e.is_none_or(|j| i < j) => {
+                out.push_str(&rest[..i]);
+                out.push_str("expected a table");
+                rest = skip_word(&rest[i + "expected struct ".len()..]);
+            }
+            (_, Some(j)) => {
+                out.push_str(&rest[..j]);
+                out.push_str("the value has none of the accepted forms (see the README's scenario reference)");
+                rest = skip_word(&rest[j + "data did not match any variant of untagged enum ".len()..]);
+            }
+            _ => {
+                out.push_str(rest);
+                return out;
+            }
+        }
+    }
+}
+
+/// `rest` after its first word (a Rust type name).
+fn skip_word(rest: &str) -> &str {
+    let end = rest.find(|c: char| !(c.is_alphanumeric() || c == '_')).unwrap_or(rest.len());
+    &rest[end..]
 }
 
 /// Convert a TOML parse/deserialize error into a [`ConfigError`] with file and line.
@@ -193,7 +272,7 @@ pub fn toml_error(file: &Path, text: &str, e: &toml::de::Error) -> ConfigError {
             l.split_once('=').map(|(k, _)| k.trim().to_string())
         })
         .unwrap_or_default();
-    let reason = e.message().trim().to_string();
+    let reason = plain_reason(e.message());
     // Internally tagged tables report the whole table; find the unknown key's own line instead.
     if let Some(name) = reason.clone().strip_prefix("unknown field `").and_then(|r| r.split('`').next()) {
         let found = text.lines().enumerate().find(|(_, l)| {
