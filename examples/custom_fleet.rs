@@ -134,7 +134,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let dt = 0.01;
     let clock = Clock { dt, steps: (mission.end_time() / dt).round() as usize };
     // the motion segments of each axis from the mission, bands of 5% of travel, default holds
-    let axes = tracked_axes(Tracked::Mission(&mission, dt), 0.05, None, None);
+    let axes = tracked_axes(Tracked::Mission(&mission, dt, mission.end_time()), 0.05, None, None);
     let spec = MetricsSpec {
         tolerance: 0.05,
         judging: Judging::EverySample,

@@ -58,14 +58,20 @@ fn simulate_crossing(
     ts: f64,
     dt: f64,
     x_cross: f64,
-) -> ((f64, f64, f64), Option<f64>) {
+) -> Option<((f64, f64, f64), Option<f64>)> {
     let mut crossed = None;
+    let mut steps = 0usize;
     let (mut x, mut v, mut t, mut vmax) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
     let acc = |v: f64, f: &dyn Fn(f64) -> f64| (f(v) - a.dl * v - a.dq * v.abs() * v) / a.m;
     loop {
         let f: &dyn Fn(f64) -> f64 = if t < ts { f_acc } else { f_brake };
         if t >= ts && v <= 0.0 {
-            return ((x, t, vmax), crossed);
+            return Some(((x, t, vmax), crossed));
+        }
+        // a 1-D model stiffer than the step (huge damping) never settles: no bound, not a hang
+        steps += 1;
+        if steps > MAX_STEPS_1D || !v.is_finite() {
+            return None;
         }
         // RK2 on (x, v)
         let a1 = acc(v, f);
@@ -80,14 +86,24 @@ fn simulate_crossing(
             crossed = Some(t - dt * (x - x_cross) / (x - x_prev).max(1e-300));
         }
         if t > 1e5 {
-            return ((x, t, vmax), crossed);
+            return Some(((x, t, vmax), crossed));
         }
     }
 }
 
-fn simulate(a: Axis1, f_acc: &dyn Fn(f64) -> f64, f_brake: &dyn Fn(f64) -> f64, ts: f64, dt: f64) -> (f64, f64, f64) {
-    simulate_crossing(a, f_acc, f_brake, ts, dt, f64::INFINITY).0
+fn simulate(
+    a: Axis1,
+    f_acc: &dyn Fn(f64) -> f64,
+    f_brake: &dyn Fn(f64) -> f64,
+    ts: f64,
+    dt: f64,
+) -> Option<(f64, f64, f64)> {
+    simulate_crossing(a, f_acc, f_brake, ts, dt, f64::INFINITY).map(|r| r.0)
 }
+
+/// Most integration steps of one 1-D simulation (the bound is searched with about 60 of them; a
+/// normal one takes 2 x [`STEPS_PER_SWITCH`]).
+const MAX_STEPS_1D: usize = 200_000;
 
 /// Integration step of the 1-D bound, s: 1 ms, or the switch time over this many steps when that
 /// is longer (a 30 km set point then costs as much as a 10 m one; the 1-D model's time constant
@@ -106,7 +122,7 @@ fn time_with(a: Axis1, f_acc: &dyn Fn(f64) -> f64, f_brake: &dyn Fn(f64) -> f64,
         return None;
     }
     let (mut lo, mut hi) = (0.0, 1.0);
-    while simulate(a, f_acc, f_brake, hi, step_for(hi)).0 < distance {
+    while simulate(a, f_acc, f_brake, hi, step_for(hi))?.0 < distance {
         hi *= 2.0;
         if hi > MAX_SWITCH_TIME {
             return None;
@@ -115,13 +131,13 @@ fn time_with(a: Axis1, f_acc: &dyn Fn(f64) -> f64, f_brake: &dyn Fn(f64) -> f64,
     let dt = step_for(hi);
     for _ in 0..60 {
         let mid = 0.5 * (lo + hi);
-        if simulate(a, f_acc, f_brake, mid, dt).0 < distance {
+        if simulate(a, f_acc, f_brake, mid, dt)?.0 < distance {
             lo = mid;
         } else {
             hi = mid;
         }
     }
-    let (_, t, vmax) = simulate(a, f_acc, f_brake, hi, dt);
+    let (_, t, vmax) = simulate(a, f_acc, f_brake, hi, dt)?;
     Some(BangBang {
         distance,
         min_time: t,
@@ -146,7 +162,7 @@ fn with_band(
     if band > 0.0 && band < distance {
         let far = time_with(a, f_acc, f_brake, distance + band)?;
         let (_, cross) =
-            simulate_crossing(a, f_acc, f_brake, far.switch_time, step_for(far.switch_time), distance - band);
+            simulate_crossing(a, f_acc, f_brake, far.switch_time, step_for(far.switch_time), distance - band)?;
         b.band_entry_time = cross;
     }
     Some(b)

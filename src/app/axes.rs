@@ -12,8 +12,8 @@ pub const DEFAULT_HEADING_HOLD_RAD: f64 = 5.0 * std::f64::consts::PI / 180.0;
 /// What the closed loop tracks, as the axes see it.
 #[derive(Debug, Clone, Copy)]
 pub enum Tracked<'a> {
-    /// A mission sampled every `dt` (s).
-    Mission(&'a Mission, f64),
+    /// A mission sampled every `dt` (s) up to the end of the run (s): `Mission(m, dt, until)`.
+    Mission(&'a Mission, f64, f64),
     /// A set point `[x, y, z, psi]` reached from the initial pose `eta0`.
     Setpoint {
         /// The target, m and rad.
@@ -31,7 +31,7 @@ pub enum Tracked<'a> {
 pub fn tracked_axes(tracked: Tracked<'_>, tolerance: f64, hold_m: Option<f64>, hold_rad: Option<f64>) -> [AxisSpec; 4] {
     let mut axes = Axis::ALL.map(|axis| {
         let segments = match tracked {
-            Tracked::Mission(m, dt) => segments(m, axis, dt),
+            Tracked::Mission(m, dt, until) => segments(m, axis, dt, until),
             Tracked::Setpoint { target, eta0 } => {
                 let from = eta0[axis.eta_index()];
                 // the heading step is the wrapped difference (the controller's error is wrapped)
@@ -61,29 +61,32 @@ pub fn tracked_axes(tracked: Tracked<'_>, tolerance: f64, hold_m: Option<f64>, h
 pub fn reference_axes(s: &Scenario, cfg: &ClosedLoopConfig) -> [AxisSpec; 4] {
     let eta0 = s.initial.fixed_rows::<6>(0).into_owned();
     let tracked = match (cfg.reference, &s.mission) {
-        (ReferenceKind::Trajectory, Some(m)) => Tracked::Mission(m, s.dt),
+        (ReferenceKind::Trajectory, Some(m)) => Tracked::Mission(m, s.dt, s.duration),
         _ => Tracked::Setpoint { target: cfg.setpoint, eta0: &eta0 },
     };
     tracked_axes(tracked, cfg.tolerance, cfg.hold_tolerance_m, cfg.hold_tolerance_rad)
 }
 
-fn segments(m: &Mission, axis: Axis, dt: f64) -> Vec<Segment> {
-    let mut sampler = m.sampler();
-    let (t0, t1) = (m.start_time(), m.end_time());
+/// The directional segments of `axis` over the part of the mission that is flown (to its end or
+/// `until`, the end of the run), sampled every `dt`, in two passes over the sampler (no buffer:
+/// memory does not grow with the mission).
+fn segments(m: &Mission, axis: Axis, dt: f64, until: f64) -> Vec<Segment> {
+    let t0 = m.start_time();
+    let t1 = m.end_time().min(until).max(t0);
     let n = ((t1 - t0) / dt).round().max(1.0) as usize;
-    let samples: Vec<(f64, f64)> = (0..=n)
-        .map(|k| {
-            let t = (t0 + k as f64 * dt).min(t1);
-            (t, sampler.sample(t).pos[axis.index()])
-        })
-        .collect();
-    let scale = samples.iter().map(|s| s.1.abs()).fold(0.0, f64::max).max(1e-12);
+    let at = |k: usize| (t0 + k as f64 * dt).min(t1);
+    let mut sampler = m.sampler();
+    let scale = (0..=n).map(|k| sampler.sample(at(k)).pos[axis.index()].abs()).fold(0.0, f64::max).max(1e-12);
     // a change below 1e-9 of the axis's largest value is round-off, not motion
     let eps = 1e-9 * scale;
     let mut out: Vec<Segment> = Vec::new();
     let mut cur: Option<(f64, f64, f64)> = None; // (t_start, value_start, direction)
-    for w in samples.windows(2) {
-        let d = w[1].1 - w[0].1;
+    let mut sampler = m.sampler();
+    let mut prev = (at(0), sampler.sample(at(0)).pos[axis.index()]);
+    for k in 1..=n {
+        let t = at(k);
+        let next = (t, sampler.sample(t).pos[axis.index()]);
+        let d = next.1 - prev.1;
         let dir = if d > eps {
             1.0
         } else if d < -eps {
@@ -93,15 +96,16 @@ fn segments(m: &Mission, axis: Axis, dt: f64) -> Vec<Segment> {
         };
         match cur {
             Some((ts, vs, cd)) if dir != cd => {
-                out.push(Segment { t0: ts, t1: w[0].0, from: vs, to: w[0].1 });
-                cur = if dir != 0.0 { Some((w[0].0, w[0].1, dir)) } else { None };
+                out.push(Segment { t0: ts, t1: prev.0, from: vs, to: prev.1 });
+                cur = if dir != 0.0 { Some((prev.0, prev.1, dir)) } else { None };
             }
-            None if dir != 0.0 => cur = Some((w[0].0, w[0].1, dir)),
+            None if dir != 0.0 => cur = Some((prev.0, prev.1, dir)),
             _ => {}
         }
+        prev = next;
     }
-    if let (Some((ts, vs, _)), Some(last)) = (cur, samples.last()) {
-        out.push(Segment { t0: ts, t1: last.0, from: vs, to: last.1 });
+    if let Some((ts, vs, _)) = cur {
+        out.push(Segment { t0: ts, t1: prev.0, from: vs, to: prev.1 });
     }
     out
 }

@@ -301,6 +301,20 @@ pub const PINNED: &[Pin] = &[
         cmd: Cmd::Run { allow_infeasible: false, strict: false },
     },
     Pin {
+        name: "a drag coefficient of 1e12 (the 1-D bang-bang bound never settled)",
+        file: "params/minerva.toml",
+        scenario: "scenarios/paper-setpoint.toml",
+        edits: &[("payload.cd.value", "1e12")],
+        cmd: Cmd::Run { allow_infeasible: false, strict: false },
+    },
+    Pin {
+        name: "a run of 1 s under a 2^31 s waypoint (the axes sampled the whole mission)",
+        file: "scenarios/paper-trajectory.toml",
+        scenario: "scenarios/paper-trajectory.toml",
+        edits: &[("trajectory.waypoints[1].duration", "2147483647")],
+        cmd: Cmd::Run { allow_infeasible: true, strict: false },
+    },
+    Pin {
         name: "a requirement failed under --strict",
         file: "scenarios/paper-setpoint.toml",
         scenario: "scenarios/paper-setpoint.toml",
