@@ -9,7 +9,8 @@
 //! Every mutant must: not panic (exit 101 or `panicked` on stderr), not die of a signal (abort,
 //! segfault, allocation failure), finish within 10 s (it is killed then), exit with a documented
 //! status (0 ok, 1 error, 2 a usage error, 3 a requirement failed under `--strict`), on an error
-//! print exactly one line on stderr, starting with `error: `, and leave no `--out` folder behind,
+//! print exactly one line on stderr starting with `error: ` (after any `warning: ` lines), and
+//! leave no `--out` folder behind,
 //! and on success print no non-finite number (`NaN`, `inf`) on stdout or stderr or in
 //! `timeseries.csv` / `summary.json`.
 //!
@@ -188,7 +189,8 @@ fn check(cmd: Cmd, o: &Outcome) -> Result<(), (String, String)> {
     }
     let run = matches!(cmd, Cmd::Run { .. });
     if code == 1 || code == 2 {
-        let lines: Vec<&str> = o.stderr.trim_end().lines().collect();
+        // `warning:` lines (implausible values accepted) may come before the one error line
+        let lines: Vec<&str> = o.stderr.trim_end().lines().filter(|l| !l.starts_with("warning: ")).collect();
         if code == 1 && (lines.len() != 1 || !lines[0].starts_with("error: ")) {
             return fail("stderr is not exactly one `error: ` line", format!("{} lines", lines.len()));
         }

@@ -227,8 +227,11 @@ fn initial_state(c: &Checker, raw: &ScenarioFile) -> Result<Vector12, ConfigErro
         (None, None) => [0.0; 6],
     };
     let eta = vec_checked(c, "initial.eta", eta0)?;
-    for k in 3..6 {
-        c.radians(&format!("initial.eta[{k}]"), eta[k])?;
+    // a pose taken from trajectory.start was checked there
+    if raw.initial.eta.is_some() {
+        for k in 3..6 {
+            c.radians(&format!("initial.eta[{k}]"), eta[k])?;
+        }
     }
     let nu = vec_checked(c, "initial.nu", raw.initial.nu)?;
     if crate::model::kinematics::euler_singular(eta[4]) {
