@@ -199,27 +199,6 @@ impl Checker {
     }
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn parser_messages_are_one_line_without_rust_type_names() {
-        assert_eq!(
-            plain_reason("invalid type: string \"heavy\", expected f64\nin `value`\n"),
-            "invalid type: string \"heavy\", expected f64 in `value`"
-        );
-        assert_eq!(
-            plain_reason("invalid type: integer `3`, expected struct PidGains"),
-            "invalid type: integer `3`, expected a table"
-        );
-        assert_eq!(
-            plain_reason("data did not match any variant of untagged enum ThrusterValues"),
-            "the value has none of the accepted forms (see the README's scenario reference)"
-        );
-    }
-}
-
 /// Line (1-based) of byte offset `pos` in `text`.
 pub fn line_of(text: &str, pos: usize) -> usize {
     text[..pos.min(text.len())].bytes().filter(|b| *b == b'\n').count() + 1
@@ -306,5 +285,26 @@ fn join_key(section: &str, key: &str) -> String {
         (false, true) => section.to_string(),
         (false, false) if key.starts_with('[') => format!("{section}{key}"),
         (false, false) => format!("{section}.{key}"),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parser_messages_are_one_line_without_rust_type_names() {
+        assert_eq!(
+            plain_reason("invalid type: string \"heavy\", expected f64\nin `value`\n"),
+            "invalid type: string \"heavy\", expected f64 in `value`"
+        );
+        assert_eq!(
+            plain_reason("invalid type: integer `3`, expected struct PidGains"),
+            "invalid type: integer `3`, expected a table"
+        );
+        assert_eq!(
+            plain_reason("data did not match any variant of untagged enum ThrusterValues"),
+            "the value has none of the accepted forms (see the README's scenario reference)"
+        );
     }
 }
