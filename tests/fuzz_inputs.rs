@@ -507,7 +507,9 @@ fn the_checks_catch_what_they_should() {
     assert_eq!(class(v, &outcome(4, "", "error: x\n")).unwrap(), "exit status outside {0, 1, 2, 3}");
     assert_eq!(class(v, &outcome(2, "", "")).unwrap(), "exit 2 without a usage error");
     assert_eq!(class(v, &outcome(3, "", "")).unwrap(), "exit 3 without --strict");
-    assert!(class(v, &outcome(1, "", "warning: x\nerror: y\n")).unwrap().contains("one `error: ` line"));
+    assert_eq!(class(v, &outcome(1, "", "warning: x\nerror: y\n")), None, "warnings may precede the error");
+    assert!(class(v, &outcome(1, "", "error: x\nerror: y\n")).unwrap().contains("one `error: ` line"));
+    assert!(class(v, &outcome(1, "", "warning: x\n")).unwrap().contains("one `error: ` line"));
     assert!(class(v, &outcome(1, "", "oops\n")).unwrap().contains("one `error: ` line"));
     assert!(class(v, &outcome(1, "", "")).unwrap().contains("one `error: ` line"));
     assert!(class(v, &outcome(1, "", &format!("error: {}\n", "x".repeat(5000)))).unwrap().contains("longer"));
