@@ -30,17 +30,33 @@ pub struct Provenance {
     pub scenario_sha256: String,
     /// When the run started, UTC, ISO 8601 (`YYYY-MM-DDThh:mm:ssZ`).
     pub run_at_utc: String,
-    /// The `--set KEY=VALUE` overrides applied on top of the scenario text, in order.
+    /// The parameter file of a composed body, as the scenario names it.
+    pub parameter_file: Option<String>,
+    /// SHA-256 of the parameter file's exact text, as the scenario's.
+    pub parameter_sha256: Option<String>,
+    /// The `--set KEY=VALUE` overrides applied on top of the files, in order.
     pub overrides: Vec<String>,
+    /// Every how many steps `timeseries.csv` has a row (`--record-every`; 1: every step).
+    pub record_every: usize,
 }
 
 impl Provenance {
     /// The provenance of a run of `s` starting now.
     pub fn for_scenario(s: &Scenario) -> Self {
         Self {
+            parameter_file: match &s.body {
+                crate::scenario::Body::Composed { file, .. } => Some(file.display().to_string()),
+                crate::scenario::Body::Explicit(_) => None,
+            },
+            parameter_sha256: s.parameter_text.as_ref().map(|t| sha256_hex(t.as_bytes())),
             overrides: s.overrides.clone(),
             ..Self::new(&s.source.display().to_string(), &s.text, SystemTime::now())
         }
+    }
+
+    /// The same provenance for a `timeseries.csv` thinned to every `n`-th step.
+    pub fn recording_every(self, n: usize) -> Self {
+        Self { record_every: n.max(1), ..self }
     }
 
     /// The provenance of a run of the scenario `text` read from `source`, started at `at`.
@@ -53,7 +69,10 @@ impl Provenance {
             scenario_source: source.to_string(),
             scenario_sha256: sha256_hex(text.as_bytes()),
             run_at_utc: utc_iso8601(secs),
+            parameter_file: None,
+            parameter_sha256: None,
             overrides: Vec::new(),
+            record_every: 1,
         }
     }
 }

@@ -45,6 +45,8 @@ pub struct StudyRun {
 /// Result of a study.
 #[derive(Debug, Clone, Serialize)]
 pub struct StudyResult {
+    /// Program version, build commit, input hashes, overrides and the time of the study.
+    pub provenance: crate::app::provenance::Provenance,
     /// Relative half-range of the hydrodynamic coefficients.
     pub hydro: f64,
     /// Relative half-range of the payload mass.
@@ -115,6 +117,7 @@ pub fn robustness_study(s: &Scenario, c: &StudyConfig, on_done: &(dyn Fn() + Syn
     }
     let passed = runs.iter().filter(|r| r.pass).count();
     Ok(StudyResult {
+        provenance: crate::app::provenance::Provenance::for_scenario(s),
         hydro: c.hydro,
         mass: c.mass,
         runs,

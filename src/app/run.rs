@@ -105,6 +105,7 @@ fn header(s: &Scenario, mode: RunMode, t: f64, x: &crate::base::math::Vector12) 
         description: s.description.clone(),
         source: s.source.display().to_string(),
         provenance: crate::app::provenance::Provenance::for_scenario(s),
+        warnings: s.warnings.iter().map(|w| w.to_string()).collect(),
         duration: s.duration,
         dt: s.dt,
         steps: s.steps(),

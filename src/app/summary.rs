@@ -174,6 +174,9 @@ pub struct RunSummary {
     pub source: String,
     /// Program version, build commit, scenario hash and run time.
     pub provenance: crate::app::provenance::Provenance,
+    /// Implausible values the scenario was accepted with (`file: key k: reason`, "did you mean
+    /// degrees?"), as printed on stderr.
+    pub warnings: Vec<String>,
     /// Duration, s.
     pub duration: f64,
     /// Step, s.

@@ -26,9 +26,10 @@ pub struct OutputArgs {
 #[derive(Debug, Clone, Default, clap::Args)]
 pub struct SetArgs {
     /// Override a scenario key (`control.gains.x.kp=12000`, `simulation.dt=0.02`,
-    /// `mission.waypoints[1]=[4.0, 0.0, 5.0, 0.0]`) or, prefixed with `params.`, a key of the
-    /// scenario's parameter file (`params.vehicle_models.minerva.mass=190`). Same key paths as the
-    /// files; checked like the files; repeatable, later wins.
+    /// `trajectory.waypoints[1].position=[4.0, 0.0, 5.0]`, `allocation.weights."V1.lat"=2`) or,
+    /// prefixed with `params.`, a key of the scenario's parameter file
+    /// (`params.vehicle_models.minerva.mass=470`). Same key paths as the files; checked like the
+    /// files; repeatable, later wins.
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub set: Vec<String>,
 }

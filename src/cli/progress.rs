@@ -28,7 +28,7 @@ impl StepProgress {
         }
         let bar = ProgressBar::new(steps as u64);
         if let Ok(style) = ProgressStyle::with_template(
-            "{prefix:>10} [{bar:30}] {percent:>3}% simulating, step {pos}/{len}, {per_sec}, ETA {eta}",
+            "{prefix:>10} [{bar:30}] {percent:>3}% simulating, step {human_pos}/{human_len}, ETA {eta}",
         ) {
             bar.set_style(style.progress_chars("=> "));
         }

@@ -107,7 +107,8 @@ pub fn execute(args: &RunArgs) -> Result<bool> {
     let mut stream = CsvStream::new(layout, file, &shown, s.steps(), every)?;
     let mut bar = StepProgress::new(args.output.quiet, s.steps());
     let opts = RunOptions { perturbation: None, allow_infeasible: args.allow_infeasible };
-    let summary = run_scenario(&s, &opts, &mut (&mut bar, &mut stream))?;
+    let mut summary = run_scenario(&s, &opts, &mut (&mut bar, &mut stream))?;
+    summary.provenance = summary.provenance.recording_every(every);
     bar.finish();
     let (sample, file) = stream.finish()?;
     file.close()?;

@@ -122,7 +122,11 @@ impl Validation {
 
     /// The text `hauv validate` prints.
     pub fn text(&self) -> String {
-        let mut o = format!("{}: valid scenario `{}`\n", self.file, self.scenario);
+        let mut o = if self.runnable {
+            format!("{}: valid scenario `{}`\n", self.file, self.scenario)
+        } else {
+            format!("{}: scenario `{}` is well-formed but NOT runnable (see the error)\n", self.file, self.scenario)
+        };
         for x in &self.overrides {
             o.push_str(&format!("  override: {x}\n"));
         }

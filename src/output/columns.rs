@@ -198,6 +198,8 @@ pub struct ColumnInfo {
 pub struct Schema {
     /// The file described.
     pub file: &'static str,
+    /// Which steps have a row.
+    pub rows: &'static str,
     /// Frame and sign conventions, once.
     pub conventions: &'static str,
     /// The columns in file order.
@@ -236,7 +238,8 @@ impl ColumnLayout {
                 push(unit(a), "NED earth frame", format!("desired {a} (the reference)"));
             }
             for a in Axis::ALL {
-                push(unit(a), "NED earth frame", format!("tracking error {a}_d - {a} (psi wrapped to (-pi, pi])"));
+                let wrapped = if a == Axis::Psi { " (wrapped to (-pi, pi])" } else { "" };
+                push(unit(a), "NED earth frame", format!("tracking error {a}_d - {a}{wrapped}"));
             }
             for a in Axis::ALL {
                 push(unit(a), "NED earth frame", format!("tolerance or hold band half-width of {a}"));
@@ -251,7 +254,11 @@ impl ColumnLayout {
             }
         }
         for t in &self.thrusters {
-            push("N", "along the thruster axis", format!("delivered thrust of {t}, positive forward"));
+            push(
+                "N",
+                "along the thruster's direction",
+                format!("delivered thrust of {t}, positive along its `direction` (parameter file)"),
+            );
         }
         for v in &self.vehicles {
             for (k, f) in VEHICLE_FIELDS.iter().enumerate() {
@@ -267,11 +274,19 @@ impl ColumnLayout {
         for a in &self.connections {
             for (k, f) in CONNECTION_FIELDS.iter().enumerate() {
                 let end = if k < 6 { "payload-side root" } else { "vehicle-side joint" };
-                push(TAU_UNITS[k % 6], "body axes of O", format!("{a}: load through its {end} ({f})"));
+                let about = if k < 6 { "about the root point" } else { "about the joint point" };
+                push(
+                    TAU_UNITS[k % 6],
+                    "body axes of O",
+                    format!(
+                        "{a}: load through its {end} ({f}): what the payload side applies to the rest (arm beyond the section plus vehicle), moments {about}"
+                    ),
+                );
             }
         }
         Schema {
             file: "timeseries.csv",
+            rows: "one per step, t = 0 first and the last step always; with --record-every N every N-th step (see provenance.record_every in summary.json)",
             conventions: "SI units; NED earth frame (x north, y east, z down, z = 0 at the free surface); body axes x forward, y starboard, z down; zyx Euler angles phi, theta, psi; SNAME names and signs",
             columns: cols,
         }

@@ -81,6 +81,7 @@ td.verdict{font-weight:bold;text-align:center;white-space:nowrap}td.verdict.pass
 tr.req-head th{background:#eef1f6;font-weight:bold}tr.req-head .definition{font-weight:normal;margin-top:.2em}
 tr.decisive td{background:#fff3cd}tr.decisive td.verdict.fail{background:#f8c6c6}
 mark.decisive{background:#ffb74d;color:#000;font-weight:bold;padding:0 .2em;border-radius:.2em}
+.warnings{background:#fff8e1;border-left:4px solid #f9a825;padding:.4em .8em;margin:.8em 0}
 .verdict-line{font-size:1.1em;margin:.5em 0}
 .over{color:#8a4b00;font-weight:bold}
 pre{background:#f7f7f7;border:1px solid #ddd;padding:.8em;max-width:100%;overflow-x:auto;font-size:.85em}
@@ -122,6 +123,21 @@ pub fn render_report(input: &ReportInput) -> String {
             ("scenario source", format!("<code>{}</code>", e(input.scenario_source))),
             ("scenario SHA-256 (of the file's exact text)", format!("<code>{}</code>", e(&p.scenario_sha256))),
             ("run at (UTC, ISO 8601)", e(&p.run_at_utc)),
+            (
+                "parameter file and its SHA-256",
+                match (&p.parameter_file, &p.parameter_sha256) {
+                    (Some(f), Some(h)) => format!("<code>{}</code><br><code>{}</code>", e(f), e(h)),
+                    _ => "none (explicit body)".into(),
+                },
+            ),
+            (
+                "timeseries.csv rows",
+                if p.record_every == 1 {
+                    "every step".into()
+                } else {
+                    format!("every {} steps (--record-every; the figures use every step)", p.record_every)
+                },
+            ),
             ("hauv version", e(&p.hauv_version)),
             ("git commit of the build", commit),
             (
@@ -134,6 +150,14 @@ pub fn render_report(input: &ReportInput) -> String {
             ),
         ],
     );
+
+    if !input.summary.warnings.is_empty() {
+        h.push_str("<div class=\"warnings\"><strong>Accepted with warnings</strong><ul>\n");
+        for w in &input.summary.warnings {
+            h.push_str(&format!("<li>{}</li>\n", e(w)));
+        }
+        h.push_str("</ul></div>\n");
+    }
 
     // Requirements and metrics.
     let cl = input.summary.closed_loop.as_ref();
@@ -175,6 +199,12 @@ pub fn render_report(input: &ReportInput) -> String {
 
     // The scenario file.
     h.push_str("<h2 id=\"scenario-file\">Scenario file</h2>\n");
+    let set = &input.summary.provenance.overrides;
+    if !set.is_empty() {
+        h.push_str("<p class=\"warnings\">The run used this file <strong>with these overrides on top</strong> (they win over the text below): ");
+        h.push_str(&set.iter().map(|o| format!("<code>--set {}</code>", e(o))).collect::<Vec<_>>().join(", "));
+        h.push_str("</p>\n");
+    }
     if input.scenario_text.is_empty() {
         h.push_str("<p class=\"muted\">No scenario text.</p>\n");
     } else {
@@ -736,7 +766,7 @@ fn render_metrics(h: &mut String, m: &Metrics, events: &[NamedEvent], impact: Op
             Col::num("reverse [N]"),
             Col::num("forward [N]"),
             Col::num("[% of limit]"),
-            Col::num("near limit (≥ 95%)"),
+            Col::num("delivered ≥ 95% of limit"),
             Col::num("saturated"),
         ],
         &th,

@@ -152,16 +152,15 @@ pub struct CsvStream<W: std::io::Write> {
 }
 
 impl<W: std::io::Write> CsvStream<W> {
-    /// A stream into `out` (named `dest` in errors) of a run of `steps` steps, recording every
+    /// A stream into `out` (named `dest` in errors) of a run of `steps` steps, writing every
     /// `every`-th step (`>= 1`) and the last; the subsample holds at most about [`SAMPLE_ROWS`]
-    /// of the recorded rows (every k-th one, and the last).
+    /// steps (every k-th step, and the last), independent of `every`.
     pub fn new(layout: ColumnLayout, mut out: W, dest: &Path, steps: usize, every: usize) -> Result<Self, Error> {
         let every = every.max(1);
         out.write_all(csv_header(&layout).as_bytes()).map_err(|e| Error::io(dest, e))?;
-        let rows = recorded_rows(steps, every);
-        let sample_every = rows.div_ceil(SAMPLE_ROWS).max(1);
+        let sample_every = (steps + 1).div_ceil(SAMPLE_ROWS).max(1);
         let width = layout.width();
-        let sample = TimeSeries::new(layout.clone(), rows.div_ceil(sample_every) + 1);
+        let sample = TimeSeries::new(layout.clone(), (steps + 1).div_ceil(sample_every) + 1);
         Ok(Self {
             layout,
             row: vec![0.0; width],
@@ -195,17 +194,23 @@ impl<W: std::io::Write> Recorder for CsvStream<W> {
 
     fn record(&mut self, r: &StepRecord<'_>) -> Result<(), Error> {
         let last = r.step >= self.last_step;
-        if r.step % self.every != 0 && !last {
+        let write = r.step % self.every == 0 || last;
+        // the subsample strides over the steps, not over the written rows: the plots show the
+        // run, whatever `--record-every` thins out of the file
+        let keep = r.step % self.sample_every == 0 || last;
+        if !write && !keep {
             return Ok(());
         }
         fill_checked(&self.layout, r, &mut self.row)?;
-        self.line.clear();
-        csv_line(&self.row, &mut self.line);
-        self.out.write_all(self.line.as_bytes()).map_err(|e| Error::io(&self.dest, e))?;
-        if self.rows % self.sample_every == 0 || last {
+        if write {
+            self.line.clear();
+            csv_line(&self.row, &mut self.line);
+            self.out.write_all(self.line.as_bytes()).map_err(|e| Error::io(&self.dest, e))?;
+            self.rows += 1;
+        }
+        if keep {
             self.sample.push(&self.row)?;
         }
-        self.rows += 1;
         Ok(())
     }
 }
@@ -298,6 +303,13 @@ mod tests {
         let (sample, bytes) = st.finish().unwrap();
         assert_eq!(String::from_utf8(bytes).unwrap(), ts.to_csv());
         assert_eq!(sample.len(), 11);
+        // thinning the file does not thin the plots' subsample
+        let mut st = CsvStream::new(ColumnLayout::default(), Vec::new(), Path::new("x.csv"), 10, 5).unwrap();
+        for k in 0..=10 {
+            st.record(&record_at(k, &x, &tau)).unwrap();
+        }
+        assert_eq!(st.rows(), 3);
+        assert_eq!(st.finish().unwrap().0.len(), 11);
         // every 3rd of 10 steps: t = 0, 1.5, 3, 4.5 and the last, 5
         let mut st = CsvStream::new(ColumnLayout::default(), Vec::new(), Path::new("x.csv"), 10, 3).unwrap();
         for k in 0..=10 {

@@ -41,8 +41,13 @@ fn name_override(mut e: ConfigError, scenario: &Path, overrides: &Overrides) -> 
     if overrides.touches(target) {
         e.line = None;
     }
-    if let Some(o) = overrides.naming(target, &e.key) {
-        e.reason = format!("{} (set by --set {})", e.reason, o.key);
+    let named = overrides.naming(target, &e.key);
+    if !named.is_empty() {
+        let keys: Vec<String> = named.iter().map(|o| format!("--set {}", o.key)).collect();
+        e.reason = format!("{} (set by {})", e.reason, keys.join(", "));
+    } else if overrides.touches(target) {
+        let keys: Vec<String> = overrides.texts().iter().map(|t| format!("--set {t}")).collect();
+        e.reason = format!("{} (in the file as changed by {})", e.reason, keys.join(", "));
     }
     e
 }
@@ -62,7 +67,7 @@ fn build_unnamed(path: &Path, text: &str, origin: Origin, overrides: &Overrides)
     let initial = initial_state(&c, &raw)?;
     let current_ned: Vector3 = vec_checked(&c, "environment.current_ned", raw.environment.current_ned)?;
     let mut params = ParamLog::default();
-    let (body, fleet, thruster_keys) =
+    let (body, fleet, thruster_keys, parameter_text) =
         body_and_fleet(&c, path, &raw.body, raw.propulsion.as_ref(), origin, overrides, &mut params)?;
     if raw.environment.free_surface
         && let Body::Composed { body, file } = &body
@@ -101,6 +106,7 @@ fn build_unnamed(path: &Path, text: &str, origin: Origin, overrides: &Overrides)
         description: raw.description,
         source: path.to_path_buf(),
         text: text.to_string(),
+        parameter_text,
         overrides: overrides.texts(),
         warnings: c.take_warnings(),
         duration,
@@ -140,6 +146,19 @@ fn step_resolves_motor_lag(c: &Checker, dt: f64, fleet: &Fleet) -> Result<(), Co
                 t.model.motor_time_constant / 4.0
             ),
         ));
+    }
+    if let Some(t) = fastest
+        && dt > t.model.motor_time_constant / 4.0
+    {
+        c.warn(
+            "simulation.dt",
+            format!(
+                "{dt} s resolves the motor time constant {} s of thruster {} in fewer than 4 steps: the lag is simulated coarsely (at most {} s resolves it)",
+                t.model.motor_time_constant,
+                t.name,
+                t.model.motor_time_constant / 4.0
+            ),
+        );
     }
     Ok(())
 }
@@ -265,7 +284,7 @@ fn body_and_fleet(
     origin: Origin,
     overrides: &Overrides,
     params: &mut ParamLog,
-) -> Result<(Body, Option<Fleet>, Vec<String>), ConfigError> {
+) -> Result<(Body, Option<Fleet>, Vec<String>, Option<String>), ConfigError> {
     let cfg = match cfg {
         BodyConfig::Explicit(_) if overrides.touches(Target::Params) => {
             return Err(ConfigError::new(
@@ -274,16 +293,20 @@ fn body_and_fleet(
                 format!("{} has an explicit body and no parameter file for `params.` overrides", path.display()),
             ));
         }
-        BodyConfig::Explicit(e) => return Ok((Body::Explicit(Box::new(e.build(c, params)?)), None, Vec::new())),
+        BodyConfig::Explicit(e) => {
+            return Ok((Body::Explicit(Box::new(e.build(c, params)?)), None, Vec::new(), None));
+        }
         BodyConfig::Composed(cfg) => cfg,
     };
     // relative to the scenario's folder; a leading `..` is kept (lexical normalisation only for
     // the built-in set, whose names are normalised)
     let file = path.parent().unwrap_or(Path::new("")).join(&cfg.file);
-    let mut ptext = read(origin, &file, Some((path, "body.file")))?;
-    if overrides.touches(Target::Params) {
-        ptext = overrides.apply(Target::Params, &file, &ptext)?;
-    }
+    let as_read = read(origin, &file, Some((path, "body.file")))?;
+    let ptext = if overrides.touches(Target::Params) {
+        overrides.apply(Target::Params, &file, &as_read)?
+    } else {
+        as_read.clone()
+    };
     let reader = |p: &Path| read(origin, p, Some((file.as_path(), "models_from")));
     let mut assembly = crate::scenario::assembly::parse_assembly_with(&file, &ptext, &reader)?;
     params.records.extend(assembly.log.records.iter().cloned());
@@ -317,7 +340,7 @@ fn body_and_fleet(
             e
         }
     })?;
-    Ok((Body::Composed { body: Box::new(composed), file }, fleet, assembly.thruster_keys()))
+    Ok((Body::Composed { body: Box::new(composed), file }, fleet, assembly.thruster_keys(), Some(as_read)))
 }
 
 fn allocation(

@@ -83,12 +83,13 @@ impl Checker {
             ));
         }
         let quarter = value / std::f64::consts::FRAC_PI_4;
-        if value.abs() > 0.5 && quarter.abs() <= 8.5 && (quarter - quarter.round()).abs() < 2e-4 {
+        if value.abs() > 0.5 && quarter.abs() <= 8.5 && (quarter - quarter.round()).abs() < 3e-3 {
             self.warn(
                 key,
                 format!(
-                    "{value} deg looks like {:.0} x pi/4 in radians: did you mean {:.0} deg? (this key is in degrees)",
-                    quarter.round(),
+                    "{value} deg looks like {} in radians: did you mean {:.0} deg? (this key is in degrees)",
+                    ["pi/4", "pi/2", "3 pi/4", "pi", "5 pi/4", "3 pi/2", "7 pi/4", "2 pi"]
+                        [(quarter.abs().round() as usize).clamp(1, 8) - 1],
                     value.to_degrees()
                 ),
             );

@@ -167,6 +167,9 @@ pub struct Scenario {
     /// The scenario file's text as read (shown in the report; [`Self::overrides`] were applied
     /// on top of it).
     pub text: String,
+    /// The parameter file's text as read (composed bodies; `--set params.` overrides were applied
+    /// on top of it), for its hash in the run's provenance.
+    pub parameter_text: Option<String>,
     /// The command-line overrides applied (`KEY=VALUE`, in order; empty without `--set`).
     pub overrides: Vec<String>,
     /// Values accepted but implausible (a radian key above 2 pi: "did you mean degrees?"), each

@@ -74,15 +74,20 @@ impl Overrides {
         self.list.iter().any(|o| o.target == target)
     }
 
-    /// The override whose key path ends with `key` (to name it in an error), if any.
-    pub fn naming(&self, target: Target, key: &str) -> Option<&Override> {
-        if key.is_empty() {
-            return None;
-        }
-        self.list.iter().rev().filter(|o| o.target == target).find(|o| {
-            let k = o.key.strip_prefix("params.").unwrap_or(&o.key);
-            k == key || k.ends_with(&format!(".{key}")) || key.starts_with(k) || k.starts_with(key)
-        })
+    /// The overrides for `target` that an error about `key` concerns: those that set `key`, a key
+    /// inside it, or a table that holds it (by whole path segments); empty when none does.
+    pub fn naming(&self, target: Target, key: &str) -> Vec<&Override> {
+        let within = |outer: &str, inner: &str| {
+            inner == outer || inner.strip_prefix(outer).is_some_and(|r| r.starts_with('.') || r.starts_with('['))
+        };
+        self.list
+            .iter()
+            .filter(|o| o.target == target)
+            .filter(|o| {
+                let k = o.key.strip_prefix("params.").unwrap_or(&o.key);
+                !key.is_empty() && (within(k, key) || within(key, k) || k.ends_with(&format!(".{key}")))
+            })
+            .collect()
     }
 
     /// Apply the overrides for `target` to `text` (the file `file`), returning the new text. The
@@ -125,28 +130,44 @@ fn parse_path(path: &str) -> Result<Vec<Segment>, String> {
         return Err("the key path is empty".into());
     }
     let mut out = Vec::new();
-    for part in path.split('.') {
-        let (name, mut rest) = match part.find('[') {
-            Some(i) => (&part[..i], &part[i..]),
-            None => (part, ""),
+    let mut rest = path;
+    loop {
+        // one key: bare (letters, digits, `_`, `-`) or quoted ("V1.lat", for names with a dot)
+        let (name, after) = if let Some(q) = rest.strip_prefix('"') {
+            let close = q.find('"').ok_or_else(|| format!("`{rest}`: a quoted key without its closing `\"`"))?;
+            (&q[..close], &q[close + 1..])
+        } else {
+            let end = rest.find(['.', '[']).unwrap_or(rest.len());
+            let name = &rest[..end];
+            if !name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-') {
+                return Err(format!(
+                    "`{name}` is not a key (letters, digits, `_` and `-`, or a quoted \"key\", then optional [index])"
+                ));
+            }
+            (name, &rest[end..])
         };
-        if name.is_empty() || !name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-') {
-            return Err(format!("`{part}` is not a key (letters, digits, `_` and `-`, then optional [index])"));
+        if name.is_empty() {
+            return Err(format!("`{path}`: an empty key"));
         }
         out.push(Segment::Key(name.to_string()));
-        while !rest.is_empty() {
-            let close = rest.find(']').ok_or_else(|| format!("`{part}`: `[` without `]`"))?;
-            let idx = rest[1..close]
+        rest = after;
+        while let Some(r) = rest.strip_prefix('[') {
+            let close = r.find(']').ok_or_else(|| format!("`{path}`: `[` without `]`"))?;
+            let idx = r[..close]
                 .parse::<usize>()
-                .map_err(|_| format!("`{part}`: `{}` is not an index (0, 1, ...)", &rest[1..close]))?;
+                .map_err(|_| format!("`{path}`: `{}` is not an index (0, 1, ...)", &r[..close]))?;
             out.push(Segment::Index(idx));
-            rest = &rest[close + 1..];
-            if !rest.is_empty() && !rest.starts_with('[') {
-                return Err(format!("`{part}`: unexpected `{rest}` after an index"));
-            }
+            rest = &r[close + 1..];
+        }
+        if rest.is_empty() {
+            return Ok(out);
+        }
+        rest =
+            rest.strip_prefix('.').ok_or_else(|| format!("`{path}`: unexpected `{rest}` after a key or an index"))?;
+        if rest.is_empty() {
+            return Err(format!("`{path}`: a path cannot end with `.`"));
         }
     }
-    Ok(out)
 }
 
 fn parse_value(text: &str) -> Result<toml::Value, String> {
@@ -177,6 +198,17 @@ fn set(table: &mut toml::Table, o: &Override) -> Result<(), ConfigError> {
 fn set_value(at: &mut toml::Value, segs: &[Segment], walked: &str, o: &Override) -> Result<(), ConfigError> {
     let err = |reason: String| ConfigError::new(SET_OPTION, o.key.clone(), reason);
     let Some((seg, rest)) = segs.split_first() else {
+        // a parameter record `{ value = ..., unit, status, source }` keeps its unit and source:
+        // only the value changes, and a note says so
+        if let toml::Value::Table(record) = at
+            && record.contains_key("value")
+            && !o.value.is_table()
+        {
+            let was = record.get("value").map(|v| v.to_string()).unwrap_or_default();
+            record.insert("value".into(), o.value.clone());
+            record.insert("note".into(), toml::Value::String(format!("set by --set (the file has {was})")));
+            return Ok(());
+        }
         *at = o.value.clone();
         return Ok(());
     };
@@ -202,12 +234,18 @@ fn set_value(at: &mut toml::Value, segs: &[Segment], walked: &str, o: &Override)
             }
         }
         (Segment::Key(k), other) => {
-            Err(err(format!("`{walked}` is a {}, not a table: it has no key `{k}`", other.type_str())))
+            Err(err(format!("`{walked}` is {}, not a table: it has no key `{k}`", a_type(other))))
         }
         (Segment::Index(j), other) => {
-            Err(err(format!("`{walked}` is a {}, not an array: it has no entry [{j}]", other.type_str())))
+            Err(err(format!("`{walked}` is {}, not an array: it has no entry [{j}]", a_type(other))))
         }
     }
+}
+
+/// `a float`, `an integer`, `an array`, ...
+fn a_type(v: &toml::Value) -> String {
+    let t = v.type_str();
+    if t.starts_with(['a', 'e', 'i', 'o', 'u']) { format!("an {t}") } else { format!("a {t}") }
 }
 
 fn join(a: &str, b: &str) -> String {
@@ -244,10 +282,10 @@ mod tests {
         for (arg, want) in [
             ("simulation.dt.x=1", "is a float, not a table"),
             ("simulation.list[3]=1", "index 3 past the end of `simulation.list` (1 entries)"),
-            ("simulation.list.a=1", "is a array, not a table"),
+            ("simulation.list.a=1", "is an array, not a table"),
             ("simulation.missing[0]=1", "no array to index"),
             ("noequals", "is not KEY=VALUE"),
-            ("a..b=1", "is not a key"),
+            ("a..b=1", "an empty key"),
             ("a[x]=1", "is not an index"),
             ("a=[1,", "is not a TOML value"),
             ("a=", "the value is empty"),
@@ -256,6 +294,34 @@ mod tests {
             assert_eq!(e.file, Path::new(SET_OPTION), "{arg}");
             assert!(e.to_string().contains(want), "{arg}: {e}");
         }
+    }
+
+    #[test]
+    fn quoted_keys_reach_names_with_dots() {
+        let t = apply("[allocation.weights]\n\"V1.lat\" = 1.0\n", &["allocation.weights.\"V1.lat\"=2.5"]).unwrap();
+        assert_eq!(t["allocation"]["weights"]["V1.lat"].as_float(), Some(2.5));
+        assert!(apply("", &["a.\"open=1"]).is_err());
+    }
+
+    #[test]
+    fn a_parameter_record_keeps_its_unit_and_source_and_notes_the_override() {
+        let text = "[m]\nmass = { value = 460.0, unit = \"kg\", source = \"S1\" }\n";
+        let t = apply(text, &["m.mass=470"]).unwrap();
+        assert_eq!(t["m"]["mass"]["value"].as_integer(), Some(470));
+        assert_eq!(t["m"]["mass"]["unit"].as_str(), Some("kg"));
+        assert_eq!(t["m"]["mass"]["source"].as_str(), Some("S1"));
+        assert_eq!(t["m"]["mass"]["note"].as_str(), Some("set by --set (the file has 460.0)"));
+    }
+
+    #[test]
+    fn errors_name_every_override_they_concern() {
+        let o = Overrides::parse(&["control.gains.z.kd=-1", "control.gains.z.kp=5", "simulation.dt=0.1"]).unwrap();
+        let keys = |k: &str| o.naming(Target::Scenario, k).iter().map(|o| o.key.clone()).collect::<Vec<_>>();
+        assert_eq!(keys("control.gains.z"), ["control.gains.z.kd", "control.gains.z.kp"]);
+        assert_eq!(keys("control.gains.z.kp"), ["control.gains.z.kp"]);
+        assert_eq!(keys("kp"), ["control.gains.z.kp"]);
+        assert!(keys("control.gains.zz").is_empty());
+        assert_eq!(keys("simulation.dt"), ["simulation.dt"]);
     }
 
     #[test]
