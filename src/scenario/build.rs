@@ -276,6 +276,10 @@ fn initial_state(c: &Checker, raw: &ScenarioFile) -> Result<Vector12, ConfigErro
     Ok(initial)
 }
 
+/// The body, its fleet (if it has thrusters), the thruster-table keys and the parameter file's
+/// text as read (composed bodies).
+type BodyAndFleet = (Body, Option<Fleet>, Vec<String>, Option<String>);
+
 fn body_and_fleet(
     c: &Checker,
     path: &Path,
@@ -284,7 +288,7 @@ fn body_and_fleet(
     origin: Origin,
     overrides: &Overrides,
     params: &mut ParamLog,
-) -> Result<(Body, Option<Fleet>, Vec<String>, Option<String>), ConfigError> {
+) -> Result<BodyAndFleet, ConfigError> {
     let cfg = match cfg {
         BodyConfig::Explicit(_) if overrides.touches(Target::Params) => {
             return Err(ConfigError::new(
