@@ -259,3 +259,31 @@ fn validate_json_with_overrides_and_warnings() {
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
     assert_eq!(v["runnable"], false);
 }
+
+/// Issue 11 review: implausible values are accepted with a `warning:` line naming file and key
+/// (the scenario still validates unless something else is wrong), and the warnings reach
+/// summary.json.
+#[test]
+fn implausible_values_warn_with_file_and_key() {
+    let d = tmp("warn");
+    let p = scen("paper-trajectory.toml");
+    for (set, key, words) in [
+        ("simulation.dt=0.1", "key `simulation.dt`", "fewer than 4 steps"),
+        ("environment.current_ned=[100.0, 0.0, 0.0]", "key `environment.current_ned`", "faster than any ocean current"),
+        ("params.vehicles[1].rpy_deg=[0.0, 0.0, 3.14]", "key `vehicles[1].rpy_deg[2]`", "did you mean 180 deg"),
+        ("params.vehicles[0].position=[1520.0, 0.0, 0.0]", "key `vehicles[0].position`", "held by no manipulator"),
+        ("trajectory.start[3]=90.0", "key `trajectory.start[3]`", "did you mean degrees"),
+    ] {
+        let (_, _, err) = hauv(&["validate", &p, "--set", set], &d);
+        let w: Vec<&str> = err.lines().filter(|l| l.starts_with("warning: ")).collect();
+        assert!(w.iter().any(|l| l.contains(key) && l.contains(words)), "{set}: {err}");
+    }
+    let (code, _, err) =
+        hauv(&["run", &p, "--set", "simulation.dt=0.1", "--out", "o", "--no-plots", "-q", "--allow-infeasible"], &d);
+    assert_eq!(code, 0, "{err}");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("o/summary.json")).unwrap()).unwrap();
+    assert!(summary["warnings"][0].as_str().unwrap().contains("simulation.dt"), "{}", summary["warnings"]);
+    assert_eq!(summary["provenance"]["overrides"][0], "simulation.dt=0.1");
+    assert_eq!(summary["provenance"]["parameter_sha256"].as_str().unwrap().len(), 64);
+}

@@ -61,8 +61,8 @@ pub struct Validation {
     pub thrusters: Vec<String>,
     /// Rank of `T_a`.
     pub rank: Option<usize>,
-    /// Attainable wrench per DOF `[min, max]` (N, N m), `X Y Z K M N` order.
-    pub attainable: Vec<[f64; 2]>,
+    /// Attainable wrench per DOF (N, N m), `X Y Z K M N` order, as in `hauv allocation --json`.
+    pub attainable: Vec<crate::propulsion::DofRange>,
     /// `pseudo_inverse` or `constrained`.
     pub allocation: Option<String>,
     /// Scheduled thruster failures.
@@ -111,7 +111,7 @@ impl Validation {
             net_weight: m.weight - m.buoyancy,
             thrusters: p.map(|p| p.names()).unwrap_or_default(),
             rank: p.map(|p| p.rank()),
-            attainable: p.map(|p| p.attainable().iter().map(|r| [r.min, r.max]).collect()).unwrap_or_default(),
+            attainable: p.map(|p| p.attainable().to_vec()).unwrap_or_default(),
             allocation: p.map(|_| file_name(&s.allocation.method)),
             failures: s.allocation.failures.len(),
             control,
@@ -144,8 +144,12 @@ impl Validation {
                 self.thrusters.len(),
                 self.thrusters.join(", ")
             ));
-            let ranges: Vec<String> =
-                self.attainable.iter().zip(Dof::ALL).map(|(r, d)| format!("{d} [{:.0}, {:.0}]", r[0], r[1])).collect();
+            let ranges: Vec<String> = self
+                .attainable
+                .iter()
+                .zip(Dof::ALL)
+                .map(|(r, d)| format!("{d} [{:.0}, {:.0}]", r.min, r.max))
+                .collect();
             o.push_str(&format!("  attainable wrench (N, N m): {}\n", ranges.join(", ")));
             o.push_str(&format!("  allocation: {alloc}, {} failure(s) scheduled\n", self.failures));
         }

@@ -369,6 +369,19 @@ pub fn parse_assembly_with(
             }
             _ => (part.pose.position, part.pose.position),
         };
+        // a vehicle far beyond the end of its own arm is a slip (mm for m), not a design
+        let arm_length = m.length.as_ref().map_or(0.0, |l| l.value);
+        let gap = (vehicles[vehicle_index].pose.position - joint).norm();
+        if gap > 3.0 * (arm_length + 1.0) {
+            c.warn(
+                &format!("vehicles[{vehicle_index}].position"),
+                format!(
+                    "vehicle `{}` is {} m from the vehicle-side end of `{name}`, an arm {arm_length} m long: are the positions in m?",
+                    vehicles[vehicle_index].name,
+                    crate::base::message::num(gap, 2)
+                ),
+            );
+        }
         connections.push(Connection {
             name,
             arm_part: parts.len(),
@@ -378,6 +391,19 @@ pub fn parse_assembly_with(
             rating: Rating { force, moment },
         });
         parts.push(part);
+    }
+    if !connections.is_empty() {
+        for (i, v) in vehicles.iter().enumerate() {
+            if !connections.iter().any(|k| k.vehicle == i) {
+                c.warn(
+                    &format!("vehicles[{i}].position"),
+                    format!(
+                        "vehicle `{}` is held by no manipulator (each arm takes the vehicle nearest to it unless `vehicle` names one): is its position right?",
+                        v.name
+                    ),
+                );
+            }
+        }
     }
     let pname = raw.payload.name.clone().unwrap_or_else(|| "payload".to_string());
     crate::fleet::check_name(&pname).map_err(|r| c.error("payload.name", r))?;

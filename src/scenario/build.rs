@@ -66,6 +66,16 @@ fn build_unnamed(path: &Path, text: &str, origin: Origin, overrides: &Overrides)
     let mission = mission(&c, &raw, dt)?;
     let initial = initial_state(&c, &raw)?;
     let current_ned: Vector3 = vec_checked(&c, "environment.current_ned", raw.environment.current_ned)?;
+    // the strongest ocean currents (Gulf Stream core, tidal races) reach about 2.5 to 5 m/s
+    if current_ned.norm() > MAX_PLAUSIBLE_CURRENT {
+        c.warn(
+            "environment.current_ned",
+            format!(
+                "a current of {:.3} m/s is faster than any ocean current (about {MAX_PLAUSIBLE_CURRENT} m/s at most): cm/s written as m/s?",
+                current_ned.norm()
+            ),
+        );
+    }
     let mut params = ParamLog::default();
     let (body, fleet, thruster_keys, parameter_text) =
         body_and_fleet(&c, path, &raw.body, raw.propulsion.as_ref(), origin, overrides, &mut params)?;
@@ -123,6 +133,12 @@ fn build_unnamed(path: &Path, text: &str, origin: Origin, overrides: &Overrides)
         thruster_keys,
     })
 }
+
+/// Fastest current accepted without a warning, m/s.
+const MAX_PLAUSIBLE_CURRENT: f64 = 5.0;
+
+/// Deepest start accepted without a warning, m (the Challenger Deep is about 10 935 m).
+const MAX_PLAUSIBLE_DEPTH: f64 = 11_000.0;
 
 /// The step must resolve the fastest time constant the model knows: a motor lag of `tau_m` is
 /// refused for `dt >= tau_m` (the thrust would jump to its command within one step and the
@@ -246,6 +262,12 @@ fn initial_state(c: &Checker, raw: &ScenarioFile) -> Result<Vector12, ConfigErro
         (None, None) => [0.0; 6],
     };
     let eta = vec_checked(c, "initial.eta", eta0)?;
+    if eta[2] > MAX_PLAUSIBLE_DEPTH {
+        c.warn(
+            "initial.eta[2]",
+            format!("a depth of {} m is below the deepest ocean (about {MAX_PLAUSIBLE_DEPTH} m)", eta[2]),
+        );
+    }
     // a pose taken from trajectory.start was checked there
     if raw.initial.eta.is_some() {
         for k in 3..6 {
