@@ -18,7 +18,8 @@
 //! or `0x` hex, default [`DEFAULT_SEED`]), `HAUV_FUZZ_ONLY` (comma-separated indices: run just
 //! those and print what they did), `HAUV_FUZZ_LOG` (a file to get one line per mutant: index,
 //! command, exit, verdict, mutation, first stderr line). Failing mutants are saved, with a `repro.txt`, under
-//! `target/tmp/fuzz-failures/seed-<seed>/<index>/`.
+//! `fuzz-failures/seed-<seed>/<index>/` in cargo's test scratch folder (`CARGO_TARGET_TMPDIR`,
+//! inside `target/`).
 //!
 //! The children run under a 4 GiB address-space limit (`ulimit -v`): the machine is shared, and
 //! an input that makes the program allocate without bound then fails as an abort here instead of

@@ -16,23 +16,20 @@ use toml::Value;
 
 /// splitmix64 (Steele, Lea & Flood 2014, "Fast splittable pseudorandom number generators"): a
 /// 64-bit counter passed through a fixed mixing function.
-pub struct SplitMix(u64);
+pub struct SplitMix(hauv::model::perturbation::SplitMix64);
 
 impl SplitMix {
     /// The generator of mutant `index` under `seed`.
     pub fn for_mutant(seed: u64, index: u64) -> Self {
-        let mut g = SplitMix(seed ^ index.wrapping_mul(0xD1B5_4A32_D192_ED03));
+        let mut g =
+            SplitMix(hauv::model::perturbation::SplitMix64::new(seed ^ index.wrapping_mul(0xD1B5_4A32_D192_ED03)));
         g.next_u64();
         g
     }
 
     /// The next 64 random bits.
     pub fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
+        self.0.next_u64()
     }
 
     /// Uniform in `0..n` (`n > 0`).
