@@ -1,4 +1,5 @@
-//! Records the git commit being built as `HAUV_GIT_COMMIT` (read by `app::provenance`). Without
+//! Records the git commit being built as `HAUV_GIT_COMMIT`, and whether tracked files had
+//! uncommitted changes as `HAUV_GIT_DIRTY` (read by `app::provenance`). Without
 //! git or outside a checkout nothing is set and the build goes on.
 
 use std::process::Command;
@@ -24,5 +25,19 @@ fn main() {
     }
     if let Some(c) = git(&["rev-parse", "HEAD"]).filter(|c| c.len() == 40 && c.chars().all(|c| c.is_ascii_hexdigit())) {
         println!("cargo:rustc-env=HAUV_GIT_COMMIT={c}");
+        // uncommitted changes to tracked files: re-checked whenever a source, manifest or shipped
+        // input changes (cargo watches these folders recursively)
+        for p in ["src", "Cargo.toml", "Cargo.lock", "scenarios", "params", "assets"] {
+            println!("cargo:rerun-if-changed={p}");
+        }
+        let dirty = Command::new("git")
+            .args(["status", "--porcelain", "--untracked-files=no"])
+            .output()
+            .ok()
+            .filter(|o| o.status.success())
+            .map(|o| !o.stdout.is_empty());
+        if let Some(d) = dirty {
+            println!("cargo:rustc-env=HAUV_GIT_DIRTY={d}");
+        }
     }
 }

@@ -14,8 +14,11 @@ use serde::Serialize;
 use crate::scenario::Scenario;
 
 /// The git commit the program was built from (`HEAD` at build time, set by `build.rs`), or
-/// `None` when it was built outside a git checkout. Uncommitted changes are not recorded.
+/// `None` when it was built outside a git checkout.
 pub const GIT_COMMIT: Option<&str> = option_env!("HAUV_GIT_COMMIT");
+
+/// `Some(true)` when tracked files differed from [`GIT_COMMIT`] at build time (set by `build.rs`).
+pub const GIT_DIRTY: Option<&str> = option_env!("HAUV_GIT_DIRTY");
 
 /// The provenance of one run.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize)]
@@ -24,6 +27,9 @@ pub struct Provenance {
     pub hauv_version: String,
     /// The git commit hauv was built from (40 hex digits), `null` when unknown.
     pub git_commit: Option<String>,
+    /// Whether the build had uncommitted changes to tracked files (`null` when unknown): a
+    /// `true` here means the commit alone does not reproduce the program.
+    pub git_dirty: Option<bool>,
     /// Where the scenario came from, as the user gave it (a path or `<built-in>`).
     pub scenario_source: String,
     /// SHA-256 of the scenario file's exact text (UTF-8 bytes), 64 lowercase hex digits.
@@ -66,6 +72,7 @@ impl Provenance {
         Self {
             hauv_version: env!("CARGO_PKG_VERSION").to_string(),
             git_commit: GIT_COMMIT.map(str::to_string),
+            git_dirty: GIT_DIRTY.map(|d| d == "true"),
             scenario_source: source.to_string(),
             scenario_sha256: sha256_hex(text.as_bytes()),
             run_at_utc: utc_iso8601(secs),
@@ -232,6 +239,7 @@ mod tests {
         assert_eq!(p.scenario_source, "scenarios/x.toml");
         if let Some(c) = &p.git_commit {
             assert!(c.len() == 40 && c.chars().all(|c| c.is_ascii_hexdigit()), "{c}");
+            assert!(p.git_dirty.is_some(), "a known commit comes with its dirty flag");
         }
     }
 }

@@ -110,6 +110,9 @@ pub fn render_report(input: &ReportInput) -> String {
     // Scenario and provenance.
     let p = &input.summary.provenance;
     let commit = match &p.git_commit {
+        Some(c) if p.git_dirty == Some(true) => {
+            format!("<code>{}</code> <strong>with uncommitted changes</strong>", e(c))
+        }
         Some(c) => format!("<code>{}</code>", e(c)),
         None => "unknown (built outside a git checkout)".into(),
     };
