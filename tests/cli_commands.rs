@@ -273,6 +273,7 @@ fn implausible_values_warn_with_file_and_key() {
         ("params.vehicles[1].rpy_deg=[0.0, 0.0, 3.14]", "key `vehicles[1].rpy_deg[2]`", "did you mean 180 deg"),
         ("params.vehicles[0].position=[1520.0, 0.0, 0.0]", "key `vehicles[0].position`", "held by no manipulator"),
         ("trajectory.start[3]=90.0", "key `trajectory.start[3]`", "did you mean degrees"),
+        ("params.payload.radius=300.0", "key `payload`", "600.0 m across"),
     ] {
         let (_, _, err) = hauv(&["validate", &p, "--set", set], &d);
         let w: Vec<&str> = err.lines().filter(|l| l.starts_with("warning: ")).collect();

@@ -99,7 +99,7 @@ impl MissionFeasibility {
                     (d.min_required, d.time_of_min)
                 };
                 let share = match d.utilisation {
-                    Some(u) => format!("{:.0}% of capacity", u * 100.0),
+                    Some(u) => capacity_share(u),
                     None => "no capacity in that direction".to_string(),
                 };
                 format!(
@@ -116,6 +116,12 @@ impl MissionFeasibility {
             }))
             .collect()
     }
+}
+
+/// A utilisation `u` (demand over capacity) in words: `66% of capacity`, or for a demand more
+/// than 100 times the capacity `4.5e3 times the capacity` (a percentage of 450919% reads as noise).
+pub fn capacity_share(u: f64) -> String {
+    if u > 100.0 { format!("{u:.1e} times the capacity") } else { format!("{:.0}% of capacity", u * 100.0) }
 }
 
 /// Check `mission` for `model` against `attainable` and, when given, the whole demand against an
@@ -211,4 +217,16 @@ pub fn mission_feasibility(
         .collect();
     let joint_shortfall = worst.map(|w| w.1);
     MissionFeasibility { dofs, feasible: feasible && joint_shortfall.is_none(), joint_shortfall, after_failures: None }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn capacity_share_reads_as_a_share_or_a_factor() {
+        assert_eq!(capacity_share(0.664), "66% of capacity");
+        assert_eq!(capacity_share(1.39), "139% of capacity");
+        assert_eq!(capacity_share(4509.19), "4.5e3 times the capacity");
+    }
 }

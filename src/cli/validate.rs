@@ -158,7 +158,7 @@ impl Validation {
             for d in &f.dofs {
                 if d.utilisation.is_none_or(|u| u > 0.0) {
                     let share = match d.utilisation {
-                        Some(u) => format!("{:.0}% of capacity", u * 100.0),
+                        Some(u) => crate::analysis::feasibility::capacity_share(u),
                         None => "no capacity in that direction".to_string(),
                     };
                     o.push_str(&format!(

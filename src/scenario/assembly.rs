@@ -559,6 +559,9 @@ fn req(c: &Checker, log: &mut ParamLog, key: &str, p: &Option<Param<f64>>, what:
     }
 }
 
+/// Largest part (across) accepted without a warning, m.
+const MAX_PLAUSIBLE_PART_M: f64 = 200.0;
+
 fn shape_part(
     c: &Checker,
     key: &str,
@@ -607,6 +610,22 @@ fn shape_part(
             shapes::cuboid(name, kind, dims, mass, env, drag)
         }
     };
+    let across = match s.shape {
+        ShapeKind::Sphere => s.radius.as_ref().map_or(0.0, |r| 2.0 * r.value),
+        ShapeKind::Cylinder => {
+            s.radius.as_ref().map_or(0.0, |r| 2.0 * r.value).max(s.length.as_ref().map_or(0.0, |l| l.value))
+        }
+        ShapeKind::Box => s.dims.as_ref().map_or(0.0, |d| d.value.iter().copied().fold(0.0, f64::max)),
+    };
+    if across > MAX_PLAUSIBLE_PART_M {
+        c.warn(
+            key,
+            format!(
+                "`{name}` is {} m across, larger than any part this tool is meant for ({MAX_PLAUSIBLE_PART_M} m, a large submarine): are its dimensions in m?",
+                crate::base::message::num(across, 1)
+            ),
+        );
+    }
     let position = log.take(&k("position"), &s.position);
     let rpy = log.take(&k("rpy_deg"), &s.rpy_deg);
     c.all_finite(&k("position"), &position)?;
