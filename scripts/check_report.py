@@ -30,6 +30,7 @@ import signal
 import socket
 import subprocess
 import sys
+import tempfile
 import time
 import urllib.error
 import urllib.request
@@ -109,12 +110,16 @@ class Driver:
         with socket.socket() as s:
             s.bind(("127.0.0.1", 0))
             self.port = s.getsockname()[1]
+        # the browser's profile and scratch files go into a folder of our own, removed on close
+        self.scratch = tempfile.mkdtemp(prefix="hauv-check-report-")
+        env = dict(os.environ, TMPDIR=self.scratch)
         # own process group: the browser it starts can be stopped with it
         self.proc = subprocess.Popen(
             [chromedriver, f"--port={self.port}"],
             stdout=subprocess.DEVNULL,
             stderr=subprocess.DEVNULL,
             start_new_session=True,
+            env=env,
         )
         self.base = f"http://127.0.0.1:{self.port}"
         self.session = None
@@ -134,7 +139,13 @@ class Driver:
                     "browserName": "chrome",
                     "goog:chromeOptions": {
                         "binary": chromium,
-                        "args": ["--headless=new", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage"],
+                        "args": [
+                            "--headless=new",
+                            "--no-sandbox",
+                            "--disable-gpu",
+                            "--disable-dev-shm-usage",
+                            f"--user-data-dir={os.path.join(self.scratch, 'profile')}",
+                        ],
                     },
                 }
             }
@@ -186,6 +197,7 @@ class Driver:
                     except ProcessLookupError:
                         pass
                     self.proc.wait()
+            shutil.rmtree(self.scratch, ignore_errors=True)
 
 
 def find_tools(install):
