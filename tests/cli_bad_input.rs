@@ -17,6 +17,11 @@ struct Case {
     needles: Vec<&'static str>,
 }
 
+/// A command line as owned strings.
+fn args(a: &[&str]) -> Vec<String> {
+    a.iter().map(|s| s.to_string()).collect()
+}
+
 fn case(name: &'static str) -> Case {
     Case { name, scenario: None, params: None, json: None, args: vec![], needles: vec![] }
 }
@@ -93,30 +98,15 @@ fn walk(d: &Path) -> Vec<PathBuf> {
 }
 
 fn run(scenario: String, needles: Vec<&'static str>, name: &'static str) -> Case {
-    Case {
-        scenario: Some(scenario),
-        args: vec!["run".into(), "scenarios/s.toml".into(), "--out".into(), "out".into()],
-        needles,
-        ..case(name)
-    }
+    Case { scenario: Some(scenario), args: args(&["run", "scenarios/s.toml", "--out", "out"]), needles, ..case(name) }
 }
 
 fn run_params(params: String, needles: Vec<&'static str>, name: &'static str) -> Case {
-    Case {
-        params: Some(params),
-        args: vec!["run".into(), "scenarios/s.toml".into(), "--out".into(), "out".into()],
-        needles,
-        ..case(name)
-    }
+    Case { params: Some(params), args: args(&["run", "scenarios/s.toml", "--out", "out"]), needles, ..case(name) }
 }
 
 fn traj(json: &'static str, needles: Vec<&'static str>, name: &'static str) -> Case {
-    Case {
-        json: Some(json),
-        args: vec!["trajectory".into(), "w.json".into(), "--out".into(), "w.csv".into()],
-        needles,
-        ..case(name)
-    }
+    Case { json: Some(json), args: args(&["trajectory", "w.json", "--out", "w.csv"]), needles, ..case(name) }
 }
 
 /// `:N:` for the 1-based line of the first `needle` in `text` (as messages print it).
@@ -248,28 +238,28 @@ fn catalogue() -> Vec<Case> {
             "inertia violates triangle inequality",
         ),
         Case {
-            args: vec!["run".into(), "missing.toml".into()],
+            args: args(&["run", "missing.toml"]),
             needles: vec!["missing.toml", "cannot read"],
             ..case("missing scenario file")
         },
         Case {
-            args: vec!["run".into(), "scenarios/s.toml".into(), "--out".into(), "a-file/sub".into()],
+            args: args(&["run", "scenarios/s.toml", "--out", "a-file/sub"]),
             needles: vec!["a-file"],
             ..case("unwritable output directory")
         },
         Case {
-            args: vec!["run".into(), "scenarios/s.toml".into(), "--out".into(), "scenarios".into()],
+            args: args(&["run", "scenarios/s.toml", "--out", "scenarios"]),
             needles: vec!["scenarios", "not empty", "--force"],
             ..case("existing output without --force")
         },
         Case {
-            args: vec!["robustness".into(), "scenarios/s.toml".into(), "--hydro".into(), "1.5".into()],
+            args: args(&["robustness", "scenarios/s.toml", "--hydro", "1.5"]),
             needles: vec!["--hydro", "1.5"],
             ..case("robustness range")
         },
         Case {
             scenario: Some(replace(s, "mode = \"closed_loop\"", "mode = \"open_loop\"")),
-            args: vec!["validate".into(), "scenarios/s.toml".into()],
+            args: args(&["validate", "scenarios/s.toml"]),
             needles: vec!["s.toml", "unknown field"],
             ..case("closed-loop keys in open-loop mode")
         },
@@ -347,7 +337,7 @@ fn catalogue() -> Vec<Case> {
                 "tau = [100.0,",
                 "tau = [1e12,",
             )),
-            args: vec!["run".into(), "scenarios/s.toml".into(), "--out".into(), "out".into()],
+            args: args(&["run", "scenarios/s.toml", "--out", "out"]),
             needles: vec!["scenario `open-loop-explicit`: simulation stopped", "x 1.793e15 m"],
             ..case("run-time divergence names the scenario, numbers short")
         },
@@ -366,11 +356,7 @@ fn catalogue() -> Vec<Case> {
             vec!["w.json", "key `values`", "axis `z`", "the snap at t = 0 s is inf", "too large to represent"],
             "JSON values too large: a sampled derivative overflows",
         ),
-        Case {
-            args: vec!["trajectory".into(), "nope.json".into()],
-            needles: vec!["nope.json"],
-            ..case("missing waypoint file")
-        },
+        Case { args: args(&["trajectory", "nope.json"]), needles: vec!["nope.json"], ..case("missing waypoint file") },
         run(
             replace(s, "derivative = \"trajectory\"", "derivative = \"trajectory\"\ncurrent_estimate = \"maybe\""),
             vec!["s.toml", "key `control.current_estimate`", "expected \"none\", \"true\" or a vector"],
@@ -402,7 +388,7 @@ fn catalogue() -> Vec<Case> {
             "scenario name too long",
         ),
         Case {
-            args: vec!["robustness".into(), "scenarios/s.toml".into(), "--random".into(), "1000000000".into()],
+            args: args(&["robustness", "scenarios/s.toml", "--random", "1000000000"]),
             needles: vec!["--random 1000000000", "at most 100000"],
             ..case("robustness with a billion draws")
         },
@@ -455,16 +441,16 @@ fn catalogue() -> Vec<Case> {
             "waypoint at -1e308",
         ),
         Case {
-            args: vec![
-                "run".into(),
-                "scenarios/s.toml".into(),
-                "--set".into(),
-                "control.reference=\"setpoint\"".into(),
-                "--set".into(),
-                "control.setpoint=[0.0, 1e308, 3.0, 0.0]".into(),
-                "--out".into(),
-                "out".into(),
-            ],
+            args: args(&[
+                "run",
+                "scenarios/s.toml",
+                "--set",
+                "control.reference=\"setpoint\"",
+                "--set",
+                "control.setpoint=[0.0, 1e308, 3.0, 0.0]",
+                "--out",
+                "out",
+            ]),
             needles: vec!["s.toml", "key `control.setpoint[1]`", "1e5 m from the origin", "--set control.setpoint"],
             ..case("set-point at 1e308")
         },
@@ -513,34 +499,22 @@ fn catalogue() -> Vec<Case> {
             "vehicle mass in pounds",
         ),
         Case {
-            args: vec!["run".into(), "scenarios/s.toml".into(), "--set".into(), "control.gains.x.kpp=1".into()],
+            args: args(&["run", "scenarios/s.toml", "--set", "control.gains.x.kpp=1"]),
             needles: vec!["s.toml", "unknown field `kpp`", "--set control.gains.x.kpp"],
             ..case("override of an unknown key")
         },
         Case {
-            args: vec!["validate".into(), "scenarios/s.toml".into(), "--set".into(), "simulation.dt.x=1".into()],
+            args: args(&["validate", "scenarios/s.toml", "--set", "simulation.dt.x=1"]),
             needles: vec!["--set", "key `simulation.dt.x`", "not a table"],
             ..case("override through a number")
         },
         Case {
-            args: vec![
-                "body".into(),
-                "scenarios/s.toml".into(),
-                "--set".into(),
-                "params.vehicle_models.minerva.mass=-1".into(),
-            ],
+            args: args(&["body", "scenarios/s.toml", "--set", "params.vehicle_models.minerva.mass=-1"]),
             needles: vec!["minerva.toml", "mass", "--set params.vehicle_models.minerva.mass"],
             ..case("parameter override refused by the parameter check")
         },
         Case {
-            args: vec![
-                "run".into(),
-                "scenarios/s.toml".into(),
-                "--max-output".into(),
-                "100k".into(),
-                "--out".into(),
-                "out".into(),
-            ],
+            args: args(&["run", "scenarios/s.toml", "--max-output", "100k", "--out", "out"]),
             needles: vec!["timeseries.csv would be about", "--record-every", "--max-output 100 kB"],
             ..case("output larger than --max-output")
         },
