@@ -124,7 +124,7 @@ fn thruster_failure_mid_mission_is_survived_and_its_cost_reported() {
     assert!(matches!(ev[0].kind, EventKind::ThrusterFailed { .. }));
     assert!(matches!(ev[1].kind, EventKind::AllocationReconfigured { .. }));
     for e in ev {
-        assert_eq!(e.thruster_name, "V1.vert_a");
+        assert_eq!(e.subject, "V1.vert_a");
         assert!(e.describe().contains("V1.vert_a"));
         assert!((e.time - 22.0).abs() < 1e-9);
     }

@@ -267,6 +267,7 @@ fn run_closed_loop(
     let failure_impact =
         if s.allocation.failures.is_empty() { None } else { Some(failure_impact(s, cfg, fleet, p, band, &metrics)?) };
     let names = prop.names();
+    let vehicle_names: Vec<String> = fleet.vehicles.iter().map(|v| v.name.clone()).collect();
     let mut summary = header(s, RunMode::ClosedLoop, &tail, &x);
     summary.closed_loop = Some(ClosedLoopSummary {
         reference: cfg.reference,
@@ -278,7 +279,7 @@ fn run_closed_loop(
         all_requirements_met: requirements.all_met(),
         requirements,
         metrics: m,
-        events: tail.events.iter().map(|e| NamedEvent::new(e, &names)).collect(),
+        events: tail.events.iter().map(|e| NamedEvent::new(e, &names, &vehicle_names)).collect(),
         failure_impact,
         perturbation: opts.perturbation,
     });

@@ -84,31 +84,39 @@ pub struct NamedEvent {
     /// What happened, by index.
     #[serde(flatten)]
     pub kind: EventKind,
-    /// The thruster's display name.
-    pub thruster_name: String,
+    /// The display name of what it happened to: the thruster (thruster events) or the vehicle
+    /// (link events).
+    pub subject: String,
 }
 
 impl NamedEvent {
-    /// Name the thruster of `e` from the column names `names`.
-    pub fn new(e: &RunEvent, names: &[String]) -> Self {
-        let i = match e.kind {
-            EventKind::ThrusterFailed { thruster } | EventKind::AllocationReconfigured { thruster } => thruster,
+    /// Name the subject of `e` from the thruster column names and the vehicle names.
+    pub fn new(e: &RunEvent, thrusters: &[String], vehicles: &[String]) -> Self {
+        let (names, i, what) = match e.kind {
+            EventKind::ThrusterFailed { thruster } | EventKind::AllocationReconfigured { thruster } => {
+                (thrusters, thruster, "thruster column")
+            }
+            EventKind::CommandLinkLost { vehicle } | EventKind::CommandLinkRestored { vehicle } => {
+                (vehicles, vehicle, "vehicle")
+            }
         };
-        // an event names a column of the same T_a whose names are given: the index is in range
-        let thruster_name = match names.get(i) {
+        // an event names an index of the same fleet whose names are given: it is in range
+        let subject = match names.get(i) {
             Some(n) => n.clone(),
-            None => format!("thruster column {i}"),
+            None => format!("{what} {i}"),
         };
-        Self { time: e.time, kind: e.kind, thruster_name }
+        Self { time: e.time, kind: e.kind, subject }
     }
 
     /// The event in words.
     pub fn describe(&self) -> String {
         match self.kind {
-            EventKind::ThrusterFailed { .. } => format!("thruster {} failed", self.thruster_name),
-            EventKind::AllocationReconfigured { .. } => {
-                format!("allocation reconfigured without {}", self.thruster_name)
+            EventKind::ThrusterFailed { .. } => format!("thruster {} failed", self.subject),
+            EventKind::AllocationReconfigured { .. } => format!("allocation reconfigured without {}", self.subject),
+            EventKind::CommandLinkLost { .. } => {
+                format!("command link to {} timed out: its thrusters stopped (safe state)", self.subject)
             }
+            EventKind::CommandLinkRestored { .. } => format!("command link to {} restored", self.subject),
         }
     }
 }

@@ -38,6 +38,7 @@
 
 pub mod link;
 pub mod ring;
+pub mod settings;
 pub mod spec;
 pub mod stats;
 
@@ -45,5 +46,6 @@ pub mod stats;
 mod tests;
 
 pub use link::{Delivery, Link, MAX_CAPACITY, SendOutcome, TIME_TOLERANCE, TimeError};
+pub use settings::{CommunicationSettings, LinkPreset};
 pub use spec::{LinkSpec, SOUND_SPEED};
 pub use stats::LinkStats;

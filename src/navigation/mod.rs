@@ -21,6 +21,7 @@ pub mod common;
 pub mod ekf;
 pub mod measurement;
 pub mod sensors;
+pub mod settings;
 pub mod suite;
 
 pub use common::{Mounting, SensorKind, VehicleTruth, stream_seed};
@@ -29,4 +30,5 @@ pub use sensors::{
     AhrsSensor, AhrsSpec, DepthSensor, DepthSpec, DvlLoss, DvlSensor, DvlSpec, GnssSensor, GnssSpec, UsblSensor,
     UsblSpec,
 };
+pub use settings::{EkfTuning, NavigationMode, NavigationSettings};
 pub use suite::{Sensor, SensorSpec, SensorSuite, default_specs};

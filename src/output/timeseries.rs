@@ -252,6 +252,8 @@ mod tests {
             detail: None,
             clearance: None,
             water: crate::record::WaterAtO::default(),
+            navigation: None,
+            measurements: &[],
         };
         ts.record(&r).unwrap();
         let csv = ts.to_csv();
@@ -294,6 +296,8 @@ mod tests {
             detail: None,
             clearance: None,
             water: crate::record::WaterAtO::default(),
+            navigation: None,
+            measurements: &[],
         }
     }
 

@@ -9,6 +9,7 @@
 
 use crate::base::error::Error;
 use crate::base::math::{Vector3, Vector6, Vector12};
+use crate::navigation::Measurement;
 
 /// Names of the [`VehicleRecord`] components in order (`eta`, `nu`, `acceleration`,
 /// `thrust_wrench`): the per-vehicle column suffixes of the time series.
@@ -87,6 +88,25 @@ pub struct StepRecord<'a> {
     /// The water at `O`: the current (NED, m/s, without the waves' particle velocity) and the
     /// surface elevation above `O` (m, positive up; 0 under a calm surface).
     pub water: WaterAtO,
+    /// The filter's view at `t` (runs with `[navigation] mode = "ekf"`): the estimate the
+    /// controller used at this step and its covariance.
+    pub navigation: Option<&'a NavigationRecord>,
+    /// The measurements the sensors took at this step (at their own `t_valid`, before any
+    /// latency or link), in vehicle and sensor order; empty in truth mode.
+    pub measurements: &'a [Measurement],
+}
+
+/// The filter's estimate at one step (EKF runs).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct NavigationRecord {
+    /// Estimate `x_hat = [eta_hat; nu_hat]` of the combined body at `t` (after the measurements
+    /// available by `t`, before the prediction to the next step), m, rad, m/s, rad/s.
+    pub estimate: Vector12,
+    /// Diagonal of its covariance `P`, same components squared.
+    pub variance: Vector12,
+    /// Normalised estimation error squared `(x - x_hat)^T P^-1 (x - x_hat)` against the true
+    /// state (angles wrapped); chi-square with 12 degrees of freedom for a consistent filter.
+    pub nees: f64,
 }
 
 /// The water at the body's origin `O` at one step.
@@ -111,6 +131,17 @@ pub enum EventKind {
     AllocationReconfigured {
         /// Column in `T_a`.
         thruster: usize,
+    },
+    /// No command from the master reached this vehicle for the link's `timeout`: its
+    /// thrusters went to the safe state (zero thrust) until the next command arrives.
+    CommandLinkLost {
+        /// Vehicle index (fleet order).
+        vehicle: usize,
+    },
+    /// A command reached the vehicle again after a [`EventKind::CommandLinkLost`].
+    CommandLinkRestored {
+        /// Vehicle index (fleet order).
+        vehicle: usize,
     },
 }
 

@@ -104,6 +104,7 @@ fn build_unnamed(path: &Path, text: &str, origin: Origin, overrides: &Overrides)
             c.error("name", format!("`{shown}` must be 1 to {} printable characters", crate::fleet::MAX_NAME_LEN))
         );
     }
+    let navigation = crate::navigation::NavigationSettings::truth(fleet.as_ref().map_or(0, |f| f.vehicles.len()));
     Ok(Scenario {
         name,
         description: raw.description,
@@ -120,6 +121,8 @@ fn build_unnamed(path: &Path, text: &str, origin: Origin, overrides: &Overrides)
         environment,
         free_surface,
         control,
+        navigation,
+        communication: crate::comms::CommunicationSettings::default(),
         allocation,
         mission,
         params,

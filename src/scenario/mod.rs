@@ -204,6 +204,10 @@ pub struct Scenario {
     pub free_surface: bool,
     /// How the body is driven: a constant force, thruster commands or the closed loop.
     pub control: Control,
+    /// `[navigation]`: truth or EKF, the sensor seed, each vehicle's sensors, the filter tuning.
+    pub navigation: crate::navigation::NavigationSettings,
+    /// `[communication]`: the master vehicle and the link to the others.
+    pub communication: crate::comms::CommunicationSettings,
     /// Allocation settings (default: the paper's pseudo-inverse).
     pub allocation: AllocationSettings,
     /// The `[trajectory]` mission, if any.

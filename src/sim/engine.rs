@@ -7,7 +7,8 @@ use crate::base::error::Error;
 use crate::base::math::{Vector3, Vector6, Vector12};
 use crate::environment::Environment;
 use crate::fleet::Fleet;
-use crate::record::{ControlRecord, Detail, Recorder, RunEvent, StepRecord, WaterAtO};
+use crate::navigation::Measurement;
+use crate::record::{ControlRecord, Detail, NavigationRecord, Recorder, RunEvent, StepRecord, WaterAtO};
 use crate::sim::plant::{DetailBuffers, Plant};
 use crate::sim::step::{DivergenceBounds, step_body};
 
@@ -31,12 +32,24 @@ pub struct Actuation {
     pub saturated: Vec<bool>,
     /// The controller's view, for closed-loop drivers.
     pub control: Option<ControlRecord>,
+    /// The filter's estimate, for drivers that navigate with an EKF.
+    pub navigation: Option<NavigationRecord>,
+    /// The measurements the sensors took at this step (the driver clears and refills it; its
+    /// capacity is reserved once, so no step allocates).
+    pub measurements: Vec<Measurement>,
 }
 
 impl Actuation {
     /// Zeroed buffers for `thrusters` thrusters.
     pub fn new(thrusters: usize) -> Self {
-        Self { tau: Vector6::zeros(), thrust: vec![0.0; thrusters], saturated: vec![false; thrusters], control: None }
+        Self {
+            tau: Vector6::zeros(),
+            thrust: vec![0.0; thrusters],
+            saturated: vec![false; thrusters],
+            control: None,
+            navigation: None,
+            measurements: Vec::new(),
+        }
     }
 }
 
@@ -152,6 +165,8 @@ pub fn simulate(
                     elevation: plant.environment.elevation_at(o.x, o.y, t),
                 }
             },
+            navigation: act.navigation.as_ref(),
+            measurements: &act.measurements,
         })?;
         if k == clock.steps {
             break;

@@ -7,6 +7,7 @@
 pub mod closed_loop;
 pub mod engine;
 pub mod integrator;
+pub mod navigation_report;
 pub mod open_loop;
 pub mod plant;
 pub mod step;
@@ -15,6 +16,7 @@ pub use crate::base::error::{SimError, SimErrorKind};
 pub use closed_loop::{ClosedLoopDriver, ClosedLoopSetup, Reference};
 pub use engine::{Actuation, Clock, Driver, simulate};
 pub use integrator::rk4_step;
+pub use navigation_report::{ChannelPayload, ChannelReport, NavigationReport};
 pub use open_loop::{ConstantTau, ThrusterCommands};
 pub use plant::Plant;
 pub use step::{DivergenceBounds, step_body};

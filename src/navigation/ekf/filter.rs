@@ -152,7 +152,7 @@ pub enum ObserveOutcome {
 }
 
 /// Running counts of what the filter did.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize)]
 pub struct EkfCounters {
     /// Successful [`Ekf::predict`] calls.
     pub predictions: u64,

@@ -44,6 +44,11 @@ impl ProcessNoise {
         Ok(Self { q_lin, q_ang })
     }
 
+    /// Trusted constant densities (non-negative and finite by construction), for defaults.
+    pub(crate) const fn from_trusted(q_lin: f64, q_ang: f64) -> Self {
+        Self { q_lin, q_ang }
+    }
+
     /// Linear spectral density, m^2/s^3.
     pub fn q_lin(&self) -> f64 {
         self.q_lin
