@@ -26,14 +26,14 @@ fn bench(c: &mut Criterion) {
         let cfg = s.closed_loop().unwrap();
         c.bench_function(&format!("mission_3000_steps_{name}"), |b| {
             b.iter(|| {
-                let mut d = closed_loop_driver(&s, cfg, fleet, [0.0; 4], true).unwrap();
+                let mut d = closed_loop_driver(&s, cfg, fleet, &p, [0.0; 4], true).unwrap();
                 simulate(&p, Some(fleet), clock(&s), &s.initial, &mut d, &mut NoRecorder).unwrap()
             })
         });
         let spec = metrics_spec(&s, cfg, fleet);
         c.bench_function(&format!("mission_3000_steps_{name}_metrics"), |b| {
             b.iter(|| {
-                let mut d = closed_loop_driver(&s, cfg, fleet, [0.0; 4], true).unwrap();
+                let mut d = closed_loop_driver(&s, cfg, fleet, &p, [0.0; 4], true).unwrap();
                 let mut m = RunMetrics::new(spec.clone());
                 simulate(&p, Some(fleet), clock(&s), &s.initial, &mut d, &mut m).unwrap();
                 m.finish().unwrap()

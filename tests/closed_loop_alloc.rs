@@ -17,7 +17,7 @@ fn closed_loop_steps_allocate_nothing() {
             s.duration = steps * s.dt;
             let (fleet, cfg) = (s.fleet().unwrap(), s.closed_loop().unwrap());
             let spec = hauv::app::run::metrics_spec(s, cfg, fleet);
-            let mut d = hauv::app::run::closed_loop_driver(s, cfg, fleet, [0.0; 4], true).unwrap();
+            let mut d = hauv::app::run::closed_loop_driver(s, cfg, fleet, &p, [0.0; 4], true).unwrap();
             let mut m = hauv::analysis::RunMetrics::new(spec);
             let clock = hauv::app::run::clock(s);
             let before = allocations();

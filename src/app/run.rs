@@ -14,16 +14,19 @@ use crate::base::dof::Axis;
 use crate::base::error::{Error, Result};
 use crate::base::finite::check_finite;
 use crate::base::math::Vector3;
+use crate::comms::LinkSpec;
 use crate::control::Controller;
 use crate::fleet::Fleet;
 use crate::model::composition::{compose, free_surface_of};
 use crate::model::perturbation::{Perturbation, perturb_parts};
+use crate::navigation::NavigationMode;
 use crate::propulsion::{AllocationMethod, AllocationSettings, PropulsionError};
 use crate::record::{Recorder, RunEvent, StepRecord};
 use crate::scenario::check::propulsion_error;
 use crate::scenario::{Body, ClosedLoopConfig, Control, CurrentEstimate, ReferenceKind, Scenario};
 use crate::sim::closed_loop::ControllerCurrent;
 use crate::sim::{Clock, ClosedLoopDriver, ClosedLoopSetup, ConstantTau, Plant, Reference, ThrusterCommands, simulate};
+use crate::sim::{CommandLinks, Navigator, NavigatorSetup};
 
 /// How to run.
 #[derive(Debug, Clone, Copy, Default)]
@@ -188,6 +191,7 @@ pub fn closed_loop_driver<'a>(
     s: &'a Scenario,
     cfg: &ClosedLoopConfig,
     fleet: &'a Fleet,
+    plant: &'a Plant,
     band: [f64; 4],
     failures: bool,
 ) -> Result<ClosedLoopDriver<'a>> {
@@ -203,6 +207,24 @@ pub fn closed_loop_driver<'a>(
         }
         _ => s.body.model().clone(),
     };
+    let navigator = match s.navigation.mode {
+        NavigationMode::Truth => None,
+        NavigationMode::Ekf => Some(Navigator::new(NavigatorSetup {
+            settings: &s.navigation,
+            communication: &s.communication,
+            fleet,
+            plant_model: &plant.model,
+            water: &plant.environment,
+            filter_model: nominal.clone(),
+            x0: s.initial,
+            dt: s.dt,
+        })?),
+    };
+    let commands = if s.communication.spec.with_seed(0) == LinkSpec::ideal() {
+        None
+    } else {
+        Some(CommandLinks::new(fleet, &s.communication)?)
+    };
     let controller = Controller::new(&cfg.gains, cfg.feedforward, cfg.derivative, nominal)
         .with_current(cfg.current_estimate.value(&nominal_current(s)));
     let reference = match (cfg.reference, &s.mission) {
@@ -212,7 +234,7 @@ pub fn closed_loop_driver<'a>(
         }
         (ReferenceKind::Setpoint, _) => Reference::Setpoint(cfg.setpoint),
     };
-    Ok(ClosedLoopDriver::new(ClosedLoopSetup {
+    let mut driver = ClosedLoopDriver::new(ClosedLoopSetup {
         propulsion: prop,
         allocator,
         controller,
@@ -228,7 +250,14 @@ pub fn closed_loop_driver<'a>(
         band,
         thrust_map: cfg.thrust_map,
         plant_failures: settings.failures.clone(),
-    }))
+    });
+    if let Some(n) = navigator {
+        driver = driver.with_navigation(n);
+    }
+    if let Some(c) = commands {
+        driver = driver.with_command_links(c);
+    }
+    Ok(driver)
 }
 
 fn run_closed_loop(
@@ -260,7 +289,7 @@ fn run_closed_loop(
     let band = std::array::from_fn(|i| spec.axes[i].tolerance(cfg.tolerance));
     let mut metrics = RunMetrics::new(spec);
     let mut tail = Tail::default();
-    let mut d = closed_loop_driver(s, cfg, fleet, band, true)?;
+    let mut d = closed_loop_driver(s, cfg, fleet, p, band, true)?;
     let x = simulate(p, Some(fleet), clock(s), &s.initial, &mut d, &mut (&mut metrics, (&mut tail, recorder)))?;
     let m = metrics.finish()?;
     let requirements = Requirements::judge(&m, metrics.spec());
@@ -296,7 +325,7 @@ fn failure_impact(
     with_failure: &RunMetrics,
 ) -> Result<Vec<FailureImpact>> {
     let mut base = RunMetrics::new(metrics_spec(s, cfg, fleet));
-    let mut d = closed_loop_driver(s, cfg, fleet, band, false)?;
+    let mut d = closed_loop_driver(s, cfg, fleet, p, band, false)?;
     simulate(p, Some(fleet), clock(s), &s.initial, &mut d, &mut base)?;
     let (without, with) = (base.max_abs_error(), with_failure.max_abs_error());
     Ok(Axis::ALL

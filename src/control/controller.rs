@@ -127,6 +127,11 @@ impl Controller {
         self.current_ned = current_ned;
     }
 
+    /// The current the model feedforward assumes (NED, m/s).
+    pub fn current(&self) -> Vector3 {
+        self.current_ned
+    }
+
     /// Tell the model feedforward about a known constant current (NED, m/s): the hydrodynamic
     /// terms of the desired motion are then taken on the velocity relative to the water.
     pub fn with_current(mut self, current_ned: Vector3) -> Self {

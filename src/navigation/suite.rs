@@ -3,7 +3,7 @@
 
 use serde::Deserialize;
 
-use crate::navigation::common::{SensorKind, VehicleTruth};
+use crate::navigation::common::{Mounting, SensorKind, VehicleTruth};
 use crate::navigation::measurement::Measurement;
 use crate::navigation::sensors::{
     AhrsSensor, AhrsSpec, DepthSensor, DepthSpec, DvlSensor, DvlSpec, GnssSensor, GnssSpec, UsblSensor, UsblSpec,
@@ -36,6 +36,17 @@ impl SensorSpec {
             SensorSpec::Dvl(_) => SensorKind::Dvl,
             SensorSpec::Usbl(_) => SensorKind::Usbl,
             SensorSpec::Gnss(_) => SensorKind::Gnss,
+        }
+    }
+
+    /// Where the sensor sits on its vehicle.
+    pub fn mounting(&self) -> &Mounting {
+        match self {
+            SensorSpec::Depth(s) => &s.mounting,
+            SensorSpec::Ahrs(s) => &s.mounting,
+            SensorSpec::Dvl(s) => &s.mounting,
+            SensorSpec::Usbl(s) => &s.mounting,
+            SensorSpec::Gnss(s) => &s.mounting,
         }
     }
 

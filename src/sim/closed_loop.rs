@@ -14,9 +14,13 @@ use crate::control::{Controller, Desired};
 use crate::environment::Environment;
 use crate::guidance::mission::{Mission, MissionSampler};
 use crate::model::kinematics::{rzyx, wrap_to_pi};
+use crate::navigation::NavigationMode;
 use crate::propulsion::{Allocator, Propulsion, ThrustMap, ThrusterFailure, ThrusterState, is_saturated};
 use crate::record::{ControlRecord, EventKind, RunEvent};
+use crate::sim::command_links::CommandLinks;
 use crate::sim::engine::{Actuation, Driver};
+use crate::sim::navigation_loop::Navigator;
+use crate::sim::navigation_report::NavigationReport;
 use crate::sim::open_loop::water_velocity_at_o;
 
 /// A channel counts as cut by the allocation (conditional-integration anti-windup) when its
@@ -88,6 +92,12 @@ pub struct ClosedLoopDriver<'a> {
     tau_d: Vector6,
     failed_before: Vec<bool>,
     plant_failed: Vec<bool>,
+    // navigation and communication (None: the true state, shared instantly)
+    navigator: Option<Navigator<'a>>,
+    commands: Option<CommandLinks>,
+    /// What each thruster runs with command links: the held command (N).
+    f_held: Vec<f64>,
+    t_last: f64,
 }
 
 /// Settings of a [`ClosedLoopDriver`].
@@ -148,6 +158,44 @@ impl<'a> ClosedLoopDriver<'a> {
             tau_d: Vector6::zeros(),
             failed_before: vec![false; n],
             plant_failed: vec![false; n],
+            navigator: None,
+            commands: None,
+            f_held: vec![0.0; n],
+            t_last: 0.0,
+        }
+    }
+
+    /// The controller sees the navigator's estimate instead of the true state.
+    pub fn with_navigation(mut self, navigator: Navigator<'a>) -> Self {
+        self.navigator = Some(navigator);
+        self
+    }
+
+    /// The other vehicles' thrusters get their commands over these links.
+    pub fn with_command_links(mut self, links: CommandLinks) -> Self {
+        self.commands = Some(links);
+        self
+    }
+
+    /// Capacity the engine's measurement buffer needs for this driver (0 without navigation).
+    pub fn measurement_capacity(&self) -> usize {
+        self.navigator.as_ref().map_or(0, |n| n.sensor_count())
+    }
+
+    /// What the navigation and the links did (after the run).
+    pub fn navigation_report(&self) -> NavigationReport {
+        let mut channels = self.navigator.as_ref().map(|n| n.channels()).unwrap_or_default();
+        if let Some(c) = &self.commands {
+            channels.extend(c.channels());
+        }
+        let (taken, delivered) = self.navigator.as_ref().map_or((0, 0), |n| n.counts());
+        NavigationReport {
+            mode: if self.navigator.is_some() { NavigationMode::Ekf } else { NavigationMode::Truth },
+            ekf: self.navigator.as_ref().map(|n| *n.ekf().counters()),
+            channels,
+            measurements_taken: taken,
+            measurements_delivered: delivered,
+            safe_state_time: self.commands.as_ref().map_or(0.0, |c| c.safe_state_time(self.t_last)),
         }
     }
 }
@@ -165,10 +213,30 @@ impl Driver for ClosedLoopDriver<'_> {
         a: &mut Actuation,
         events: &mut dyn FnMut(RunEvent),
     ) -> Result<(), Error> {
-        let eta = x.fixed_rows::<6>(0).into_owned();
-        let nu = x.fixed_rows::<6>(6).into_owned();
+        self.t_last = t;
+        if k == 0 {
+            // the one allocation: the buffer for the most samples a step can take
+            a.measurements.reserve(self.measurement_capacity());
+        }
+        let eta_true = x.fixed_rows::<6>(0).into_owned();
+        // what the controller sees: the estimate with a navigator, else the truth
+        let (eta, nu) = match &mut self.navigator {
+            Some(nav) => {
+                if k > 0 {
+                    // the engine hands back the force it applied over the step that ended at t
+                    nav.predict(&a.tau, &self.controller.current())?;
+                }
+                let tau_prev = if k > 0 { a.tau } else { Vector6::zeros() };
+                nav.sense(t, x, &tau_prev, &mut a.measurements)?;
+                a.navigation = Some(nav.record(x)?);
+                let xh = nav.estimate();
+                (xh.fixed_rows::<6>(0).into_owned(), xh.fixed_rows::<6>(6).into_owned())
+            }
+            None => (eta_true, x.fixed_rows::<6>(6).into_owned()),
+        };
         let desired = self.source.desired(t);
-        let mut error = desired.eta - eta;
+        // the record's error is the true one (the requirements judge the motion, not the estimate)
+        let mut error = desired.eta - eta_true;
         error[5] = wrap_to_pi(error[5]);
         let mut plant_changed = false;
         for f in &self.plant_failures {
@@ -202,17 +270,28 @@ impl Driver for ClosedLoopDriver<'_> {
                 }
                 *before = *now;
             }
+            if let Some(c) = &mut self.commands {
+                c.send(t, &self.f_cmd);
+            }
         }
-        let current_body = rzyx(eta[3], eta[4], eta[5]).transpose() * water_velocity_at_o(self.water, x, t);
+        // what the thrusters run: the allocation's command, or what the links delivered
+        let held_changed = match &mut self.commands {
+            Some(c) => c.deliver(t, &self.f_cmd, &mut self.f_held, events)?,
+            None => false,
+        };
+        let f_run: &[f64] = if self.commands.is_some() { &self.f_held } else { &self.f_cmd };
+        let nu_true = x.fixed_rows::<6>(6).into_owned();
+        let current_body =
+            rzyx(eta_true[3], eta_true[4], eta_true[5]).transpose() * water_velocity_at_o(self.water, x, t);
         match self.thrust_map {
-            ThrustMap::Advance => self.motors.step(&self.f_cmd, &nu, &current_body, self.dt, &mut a.thrust),
+            ThrustMap::Advance => self.motors.step(f_run, &nu_true, &current_body, self.dt, &mut a.thrust),
             ThrustMap::Bollard => {
-                if control_step {
+                if control_step || held_changed {
                     for (i, th) in self.propulsion.thrusters().iter().enumerate() {
-                        self.n_cmd[i] = th.model.shaft_speed_for_thrust(self.f_cmd[i], 0.0);
+                        self.n_cmd[i] = th.model.shaft_speed_for_thrust(f_run[i], 0.0);
                     }
                 }
-                self.motors.step_shaft_speed(&self.n_cmd, &nu, &current_body, self.dt, &mut a.thrust);
+                self.motors.step_shaft_speed(&self.n_cmd, &nu_true, &current_body, self.dt, &mut a.thrust);
             }
         }
         a.tau = self.propulsion.wrench(&a.thrust);
@@ -220,7 +299,7 @@ impl Driver for ClosedLoopDriver<'_> {
         for (i, th) in self.propulsion.thrusters().iter().enumerate() {
             let n = self.motors.shaft_speeds()[i];
             a.saturated[i] =
-                is_saturated(self.plant_failed[i], th.model.max_shaft_speed, n, self.f_cmd[i], f_min[i], f_max[i]);
+                is_saturated(self.plant_failed[i], th.model.max_shaft_speed, n, f_run[i], f_min[i], f_max[i]);
         }
         a.control = Some(ControlRecord {
             desired: Axis::ALL.map(|ax| desired.eta[ax.eta_index()]),

@@ -1,0 +1,369 @@
+//! The navigation of a closed-loop run: every vehicle's sensors sampled from its true state, the
+//! other vehicles' samples carried to the master over the link, and the centralized EKF that
+//! turns them into the estimate the controller uses.
+//!
+//! One step at time `t` (the engine's step `k`), in this order:
+//!
+//! 1. **Sense.** Each vehicle's truth is its member state (pose, velocity, and the acceleration
+//!    `nu_dot` of the plant under the force applied over the step that ended at `t`) and the
+//!    water (seabed depth, surface elevation above it); its sensors are polled
+//!    ([`SensorSuite::poll_all`]). A sample is stamped with the time `t` of the truth it was
+//!    computed from (on the step grid; the sensor's own `t_valid = k / rate` lies at most one
+//!    step before it and is kept in the measurement record).
+//! 2. **Deliver.** A sample becomes usable at its `t_available` (`t_valid` plus the sensor's
+//!    latency: acoustic travel and processing for the USBL). The master's own samples then go to
+//!    the filter; another vehicle's samples are then sent over its channel of the link (one
+//!    channel per sensor of each non-master vehicle, each with the scenario's link spec and its
+//!    own random stream) and go to the filter when they arrive.
+//! 3. **Fuse.** Each delivered sample becomes one or two [`Observation`]s through the sensor's
+//!    rigid offset from `O` (vehicle pose in the body, then the sensor's mounting on the vehicle):
+//!    depth, AHRS attitude and angular rate (its specific force is recorded, not fused), DVL
+//!    velocity over ground, USBL/GNSS position. A sample older than the filter's step is applied
+//!    by replay ([`Ekf::observe`]).
+//! 4. The controller reads [`Navigator::estimate`]; after the actuation the filter predicts to
+//!    the next step with the wrench the thrusters deliver ([`Navigator::predict`]).
+//!
+//! Nothing here allocates after [`Navigator::new`].
+
+use crate::base::error::Error;
+use crate::base::math::{Matrix3, Vector3, Vector6, Vector12};
+use crate::comms::{CommunicationSettings, Link, LinkSpec, LinkStats};
+use crate::environment::Environment;
+use crate::fleet::Fleet;
+use crate::model::BodyModel;
+use crate::model::kinematics::wrap_to_pi;
+use crate::model::member_state::member_state;
+use crate::navigation::ekf::{Ekf, EkfSettings, Matrix12, Observation, ObserveOutcome};
+use crate::navigation::{
+    Measurement, MeasurementValue, NavigationSettings, SensorKind, SensorSpec, SensorSuite, VehicleTruth,
+};
+use crate::record::NavigationRecord;
+use crate::sim::navigation_report::{ChannelPayload, ChannelReport};
+
+/// Two times closer than this (s) are the same instant (the round-off of `k dt`).
+const TIME_EPS: f64 = 1e-9;
+
+/// A sample on its way to the filter: the measurement and the step time of the truth it was
+/// computed from.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Sample {
+    m: Measurement,
+    /// Time of the truth the value was computed from, s (on the step grid).
+    t_truth: f64,
+}
+
+/// A sensor's rigid offset from `O`.
+#[derive(Debug, Clone, Copy)]
+struct Geometry {
+    /// Sensor point from `O`, body axes, m.
+    point: Vector3,
+    /// Rotation sensor axes -> body axes.
+    mount: Matrix3,
+}
+
+/// One sensor of one vehicle as the navigator sees it.
+#[derive(Debug, Clone)]
+struct SensorSlot {
+    kind: SensorKind,
+    instance: usize,
+    geometry: Geometry,
+    /// The channel to the master (non-master vehicles).
+    channel: Option<Link<Sample>>,
+}
+
+/// Mixes a channel index into a link seed (the SplitMix64 finalizer), so that every channel
+/// draws from its own stream.
+pub(crate) fn channel_seed(seed: u64, channel: u64) -> u64 {
+    let mut z = (seed ^ 0x6C69_6E6B_6368_616E).wrapping_add(channel.wrapping_mul(0x9E37_79B9_7F4A_7C15));
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+/// What the navigator needs.
+#[derive(Debug, Clone)]
+pub struct NavigatorSetup<'a> {
+    /// Seed, sensors per vehicle and the filter's tuning.
+    pub settings: &'a NavigationSettings,
+    /// Master and link.
+    pub communication: &'a CommunicationSettings,
+    /// The vehicles (their poses in the body).
+    pub fleet: &'a Fleet,
+    /// The plant's model (the truth's acceleration for the sensors).
+    pub plant_model: &'a BodyModel,
+    /// The water (the truth's surface elevation and seabed).
+    pub water: &'a Environment,
+    /// The filter's model (the controller's nominal model).
+    pub filter_model: BodyModel,
+    /// True initial state; the filter starts at it plus the tuning's `initial_error`.
+    pub x0: Vector12,
+    /// Step, s.
+    pub dt: f64,
+}
+
+/// Sensors, sample delivery and the EKF of one closed-loop run.
+pub struct Navigator<'a> {
+    plant_model: &'a BodyModel,
+    water: &'a Environment,
+    poses: Vec<crate::model::part::Pose>,
+    suites: Vec<SensorSuite>,
+    slots: Vec<Vec<SensorSlot>>,
+    master: usize,
+    ekf: Ekf,
+    /// Samples waiting for their `t_available`.
+    pending: Vec<Sample>,
+    taken: u64,
+    delivered: u64,
+}
+
+impl<'a> Navigator<'a> {
+    /// Build the suites, the channels and the filter. Errors name what is wrong.
+    pub fn new(s: NavigatorSetup<'a>) -> Result<Self, Error> {
+        let fleet = s.fleet;
+        let n = fleet.vehicles.len();
+        if s.settings.sensors.len() != n {
+            return Err(Error::Refused(format!(
+                "navigation: {} sensor lists for {n} vehicles",
+                s.settings.sensors.len()
+            )));
+        }
+        let master = s.communication.master;
+        if master >= n {
+            return Err(Error::Refused(format!("communication: master index {master} but {n} vehicles")));
+        }
+        s.communication.spec.validate().map_err(|e| Error::Refused(format!("communication: {e}")))?;
+        let mut suites = Vec::with_capacity(n);
+        let mut slots = Vec::with_capacity(n);
+        let mut channel = 0u64;
+        let mut capacity = 0usize;
+        for (v, (vehicle, specs)) in fleet.vehicles.iter().zip(&s.settings.sensors).enumerate() {
+            let suite = SensorSuite::new(v, s.settings.seed, specs)
+                .map_err(|e| Error::Refused(format!("navigation: vehicle {}: {e}", vehicle.name)))?;
+            let mut vs = Vec::with_capacity(specs.len());
+            let mut counts = [0usize; SensorKind::ALL.len()];
+            for spec in specs {
+                let kind = spec.kind();
+                let slot = (kind.code() - 1) as usize;
+                let instance = counts[slot];
+                counts[slot] += 1;
+                let geometry = geometry(spec, &vehicle.pose)
+                    .map_err(|e| Error::Refused(format!("navigation: vehicle {}: {e}", vehicle.name)))?;
+                let channel_link = if v == master {
+                    None
+                } else {
+                    let spec =
+                        LinkSpec { seed: channel_seed(s.communication.spec.seed, channel), ..s.communication.spec };
+                    channel += 1;
+                    Some(Link::new(spec).map_err(|e| Error::Refused(format!("communication: {e}")))?)
+                };
+                vs.push(SensorSlot { kind, instance, geometry, channel: channel_link });
+            }
+            capacity += specs.len();
+            suites.push(suite);
+            slots.push(vs);
+        }
+        let t = &s.settings.tuning;
+        let mut x_hat = s.x0;
+        for (i, e) in t.initial_error.iter().enumerate() {
+            x_hat[i] += e;
+        }
+        let p0 = Matrix12::from_diagonal(&Vector12::from_iterator(t.initial_std.iter().map(|v| v * v)));
+        let settings = EkfSettings { gate: t.gate, ..EkfSettings::new(s.dt, t.window_s) };
+        let ekf = Ekf::with_settings(s.filter_model, x_hat, p0, t.process_noise, settings)
+            .map_err(|e| Error::Refused(format!("navigation: {e}")))?;
+        // a sample waits at most its sensor's latency; 64 per sensor covers a 100 Hz sensor
+        // 0.64 s late, and more is refused as an error, never dropped unseen
+        let pending = Vec::with_capacity(64 * capacity.max(1));
+        Ok(Self {
+            plant_model: s.plant_model,
+            water: s.water,
+            poses: fleet.vehicles.iter().map(|v| v.pose).collect(),
+            suites,
+            slots,
+            master,
+            ekf,
+            pending,
+            taken: 0,
+            delivered: 0,
+        })
+    }
+
+    /// Sense, deliver and fuse at `t` from the true state `x`; `tau_prev` is the force applied
+    /// over the step that ended at `t` (the truth's acceleration). The samples taken are
+    /// appended to `taken` (cleared first). Allocation-free when `taken` has capacity
+    /// [`Navigator::sensor_count`].
+    pub fn sense(
+        &mut self,
+        t: f64,
+        x: &Vector12,
+        tau_prev: &Vector6,
+        taken: &mut Vec<Measurement>,
+    ) -> Result<(), Error> {
+        let eta = x.fixed_rows::<6>(0).into_owned();
+        let nu = x.fixed_rows::<6>(6).into_owned();
+        let nu_dot = self.plant_model.nu_dot_in(&eta, &nu, tau_prev, self.water, t);
+        taken.clear();
+        for (v, suite) in self.suites.iter_mut().enumerate() {
+            let m = member_state(&self.poses[v], &eta, &nu, &nu_dot);
+            let elevation = self.water.elevation_at(m.eta[0], m.eta[1], t);
+            let truth = VehicleTruth::from_member_state(t, &m, self.water.water_depth(), elevation);
+            suite.poll_all(&truth, taken);
+        }
+        for m in taken.iter() {
+            if self.pending.len() == self.pending.capacity() {
+                return Err(Error::Model(format!(
+                    "navigation at t = {t:.3} s: more than {} samples wait for their latency",
+                    self.pending.capacity()
+                )));
+            }
+            self.pending.push(Sample { m: *m, t_truth: t });
+        }
+        self.taken += taken.len() as u64;
+        // samples whose latency has passed: the master's to the filter, the others' onto the link
+        let mut i = 0;
+        while i < self.pending.len() {
+            let s = self.pending[i];
+            if s.m.t_available > t + TIME_EPS {
+                i += 1;
+                continue;
+            }
+            self.pending.swap_remove(i);
+            if s.m.vehicle == self.master {
+                self.fuse(t, &s)?;
+            } else {
+                let slot = slot_of(&mut self.slots, &s.m)?;
+                if let Some(link) = &mut slot.channel {
+                    link.send(t, s);
+                }
+            }
+        }
+        for v in 0..self.slots.len() {
+            for j in 0..self.slots[v].len() {
+                let arrived = match &mut self.slots[v][j].channel {
+                    Some(link) => link.receive(t),
+                    None => None,
+                };
+                if let Some(s) = arrived {
+                    self.fuse(t, &s)?;
+                }
+            }
+        }
+        Ok(())
+    }
+
+    fn fuse(&mut self, t: f64, s: &Sample) -> Result<(), Error> {
+        let g = slot_of(&mut self.slots, &s.m)?.geometry;
+        let at = |e: String| {
+            Error::Model(format!("navigation at t = {t:.3} s: {} of vehicle {}: {e}", s.m.sensor, s.m.vehicle))
+        };
+        let tv = s.t_truth;
+        let (first, second) = match (s.m.value, s.m.std) {
+            (MeasurementValue::Depth(d), MeasurementValue::Depth(sd)) => {
+                (Observation::depth(tv, g.point, d, sd).map_err(at)?, None)
+            }
+            (
+                MeasurementValue::Ahrs { attitude, angular_rate, .. },
+                MeasurementValue::Ahrs { attitude: sa, angular_rate: sr, .. },
+            ) => (
+                Observation::attitude(tv, g.mount, attitude, sa).map_err(at)?,
+                Some(Observation::angular_rate(tv, g.mount, angular_rate, sr).map_err(at)?),
+            ),
+            (MeasurementValue::Velocity(v), MeasurementValue::Velocity(sv)) => {
+                (Observation::velocity(tv, g.point, g.mount, v, sv).map_err(at)?, None)
+            }
+            (MeasurementValue::Position(p), MeasurementValue::Position(sp)) => {
+                (Observation::position(tv, g.point, p, sp).map_err(at)?, None)
+            }
+            _ => return Err(at("its value and its std are of different kinds".into())),
+        };
+        self.delivered += 1;
+        for o in std::iter::once(first).chain(second) {
+            match self.ekf.observe(&o) {
+                ObserveOutcome::ReplayFailed(e) => return Err(at(format!("the replay of a late sample failed: {e}"))),
+                ObserveOutcome::StepFull => return Err(at("more samples for one step than the filter holds".into())),
+                // applied, gated (counted), too old (counted): the filter's counters report them
+                _ => {}
+            }
+        }
+        Ok(())
+    }
+
+    /// The estimate `x_hat = [eta; nu]` at the filter's current step.
+    pub fn estimate(&self) -> &Vector12 {
+        self.ekf.state()
+    }
+
+    /// The record of this step against the true state `x`.
+    pub fn record(&self, x: &Vector12) -> Result<NavigationRecord, Error> {
+        let nees =
+            self.ekf.nees(x).map_err(|e| Error::Model(format!("navigation at t = {:.3} s: {e}", self.ekf.time())))?;
+        Ok(NavigationRecord { estimate: *self.ekf.state(), variance: self.ekf.covariance().diagonal(), nees })
+    }
+
+    /// Predict to the next step with the wrench `tau` (N, N m, body axes about `O`) and the
+    /// current `current_ned` (m/s) the controller assumes.
+    pub fn predict(&mut self, tau: &Vector6, current_ned: &Vector3) -> Result<(), Error> {
+        self.ekf.predict(tau, current_ned).map_err(|e| {
+            Error::Model(format!("navigation at t = {:.3} s: the prediction failed: {e}", self.ekf.time()))
+        })
+    }
+
+    /// Number of sensors over all vehicles (the most samples one step can take).
+    pub fn sensor_count(&self) -> usize {
+        self.suites.iter().map(|s| s.len()).sum()
+    }
+
+    /// The filter.
+    pub fn ekf(&self) -> &Ekf {
+        &self.ekf
+    }
+
+    /// Samples taken and samples delivered to the filter so far.
+    pub fn counts(&self) -> (u64, u64) {
+        (self.taken, self.delivered)
+    }
+
+    /// Every sensor channel with its statistics.
+    pub fn channels(&self) -> Vec<ChannelReport> {
+        let mut out = Vec::new();
+        for (v, slots) in self.slots.iter().enumerate() {
+            for s in slots {
+                if let Some(link) = &s.channel {
+                    out.push(ChannelReport {
+                        from: v,
+                        to: self.master,
+                        payload: ChannelPayload::Sensor { sensor: s.kind, instance: s.instance },
+                        stats: link_stats(link),
+                    });
+                }
+            }
+        }
+        out
+    }
+}
+
+fn link_stats<T: Copy>(l: &Link<T>) -> LinkStats {
+    l.stats()
+}
+
+fn slot_of<'s>(slots: &'s mut [Vec<SensorSlot>], m: &Measurement) -> Result<&'s mut SensorSlot, Error> {
+    slots
+        .get_mut(m.vehicle)
+        .and_then(|v| v.iter_mut().find(|s| s.kind == m.sensor && s.instance == m.instance))
+        .ok_or_else(|| Error::Model(format!("navigation: no {}[{}] on vehicle {}", m.sensor, m.instance, m.vehicle)))
+}
+
+/// The sensor's point and axes in the body frame `O`: the vehicle's pose, then the mounting.
+fn geometry(spec: &SensorSpec, pose: &crate::model::part::Pose) -> Result<Geometry, String> {
+    let mount = spec.mounting().build(spec.kind().name())?;
+    Ok(Geometry { point: pose.position + pose.rotation * mount.lever, mount: pose.rotation * mount.rotation })
+}
+
+/// `x_hat - x` with the angles wrapped to `(-pi, pi]`.
+pub fn estimation_error(x_hat: &Vector12, x: &Vector12) -> Vector12 {
+    let mut e = x_hat - x;
+    for i in 3..6 {
+        e[i] = wrap_to_pi(e[i]);
+    }
+    e
+}
