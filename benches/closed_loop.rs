@@ -1,7 +1,9 @@
 //! The closed loop: the paper's 3000-step mission without output (the engine with a no-op
 //! recorder), and with the streaming metrics (connection loads included), with the paper's
 //! controller and with the improved one, and the paper mission in a Gauss-Markov current and in
-//! sea state 4 (the flow sampled at every part in every RK4 stage).
+//! sea state 4 (the flow sampled at every part in every RK4 stage), and on sensors and the EKF
+//! (`paper-trajectory-realistic`: with the ideal link, with its tether, and with the acoustic
+//! link).
 
 use std::path::Path;
 
@@ -18,8 +20,14 @@ fn bench(c: &mut Criterion) {
         ("improved", "improved-trajectory.toml"),
         ("current_gm", "paper-trajectory-current-gm.toml"),
         ("sea_state_4", "paper-trajectory-sea-state-4.toml"),
+        ("ekf_ideal_link", "paper-trajectory-realistic.toml"),
+        ("ekf_tether", "paper-trajectory-realistic.toml"),
+        ("ekf_acoustic", "paper-trajectory-acoustic.toml"),
     ] {
         let mut s = load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios").join(file)).unwrap();
+        if name == "ekf_ideal_link" {
+            s.communication = hauv::comms::CommunicationSettings::default();
+        }
         s.duration = 30.0;
         let p = plant(&s, None).unwrap();
         let fleet = s.fleet().unwrap();

@@ -1,6 +1,7 @@
 //! The closed loop's per-step work does not touch the heap: a run of 3000 steps allocates as
 //! often as a run of 300 (setup only), counted with a global allocator, with the streaming
-//! metrics and the connection loads computed every step.
+//! metrics and the connection loads computed every step; also with sensors, the EKF and the
+//! tether or acoustic link.
 
 use std::path::Path;
 
@@ -10,7 +11,12 @@ use counting_alloc::allocations;
 
 #[test]
 fn closed_loop_steps_allocate_nothing() {
-    for file in ["paper-trajectory.toml", "improved-trajectory.toml"] {
+    for file in [
+        "paper-trajectory.toml",
+        "improved-trajectory.toml",
+        "paper-trajectory-realistic.toml",
+        "paper-trajectory-acoustic.toml",
+    ] {
         let mut s = hauv::scenario::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios").join(file)).unwrap();
         let p = hauv::app::plant(&s, None).unwrap();
         let count = |steps: f64, s: &mut hauv::scenario::Scenario| {

@@ -44,3 +44,104 @@ fn truth_mode_is_bit_identical_to_the_runs_before_navigation() {
         assert_eq!((fnv1a(&csv), csv.len()), (*hash, *len), "{name}: the truth-mode time series moved");
     }
 }
+
+use hauv::app::{RunOptions, run_scenario};
+use hauv::navigation::{NavigationMode, SensorSpec};
+use hauv::record::{Recorder, StepRecord};
+use hauv::scenario::{Control, Scenario};
+
+/// Largest |x_hat - x| per state component over a run (angles wrapped).
+#[derive(Default)]
+struct EstimateError {
+    max: [f64; 12],
+    steps: usize,
+}
+
+impl Recorder for EstimateError {
+    fn record(&mut self, r: &StepRecord<'_>) -> Result<(), hauv::base::error::Error> {
+        let n = r.navigation.expect("an EKF run records the estimate at every step");
+        let e = hauv::sim::navigation_loop::estimation_error(&n.estimate, r.state);
+        for (m, v) in self.max.iter_mut().zip(e.iter()) {
+            *m = m.max(v.abs());
+        }
+        self.steps += 1;
+        Ok(())
+    }
+}
+
+fn load(name: &str) -> Scenario {
+    hauv::scenario::load(Path::new(&scen(name))).unwrap()
+}
+
+/// Every sensor without noise, bias, dropout or latency (a 1-sigma of 1e-9 in its units, which
+/// the filter needs positive), the USBL at 100 Hz.
+fn noise_free(s: &mut Scenario) {
+    for suite in &mut s.navigation.sensors {
+        for spec in suite.iter_mut() {
+            match spec {
+                SensorSpec::Depth(d) => {
+                    d.noise_std = 1e-9;
+                    d.bias = Some(0.0);
+                    d.resolution = 0.0;
+                    d.latency = 0.0;
+                }
+                SensorSpec::Ahrs(a) => {
+                    a.roll_pitch_std = 1e-9;
+                    a.heading_std = 1e-9;
+                    a.gyro_arw = 1e-10;
+                    a.gyro_bias_std = 0.0;
+                    a.gyro_bias_walk = 0.0;
+                    a.latency = 0.0;
+                }
+                SensorSpec::Dvl(d) => {
+                    d.proportional = 0.0;
+                    d.floor = 1e-9;
+                    d.dropout_probability = 0.0;
+                    d.latency = 0.0;
+                }
+                SensorSpec::Usbl(u) => {
+                    u.rate_hz = 100.0;
+                    u.horizontal_fraction = 0.0;
+                    u.vertical_fraction = 0.0;
+                    u.horizontal_floor = 1e-9;
+                    u.vertical_floor = 1e-9;
+                    u.processing_delay = 0.0;
+                    u.sound_speed = 1e15;
+                }
+                SensorSpec::Gnss(_) => {}
+            }
+        }
+    }
+}
+
+#[test]
+fn with_noise_free_instant_sensors_the_ekf_tracks_the_truth_to_1e_6() {
+    let mut s = load("paper-trajectory-realistic.toml");
+    s.communication = hauv::comms::CommunicationSettings::default();
+    noise_free(&mut s);
+    s.navigation.tuning.initial_std = [1e-6; 12];
+    s.navigation.tuning.process_noise = hauv::navigation::ekf::ProcessNoise::new(1e-10, 1e-10).unwrap();
+    // the filter predicts with the plant's own model
+    if let Control::ClosedLoop(c) = &mut s.control {
+        c.model_coupling = None;
+    }
+    let mut e = EstimateError::default();
+    run_scenario(&s, &RunOptions::default(), &mut e).unwrap();
+    assert_eq!(e.steps, s.steps() + 1);
+    let worst = e.max.iter().cloned().fold(0.0, f64::max);
+    assert!(worst < 1e-6, "largest estimation error {worst:e} (per component {:?})", e.max);
+}
+
+#[test]
+fn ekf_runs_are_deterministic_and_seeded() {
+    let run = |seed: u64| {
+        let mut s = load("paper-trajectory-realistic.toml");
+        s.navigation.seed = seed;
+        assert_eq!(s.navigation.mode, NavigationMode::Ekf);
+        let mut e = EstimateError::default();
+        run_scenario(&s, &RunOptions::default(), &mut e).unwrap();
+        e.max
+    };
+    assert_eq!(run(1), run(1), "the same seed gives the same run");
+    assert_ne!(run(1), run(2), "another seed draws other noise");
+}
