@@ -14,6 +14,7 @@ use crate::model::kinematics::rotation_from_rpy_deg;
 use crate::model::part::{Part, PartKind, Pose};
 use crate::model::shapes::{self, DragOverrides, Fluid};
 use crate::model::submerged::{Hull, HullShape};
+use crate::navigation::SensorSpec;
 use crate::propulsion::Propulsion;
 use crate::scenario::check::{Checker, propulsion_error, toml_error};
 use crate::scenario::param::{Param, ParamLog};
@@ -83,6 +84,13 @@ pub struct VehicleModelFile {
     /// center = [...] }`, m, vehicle axes); needed only when `free_surface` is on.
     #[serde(default)]
     pub hull: Option<HullFile>,
+    /// The navigation sensors every vehicle of this model carries, `[[vehicle_models.<m>.sensors]]`
+    /// tables: `kind = "depth" | "ahrs" | "dvl" | "usbl" | "gnss"` and that sensor's keys (see
+    /// [`crate::navigation::sensors`]; missing keys take the datasheet defaults), each value bare
+    /// or a parameter record. Kept as tables here and converted (records stripped to values,
+    /// provenance logged, each spec checked) by [`crate::scenario::navigation::sensor_specs`].
+    #[serde(default)]
+    pub sensors: Vec<toml::Table>,
 }
 
 /// A vehicle hull in a parameter file.
@@ -213,6 +221,10 @@ pub struct VehicleInstance {
     pub thrusters: Vec<ThrusterConfig>,
     /// Index of the vehicle's [`Part`] in [`Assembly::parts`].
     pub part_index: usize,
+    /// The model's sensors, checked, in the order of its `sensors` tables (empty without any).
+    pub sensors: Vec<SensorSpec>,
+    /// The parameter file that defines the vehicle's model (this file, or its `models_from`).
+    pub model_file: std::path::PathBuf,
 }
 
 /// Everything a composed body is built from.
@@ -278,6 +290,7 @@ pub fn parse_assembly_with(
         return Err(c.error("vehicles", "at least one vehicle is needed"));
     }
     let mut logged_models = std::collections::BTreeSet::new();
+    let mut model_sensors: BTreeMap<String, Vec<SensorSpec>> = BTreeMap::new();
     for (i, v) in raw.vehicles.iter().enumerate() {
         let key = format!("vehicles[{i}]");
         let model = raw.vehicle_models.get(&v.model).ok_or_else(|| {
@@ -316,6 +329,20 @@ pub fn parse_assembly_with(
         let mlog = if logged_models.insert(v.model.clone()) { &mut log } else { &mut scratch };
         let model_checker = Checker::new(model_file.get(&v.model).map(|p| p.as_path()).unwrap_or(file));
         let mut part = vehicle_part(&model_checker, &mkey, &v.name, model, env, mlog)?;
+        let sensors = match model_sensors.get(&v.model) {
+            Some(s) => s.clone(),
+            None => {
+                // converted and logged once per model, its warnings kept once
+                let sc = Checker::new(model_file.get(&v.model).map(|p| p.as_path()).unwrap_or(file));
+                let s =
+                    crate::scenario::navigation::sensor_specs(&sc, &format!("{mkey}.sensors"), &model.sensors, mlog)?;
+                for w in sc.take_warnings() {
+                    c.warn_from(w);
+                }
+                model_sensors.insert(v.model.clone(), s.clone());
+                s
+            }
+        };
         let position = log.take(&format!("{key}.position"), &v.position);
         let rpy = log.take(&format!("{key}.rpy_deg"), &v.rpy_deg);
         c.all_finite(&format!("{key}.position"), &position)?;
@@ -330,6 +357,8 @@ pub fn parse_assembly_with(
             pose: part.pose,
             thrusters: model.thrusters.clone(),
             part_index: parts.len(),
+            sensors,
+            model_file: model_file.get(&v.model).cloned().unwrap_or_else(|| file.to_path_buf()),
         });
         parts.push(part);
     }

@@ -17,6 +17,7 @@ use crate::scenario::check::{Checker, propulsion_error, toml_error};
 use crate::scenario::file::{
     ClosedLoopFile, ControlFile, CurrentEstimateFile, PropulsionFile, ReferenceKind, ScenarioFile,
 };
+use crate::scenario::navigation::FleetSensors;
 use crate::scenario::overrides::{Overrides, SET_OPTION, Target};
 use crate::scenario::param::ParamLog;
 use crate::scenario::{Body, ClosedLoopConfig, Control, CurrentEstimate, MAX_STEPS, Origin, Scenario, read};
@@ -67,7 +68,7 @@ fn build_unnamed(path: &Path, text: &str, origin: Origin, overrides: &Overrides)
     let initial = initial_state(&c, &raw)?;
     let environment = crate::scenario::environment::environment(&c, &raw.environment, duration)?;
     let mut params = ParamLog::default();
-    let (body, fleet, thruster_keys, parameter_text) =
+    let (body, fleet, thruster_keys, parameter_text, fleet_sensors) =
         body_and_fleet(&c, path, &raw.body, raw.propulsion.as_ref(), origin, overrides, &mut params)?;
     if raw.environment.free_surface
         && let Body::Composed { body, file } = &body
@@ -94,6 +95,9 @@ fn build_unnamed(path: &Path, text: &str, origin: Origin, overrides: &Overrides)
     }
     let allocation = allocation(&c, path, &raw, fleet.as_ref(), &body, &thruster_keys)?;
     let control = control(&c, path, raw.control, fleet.as_ref(), &body, mission.is_some(), dt)?;
+    let navigation = crate::scenario::navigation::navigation(&c, path, &raw.navigation, &fleet_sensors, &control, dt)?;
+    let names: Vec<String> = fleet_sensors.iter().map(|v| v.name.clone()).collect();
+    let communication = crate::scenario::navigation::communication(&c, &raw.communication, &names)?;
     let name = raw.name.unwrap_or_else(|| {
         path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "scenario".into())
     });
@@ -104,7 +108,6 @@ fn build_unnamed(path: &Path, text: &str, origin: Origin, overrides: &Overrides)
             c.error("name", format!("`{shown}` must be 1 to {} printable characters", crate::fleet::MAX_NAME_LEN))
         );
     }
-    let navigation = crate::navigation::NavigationSettings::truth(fleet.as_ref().map_or(0, |f| f.vehicles.len()));
     Ok(Scenario {
         name,
         description: raw.description,
@@ -122,7 +125,7 @@ fn build_unnamed(path: &Path, text: &str, origin: Origin, overrides: &Overrides)
         free_surface,
         control,
         navigation,
-        communication: crate::comms::CommunicationSettings::default(),
+        communication,
         allocation,
         mission,
         params,
@@ -291,9 +294,10 @@ fn initial_state(c: &Checker, raw: &ScenarioFile) -> Result<Vector12, ConfigErro
     Ok(initial)
 }
 
-/// The body, its fleet (if it has thrusters), the thruster-table keys and the parameter file's
-/// text as read (composed bodies).
-type BodyAndFleet = (Body, Option<Fleet>, Vec<String>, Option<String>);
+/// The body, its fleet (if it has thrusters), the thruster-table keys, the parameter file's
+/// text as read (composed bodies) and the fleet's vehicles with their sensors (fleet order;
+/// empty without a fleet).
+type BodyAndFleet = (Body, Option<Fleet>, Vec<String>, Option<String>, Vec<FleetSensors>);
 
 fn body_and_fleet(
     c: &Checker,
@@ -313,7 +317,7 @@ fn body_and_fleet(
             ));
         }
         BodyConfig::Explicit(e) => {
-            return Ok((Body::Explicit(Box::new(e.build(c, params)?)), None, Vec::new(), None));
+            return Ok((Body::Explicit(Box::new(e.build(c, params)?)), None, Vec::new(), None, Vec::new()));
         }
         BodyConfig::Composed(cfg) => cfg,
     };
@@ -359,7 +363,27 @@ fn body_and_fleet(
             e
         }
     })?;
-    Ok((Body::Composed { body: Box::new(composed), file }, fleet, assembly.thruster_keys(), Some(as_read)))
+    // the fleet's vehicles are the assembly's, in its order (Assembly::fleet)
+    let fleet_sensors = match &fleet {
+        Some(_) => assembly
+            .vehicles
+            .iter()
+            .map(|v| FleetSensors {
+                name: v.name.clone(),
+                model: v.model.clone(),
+                model_file: v.model_file.clone(),
+                sensors: v.sensors.clone(),
+            })
+            .collect(),
+        None => Vec::new(),
+    };
+    Ok((
+        Body::Composed { body: Box::new(composed), file },
+        fleet,
+        assembly.thruster_keys(),
+        Some(as_read),
+        fleet_sensors,
+    ))
 }
 
 fn allocation(

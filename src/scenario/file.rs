@@ -31,6 +31,115 @@ pub(crate) struct ScenarioFile {
     pub(crate) allocation: Option<AllocationConfig>,
     #[serde(default)]
     pub(crate) propulsion: Option<PropulsionFile>,
+    #[serde(default)]
+    pub(crate) navigation: NavigationFile,
+    #[serde(default)]
+    pub(crate) communication: CommunicationFile,
+}
+
+/// `[navigation]`: where the controller's state comes from and the EKF's tuning (checked and
+/// converted in [`crate::scenario::navigation`]; the keys are documented in [`crate::scenario`]).
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct NavigationFile {
+    #[serde(default)]
+    pub(crate) mode: NavigationModeFile,
+    #[serde(default)]
+    pub(crate) seed: u64,
+    #[serde(default)]
+    pub(crate) q_lin: Option<f64>,
+    #[serde(default)]
+    pub(crate) q_ang: Option<f64>,
+    #[serde(default)]
+    pub(crate) window_s: Option<f64>,
+    #[serde(default, deserialize_with = "crate::base::exact::array_opt")]
+    pub(crate) initial_std: Option<[f64; 12]>,
+    #[serde(default, deserialize_with = "crate::base::exact::array_opt")]
+    pub(crate) initial_error: Option<[f64; 12]>,
+    #[serde(default)]
+    pub(crate) gate: GateFile,
+}
+
+/// `navigation.mode`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub(crate) enum NavigationModeFile {
+    #[default]
+    Truth,
+    Ekf,
+}
+
+/// `navigation.gate = false | true | { nis_1dof = .., nis_3dof = .. }`. Deserialized by looking
+/// at what is written (not `untagged`), so that an error inside the table is reported as itself.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub(crate) enum GateFile {
+    /// `false` (the default): every measurement is applied.
+    #[default]
+    Off,
+    /// `true`: the chi-square 99.9 % gate.
+    Chi2,
+    /// Given thresholds.
+    Given(GateTable),
+}
+
+/// `navigation.gate = { nis_1dof, nis_3dof }`: NIS thresholds of 1- and 3-component observations.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct GateTable {
+    pub(crate) nis_1dof: f64,
+    pub(crate) nis_3dof: f64,
+}
+
+impl<'de> Deserialize<'de> for GateFile {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> serde::de::Visitor<'de> for V {
+            type Value = GateFile;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("false, true (the chi-square 99.9 % gate) or a table { nis_1dof, nis_3dof }")
+            }
+            fn visit_bool<E: serde::de::Error>(self, v: bool) -> Result<Self::Value, E> {
+                Ok(if v { GateFile::Chi2 } else { GateFile::Off })
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(self, map: A) -> Result<Self::Value, A::Error> {
+                GateTable::deserialize(serde::de::value::MapAccessDeserializer::new(map)).map(GateFile::Given)
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+/// `[communication]`: the master vehicle and the link to the others (checked and converted in
+/// [`crate::scenario::navigation`]).
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct CommunicationFile {
+    #[serde(default)]
+    pub(crate) link: LinkFile,
+    #[serde(default)]
+    pub(crate) master: Option<String>,
+    #[serde(default)]
+    pub(crate) latency: Option<f64>,
+    #[serde(default)]
+    pub(crate) jitter: Option<f64>,
+    #[serde(default)]
+    pub(crate) loss: Option<f64>,
+    #[serde(default)]
+    pub(crate) rate: Option<f64>,
+    #[serde(default)]
+    pub(crate) timeout: Option<f64>,
+    #[serde(default)]
+    pub(crate) seed: Option<u64>,
+}
+
+/// `communication.link`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub(crate) enum LinkFile {
+    #[default]
+    Ideal,
+    Tether,
+    Acoustic,
 }
 
 /// `[propulsion]`: scenario-level changes to the thrusters of the parameter file.

@@ -37,6 +37,7 @@ pub mod build;
 pub mod check;
 pub mod environment;
 pub mod file;
+pub mod navigation;
 pub mod overrides;
 pub mod param;
 pub mod propulsion_file;

@@ -144,6 +144,20 @@ pub fn expected_unit(key: &str) -> Option<&'static str> {
         "rated_force" | "weight" | "buoyancy" => "N",
         "rated_moment" => "N m",
         "rpy_deg" => "deg",
+        // sensors (`vehicle_models.<m>.sensors[i].<field>`, see crate::navigation::sensors)
+        "rate_hz" => "Hz",
+        "noise_std" | "bias_std" | "bias" | "resolution" | "min_altitude" | "max_altitude" | "transceiver"
+        | "horizontal_floor" | "vertical_floor" | "horizontal_std" | "vertical_std" => "m",
+        "latency" | "processing_delay" => "s",
+        "rpy" | "roll_pitch_std" | "heading_std" => "rad",
+        "gyro_arw" => "rad/s^0.5",
+        "gyro_bias_std" => "rad/s",
+        "gyro_bias_walk" => "rad/s^1.5",
+        "accel_vrw" => "m/s^1.5",
+        "accel_bias_std" => "m/s^2",
+        "accel_bias_walk" => "m/s^2.5",
+        "proportional" | "dropout_probability" | "horizontal_fraction" | "vertical_fraction" => "-",
+        "floor" | "sound_speed" => "m/s",
         _ => return None,
     })
 }
@@ -177,6 +191,11 @@ impl ParamLog {
             let u = r.provenance.unit.as_deref()?;
             unit_mismatch(&r.key, u).map(|why| (format!("{}.unit", r.key.trim_end_matches(" (override)")), why))
         })
+    }
+
+    /// Log a value already shown as text (`value`, e.g. TOML syntax) under `key`.
+    pub fn push(&mut self, key: &str, value: String, provenance: Option<Provenance>) {
+        self.records.push(ParamRecord { key: key.to_string(), value, provenance: provenance.unwrap_or_default() });
     }
 
     /// Take a parameter's value and log it under `key`.
