@@ -115,6 +115,15 @@ fn line_of(text: &str, needle: &str) -> &'static str {
     Box::leak(format!(":{n}:").into_boxed_str())
 }
 
+/// The parameter file without its `[[vehicle_models.minerva.sensors]]` tables.
+fn without_sensors(p: &str) -> String {
+    let from = p.find("# Sensors:").expect("the sensors block");
+    let to = p.find("# Arrangement").expect("the arrangement after it");
+    let out = format!("{}{}", &p[..from], &p[to..]);
+    assert!(!out.contains(".sensors]]"), "test setup: sensors left");
+    out
+}
+
 fn catalogue() -> Vec<Case> {
     let s = SCENARIO;
     let p = PARAMS;
@@ -590,6 +599,79 @@ fn catalogue() -> Vec<Case> {
             vec!["s.toml", "environment.waves.water_depth", "give the seabed depth once"],
             "two water depths",
         ),
+        run(
+            format!("{s}\n[navigation]\nmode = \"kalman\"\n"),
+            vec!["s.toml", "mode", "kalman", "ekf"],
+            "unknown navigation mode",
+        ),
+        run(
+            format!("{s}\n[navigation]\nq_lin = -1e-3\n"),
+            vec!["s.toml", "navigation.q_lin", "negative"],
+            "negative process noise",
+        ),
+        run(
+            format!(
+                "{s}\n[navigation]\ninitial_std = [0.5, 0.5, 0.5, 0.02, 0.0, 0.02, 0.05, 0.05, 0.05, 0.01, 0.01, 0.01]\n"
+            ),
+            vec!["s.toml", "navigation.initial_std[4]", "positive"],
+            "initial standard deviation zero",
+        ),
+        run(
+            format!("{s}\n[navigation]\nmode = \"ekf\"\nwindow = 3.0\n"),
+            vec!["s.toml", "window", "unknown field"],
+            "unknown navigation key",
+        ),
+        run(
+            format!("{s}\n[communication]\nlink = \"acoustic\"\nloss = 1.0\n"),
+            vec!["s.toml", "communication.loss", "[0, 1)"],
+            "link loses every message",
+        ),
+        run(
+            format!("{s}\n[communication]\nlink = \"tether\"\nrate = 2.0\ntimeout = 0.4\n"),
+            vec!["s.toml", "communication.timeout", "1/rate = 0.5 s"],
+            "link timeout below its transmit period",
+        ),
+        run(
+            format!("{s}\n[communication]\nmaster = \"V9\"\n"),
+            vec!["s.toml", "communication.master", "V9", "V1, V2"],
+            "unknown master vehicle",
+        ),
+        run(
+            format!("{s}\n[communication]\nlink = \"radio\"\n"),
+            vec!["s.toml", "link", "radio", "acoustic"],
+            "unknown link preset",
+        ),
+        run_params(
+            replace(p, "rate_hz = { value = 7.0, unit = \"Hz\"", "rate_hz = { value = 0.0, unit = \"Hz\""),
+            vec!["minerva.toml", "vehicle_models.minerva.sensors[2].rate_hz", "dvl.rate_hz must be positive"],
+            "sensor rate zero",
+        ),
+        run_params(
+            replace(p, "kind = \"gnss\"", "kind = \"sonar\""),
+            vec!["minerva.toml", "vehicle_models.minerva.sensors[4].kind", "`sonar` is not a sensor kind", "gnss"],
+            "unknown sensor kind",
+        ),
+        run_params(
+            replace(
+                p,
+                "heading_std = { value = 0.017453292519943295, unit = \"rad\"",
+                "heading_std = { value = 1.0, unit = \"deg\"",
+            ),
+            vec!["minerva.toml", "vehicle_models.minerva.sensors[1].heading_std.unit", "read in, rad"],
+            "sensor value in degrees",
+        ),
+        run(
+            format!("{}\n[navigation]\nmode = \"ekf\"\n", include_str!("../scenarios/open-loop-composed.toml")),
+            vec!["s.toml", "navigation.mode", "closed_loop"],
+            "EKF with open-loop control",
+        ),
+        Case {
+            scenario: Some(format!("{s}\n[navigation]\nmode = \"ekf\"\n")),
+            params: Some(without_sensors(p)),
+            args: args(&["run", "scenarios/s.toml", "--out", "out"]),
+            needles: vec!["minerva.toml", "vehicle_models.minerva.sensors", "missing", "vehicle `V1`"],
+            ..case("EKF with a vehicle without sensors")
+        },
         Case {
             args: args(&["run", "scenarios/s.toml", "--max-output", "100k", "--out", "out"]),
             needles: vec!["timeseries.csv would be about", "--record-every", "--max-output 100 kB"],

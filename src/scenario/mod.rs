@@ -28,8 +28,35 @@
 //! [control]
 //! mode = "open_loop"
 //! tau = [100.0, 0, 0, 0, 0, 0]      # X Y Z (N) K M N (N m), body axes about O
+//! [navigation]                      # optional; [default] at the end of each line
+//! mode = "truth"                    # "truth": the controller sees the true state | "ekf": the EKF's
+//!                                   # estimate (needs mode = "closed_loop" and sensors on every vehicle) [truth]
+//! seed = 0                          # seed of every sensor's random stream, integer >= 0 [0]
+//! q_lin = 1e-3                      # EKF process noise, surge/sway/heave accelerations, m^2/s^3 (>= 0) [1e-3]
+//! q_ang = 1e-4                      # EKF process noise, roll/pitch/yaw accelerations, rad^2/s^3 (>= 0) [1e-4]
+//! window_s = 3.0                    # history for late measurements, s (>= one control period) [3.0]
+//! initial_std = [0.5, 0.5, 0.5, 0.02, 0.02, 0.02, 0.05, 0.05, 0.05, 0.01, 0.01, 0.01]
+//!                                   # 1-sigma of the initial estimate, [x y z phi theta psi u v w p q r]:
+//!                                   # m, rad, m/s, rad/s (> 0); P0 = diag(initial_std^2) [these]
+//! initial_error = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
+//!                                   # x_hat(0) - x(0), same units (finite) [zeros]
+//! gate = false                      # innovation gate: false (none) | true (chi-square 99.9 %: NIS 10.828 for
+//!                                   # 1 component, 16.266 for 3) | { nis_1dof = 9.0, nis_3dof = 12.0 } [false]
+//! [communication]                   # optional; the keys after `master` replace the preset's values
+//! link = "ideal"                    # "ideal" | "tether" | "acoustic" (comms::LinkSpec presets) [ideal]
+//! master = "V1"                     # name of the vehicle running the controller and the filter [first vehicle]
+//! latency = 1.0                     # fixed delay, s (finite, >= 0) [preset: 0 | 0.010 | 1.00667]
+//! jitter = 0.2                      # mean (= std) of the exponential extra delay, s (>= 0) [0 | 0.001 | 0.2]
+//! loss = 0.15                       # probability a message is lost, in [0, 1) [0 | 0 | 0.15]
+//! rate = 0.5                        # most messages per second, Hz (> 0; inf: no limit) [inf | 1000 | 0.5]
+//! timeout = 10.0                    # silence until the link counts as lost, s (> 1/rate; inf: never) [inf | 0.1 | 10]
+//! seed = 0                          # seed of the link's losses and jitter, integer >= 0 [0]
 //! ```
-//! Unknown keys are errors. Every error names the file, the key and the reason.
+//! Unknown keys are errors. Every error names the file, the key and the reason. `inf` is TOML's
+//! own infinity (`rate = inf`, `--set communication.rate=inf`). A link other than ideal with a
+//! single vehicle is accepted with a warning (nothing crosses it). Each vehicle's sensors are
+//! its model's `[[vehicle_models.<model>.sensors]]` tables in the parameter file (see
+//! [`navigation`]; `params/minerva.toml` carries the datasheet suite).
 
 pub mod assembly;
 pub mod body;
