@@ -27,6 +27,7 @@ fn layout() -> ColumnLayout {
         thrusters: VEHICLES.iter().flat_map(|v| THRUSTERS.iter().map(move |(t, _)| format!("{v}.{t}"))).collect(),
         vehicles: VEHICLES.iter().map(|v| v.to_string()).collect(),
         connections: ARMS.iter().map(|a| a.to_string()).collect(),
+        navigation: false,
     }
 }
 
@@ -56,6 +57,7 @@ fn spec() -> PlotSpec {
         events: Vec::new(),
         formation: Vec::new(),
         water: None,
+        navigation: None,
     }
 }
 

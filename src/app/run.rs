@@ -128,6 +128,7 @@ fn header(s: &Scenario, mode: RunMode, tail: &Tail, x: &crate::base::math::Vecto
         mass: s.body.model().mass,
         mode,
         closed_loop: None,
+        navigation: None,
         final_state: FinalState::new(t, x),
     }
 }

@@ -2,15 +2,22 @@
 
 use serde::Serialize;
 
+use crate::analysis::NavigationErrorStats;
 use crate::analysis::bang_bang::SurgeBound;
 use crate::analysis::feasibility::MissionFeasibility;
+use crate::analysis::navigation_metrics::STATE_NAMES;
 use crate::analysis::{Metrics, Requirements};
+use crate::base::error::Error;
 use crate::base::math::Vector12;
+use crate::comms::{CommunicationSettings, LinkPreset, LinkStats};
 use crate::control::Feedforward;
 use crate::model::perturbation::Perturbation;
+use crate::navigation::ekf::EkfCounters;
+use crate::navigation::{NavigationMode, NavigationSettings, SensorKind, SensorSpec};
 use crate::propulsion::AllocationMethod;
 use crate::record::{EventKind, RunEvent};
 use crate::scenario::ReferenceKind;
+use crate::sim::{ChannelPayload, ChannelReport, NavigationReport};
 
 /// How the run was driven.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -200,6 +207,9 @@ pub struct RunSummary {
     /// The closed-loop results.
     #[serde(flatten)]
     pub closed_loop: Option<ClosedLoopSummary>,
+    /// Navigation and communication of a closed-loop run: settings, estimation error, the EKF's
+    /// counters and every link channel (`null` for runs that report none).
+    pub navigation: Option<NavigationSummary>,
     /// The final state.
     #[serde(rename = "final")]
     pub final_state: FinalState,
@@ -320,5 +330,382 @@ impl EnvironmentSummary {
             }
         });
         Self { description: env.describe(), water_depth: env.water_depth(), waves, at_origin: *at_origin }
+    }
+}
+
+/// A sensor as `summary.json` reports it.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SensorSummary {
+    /// `depth`, `ahrs`, `dvl`, `usbl` or `gnss`.
+    pub kind: SensorKind,
+    /// Instance among the sensors of that kind on the vehicle (0 first).
+    pub instance: usize,
+    /// Sample rate, Hz.
+    pub rate_hz: f64,
+}
+
+/// The sensors of one vehicle.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct VehicleSensors {
+    /// Vehicle display name.
+    pub vehicle: String,
+    /// Its sensors in suite order.
+    pub sensors: Vec<SensorSummary>,
+}
+
+/// The link of a run as `summary.json` reports it (every channel uses this spec).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct LinkSummary {
+    /// The preset the spec started from.
+    pub preset: LinkPreset,
+    /// Fixed delay, s.
+    pub latency: f64,
+    /// Mean (= standard deviation) of the exponential extra delay, s.
+    pub jitter: f64,
+    /// Probability that a message is lost.
+    pub loss: f64,
+    /// Most messages per second, Hz (`null`: no limit).
+    pub rate_hz: Option<f64>,
+    /// Silence after which the link counts as lost, s (`null`: never).
+    pub timeout: Option<f64>,
+    /// Seed of the link's random draws.
+    pub seed: u64,
+}
+
+impl LinkSummary {
+    /// From the scenario's communication settings.
+    pub fn new(comm: &CommunicationSettings) -> Self {
+        let s = &comm.spec;
+        Self {
+            preset: comm.preset,
+            latency: s.latency,
+            jitter: s.jitter,
+            loss: s.loss,
+            rate_hz: s.rate.is_finite().then_some(s.rate),
+            timeout: s.timeout.is_finite().then_some(s.timeout),
+            seed: s.seed,
+        }
+    }
+
+    /// One line: `acoustic (latency 1.00667 s, jitter 0.2 s, loss 15%, rate 0.5 Hz, timeout 10 s)`.
+    pub fn describe(&self) -> String {
+        let rate = self.rate_hz.map_or("unlimited rate".to_string(), |r| format!("rate {r} Hz"));
+        let timeout = self.timeout.map_or("no timeout".to_string(), |t| format!("timeout {t} s"));
+        format!(
+            "{} (latency {} s, jitter {} s, loss {}%, {rate}, {timeout})",
+            self.preset.name(),
+            self.latency,
+            self.jitter,
+            self.loss * 100.0
+        )
+    }
+}
+
+/// One link channel and what it did.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ChannelSummary {
+    /// `V2 -> V1 dvl[0]` (sensor data to the master) or `V1 -> V2 commands`.
+    pub channel: String,
+    /// Messages handed to the link.
+    pub offered: u64,
+    /// Messages that reached the receiver.
+    pub delivered: u64,
+    /// Messages the channel lost.
+    pub lost: u64,
+    /// Largest delay of a delivered message, s (`null`: none delivered).
+    pub max_latency: Option<f64>,
+    /// Mean delay of the delivered messages, s (`null`: none delivered).
+    pub mean_latency: Option<f64>,
+    /// Every counter of the channel.
+    pub stats: LinkStats,
+}
+
+/// The estimation error of one state component.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct AxisErrorSummary {
+    /// Unit of the error.
+    pub unit: &'static str,
+    /// RMS of `x_hat - x`.
+    pub rms: f64,
+    /// Largest `|x_hat - x|`.
+    pub max: f64,
+    /// Time of the largest, s.
+    pub time_of_max: f64,
+    /// Fraction of steps with `|e| <= 3 sigma`.
+    pub within_3_sigma: f64,
+}
+
+/// The estimation error per state component, serialized as an object keyed `x .. r` in state
+/// order.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StateErrors(pub [AxisErrorSummary; 12]);
+
+impl Serialize for StateErrors {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeMap;
+        let mut m = s.serialize_map(Some(12))?;
+        for (name, e) in STATE_NAMES.iter().zip(self.0.iter()) {
+            m.serialize_entry(name, e)?;
+        }
+        m.end()
+    }
+}
+
+/// The NEES of an EKF run.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct NeesSummary {
+    /// Mean NEES (12 for a consistent filter).
+    pub mean: f64,
+    /// Largest NEES.
+    pub max: f64,
+    /// Fraction of steps inside the two-sided 95% chi-square interval (0.95 for a consistent
+    /// filter).
+    pub inside_95: f64,
+    /// That interval for 12 degrees of freedom, `[4.404, 23.337]`.
+    pub bounds_95: [f64; 2],
+    /// Steps measured.
+    pub steps: u64,
+}
+
+/// Navigation and communication of a closed-loop run, as `summary.json` reports it.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct NavigationSummary {
+    /// `truth` or `ekf`.
+    pub mode: NavigationMode,
+    /// Seed of the sensor streams.
+    pub seed: u64,
+    /// The sensors of each vehicle (fleet order).
+    pub sensors: Vec<VehicleSensors>,
+    /// The link between the master and the other vehicles.
+    pub link: LinkSummary,
+    /// The vehicle that runs the controller and the filter.
+    pub master: String,
+    /// Estimation error `x_hat - x` per state component (EKF runs).
+    pub error: Option<StateErrors>,
+    /// NEES statistics (EKF runs).
+    pub nees: Option<NeesSummary>,
+    /// The filter's counters (EKF runs).
+    pub ekf: Option<EkfCounters>,
+    /// Every link channel.
+    pub channels: Vec<ChannelSummary>,
+    /// Measurements the sensors took.
+    pub measurements_taken: u64,
+    /// Measurements that reached the filter.
+    pub measurements_delivered: u64,
+    /// Seconds during which some vehicle's thrusters were in the safe state (summed over
+    /// vehicles).
+    pub safe_state_time: f64,
+}
+
+/// The sample rate of a sensor spec, Hz.
+pub fn sensor_rate(spec: &SensorSpec) -> f64 {
+    match spec {
+        SensorSpec::Depth(s) => s.rate_hz,
+        SensorSpec::Ahrs(s) => s.rate_hz,
+        SensorSpec::Dvl(s) => s.rate_hz,
+        SensorSpec::Usbl(s) => s.rate_hz,
+        SensorSpec::Gnss(s) => s.rate_hz,
+    }
+}
+
+/// The sensors of every vehicle with instance numbers; an error when `settings` has sensors for
+/// a different number of vehicles than `vehicle_names`.
+pub fn vehicle_sensors(settings: &NavigationSettings, vehicle_names: &[String]) -> Result<Vec<VehicleSensors>, Error> {
+    if settings.sensors.len() != vehicle_names.len() {
+        return Err(Error::Model(format!(
+            "navigation settings list sensors for {} vehicles, the fleet has {}",
+            settings.sensors.len(),
+            vehicle_names.len()
+        )));
+    }
+    Ok(settings
+        .sensors
+        .iter()
+        .zip(vehicle_names)
+        .map(|(specs, name)| {
+            let sensors = specs
+                .iter()
+                .enumerate()
+                .map(|(k, spec)| SensorSummary {
+                    kind: spec.kind(),
+                    instance: specs[..k].iter().filter(|o| o.kind() == spec.kind()).count(),
+                    rate_hz: sensor_rate(spec),
+                })
+                .collect();
+            VehicleSensors { vehicle: name.clone(), sensors }
+        })
+        .collect())
+}
+
+/// The display name of a channel: `V2 -> V1 dvl[0]` or `V1 -> V2 commands`; an error when a
+/// vehicle index is outside `vehicle_names`.
+pub fn channel_name(c: &ChannelReport, vehicle_names: &[String]) -> Result<String, Error> {
+    let name = |i: usize| {
+        vehicle_names.get(i).ok_or_else(|| {
+            Error::Model(format!("a link channel names vehicle {i}; the fleet has {}", vehicle_names.len()))
+        })
+    };
+    let what = match c.payload {
+        ChannelPayload::Sensor { sensor, instance } => format!("{}[{instance}]", sensor.name()),
+        ChannelPayload::Commands => "commands".to_string(),
+    };
+    Ok(format!("{} -> {} {what}", name(c.from)?, name(c.to)?))
+}
+
+impl NavigationSummary {
+    /// The summary of a run with `settings` and `comm`, the error statistics `stats` (EKF runs)
+    /// and the driver's `report`, vehicles named by `vehicle_names` (fleet order). Errors when
+    /// an index (master, channel end) or the number of sensor lists does not match the names.
+    pub fn new(
+        settings: &NavigationSettings,
+        comm: &CommunicationSettings,
+        stats: Option<&NavigationErrorStats>,
+        report: &NavigationReport,
+        vehicle_names: &[String],
+    ) -> Result<Self, Error> {
+        let master = vehicle_names
+            .get(comm.master)
+            .ok_or_else(|| {
+                Error::Model(format!("the master is vehicle {}; the fleet has {}", comm.master, vehicle_names.len()))
+            })?
+            .clone();
+        let channels = report
+            .channels
+            .iter()
+            .map(|c| {
+                Ok(ChannelSummary {
+                    channel: channel_name(c, vehicle_names)?,
+                    offered: c.stats.offered,
+                    delivered: c.stats.delivered,
+                    lost: c.stats.lost,
+                    max_latency: c.stats.max_latency,
+                    mean_latency: c.stats.mean_latency,
+                    stats: c.stats,
+                })
+            })
+            .collect::<Result<Vec<_>, Error>>()?;
+        let error = stats.map(|s| {
+            StateErrors(s.components.map(|c| AxisErrorSummary {
+                unit: c.unit,
+                rms: c.rms,
+                max: c.max_abs,
+                time_of_max: c.time_of_max,
+                within_3_sigma: c.within_3_sigma,
+            }))
+        });
+        let nees = stats.map(|s| NeesSummary {
+            mean: s.nees.mean,
+            max: s.nees.max,
+            inside_95: s.nees.inside_95,
+            bounds_95: [s.nees.lower_95, s.nees.upper_95],
+            steps: s.steps,
+        });
+        Ok(Self {
+            mode: settings.mode,
+            seed: settings.seed,
+            sensors: vehicle_sensors(settings, vehicle_names)?,
+            link: LinkSummary::new(comm),
+            master,
+            error,
+            nees,
+            ekf: report.ekf,
+            channels,
+            measurements_taken: report.measurements_taken,
+            measurements_delivered: report.measurements_delivered,
+            safe_state_time: report.safe_state_time,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::analysis::navigation_metrics::{ComponentError, NeesStats};
+    use crate::comms::LinkSpec;
+
+    fn names() -> Vec<String> {
+        vec!["V1".into(), "V2".into()]
+    }
+
+    fn report() -> NavigationReport {
+        let stats = LinkStats {
+            offered: 10,
+            sent: 10,
+            delivered: 8,
+            lost: 2,
+            max_latency: Some(1.5),
+            mean_latency: Some(1.1),
+            ..LinkStats::default()
+        };
+        NavigationReport {
+            mode: NavigationMode::Ekf,
+            ekf: Some(EkfCounters { predictions: 100, ..EkfCounters::default() }),
+            channels: vec![
+                ChannelReport {
+                    from: 1,
+                    to: 0,
+                    payload: ChannelPayload::Sensor { sensor: SensorKind::Dvl, instance: 0 },
+                    stats,
+                },
+                ChannelReport { from: 0, to: 1, payload: ChannelPayload::Commands, stats },
+            ],
+            measurements_taken: 50,
+            measurements_delivered: 45,
+            safe_state_time: 0.5,
+        }
+    }
+
+    #[test]
+    fn navigation_summary_names_channels_and_reads_in_json() {
+        let mut settings = NavigationSettings::truth(2);
+        settings.mode = NavigationMode::Ekf;
+        settings.seed = 7;
+        let comm = CommunicationSettings { preset: LinkPreset::Acoustic, spec: LinkSpec::acoustic(), master: 0 };
+        let comp = |i: usize| ComponentError {
+            name: STATE_NAMES[i],
+            unit: "m",
+            rms: 0.1 * i as f64,
+            max_abs: 0.2,
+            time_of_max: 3.0,
+            within_3_sigma: 1.0,
+        };
+        let stats = NavigationErrorStats {
+            steps: 100,
+            components: std::array::from_fn(comp),
+            nees: NeesStats { mean: 11.0, max: 30.0, lower_95: 4.4, upper_95: 23.3, inside_95: 0.93 },
+        };
+        let n = NavigationSummary::new(&settings, &comm, Some(&stats), &report(), &names()).unwrap();
+        assert_eq!(n.channels[0].channel, "V2 -> V1 dvl[0]");
+        assert_eq!(n.channels[1].channel, "V1 -> V2 commands");
+        assert_eq!(n.master, "V1");
+        let j = serde_json::to_value(&n).unwrap();
+        assert_eq!(j["mode"], "ekf");
+        assert_eq!(j["link"]["preset"], "acoustic");
+        assert_eq!(j["link"]["rate_hz"], 0.5);
+        assert_eq!(j["error"]["psi"]["rms"], 0.5);
+        assert_eq!(j["nees"]["inside_95"], 0.93);
+        assert_eq!(j["sensors"][1]["vehicle"], "V2");
+        assert_eq!(j["sensors"][1]["sensors"][2]["kind"], "dvl");
+        // the keys of the error object in state order
+        let text = serde_json::to_string(&n.error).unwrap();
+        let pos = |k: &str| text.find(&format!("\"{k}\":")).unwrap();
+        assert!(pos("x") < pos("y") && pos("psi") < pos("u") && pos("q") < pos("r"), "{text}");
+        // an ideal link serializes without infinities (summary.json stays finite)
+        let ideal = NavigationSummary::new(
+            &NavigationSettings::truth(2),
+            &CommunicationSettings::default(),
+            None,
+            &report(),
+            &names(),
+        )
+        .unwrap();
+        assert!(crate::base::finite::check_finite(&ideal).is_ok());
+        assert_eq!(ideal.link.rate_hz, None);
+        assert!(ideal.link.describe().contains("unlimited rate"), "{}", ideal.link.describe());
+        // an index outside the fleet is an error, not a made-up name
+        let mut bad = report();
+        bad.channels[0].from = 5;
+        assert!(NavigationSummary::new(&settings, &comm, None, &bad, &names()).is_err());
+        assert!(NavigationSummary::new(&settings, &comm, None, &report(), &names()[..1]).is_err());
     }
 }

@@ -1,5 +1,9 @@
 //! `hauv run [SCENARIO] [--set KEY=VALUE]... [--out DIR] [--force] [--strict] [--quiet]
 //! [--allow-infeasible] [--no-plots] [--record-every N] [--max-output SIZE]`.
+//!
+//! Writes `timeseries.csv` (streamed), `timeseries.schema.json`, `summary.json`, the plots and
+//! `report.html`; a closed-loop run with `[navigation] mode = "ekf"` also streams every sensor
+//! sample to `measurements.csv` (see [`crate::output::measurements`]).
 
 use std::path::PathBuf;
 use std::time::Instant;
@@ -8,10 +12,11 @@ use crate::app::{RunOptions, run_scenario};
 use crate::base::error::{Error, Result};
 use crate::cli::output_args::{OutputArgs, SetArgs};
 use crate::cli::progress::StepProgress;
+use crate::navigation::NavigationMode;
 use crate::output::plots::{PlotSpec, render_all};
 use crate::output::report::{ReportInput, render_report};
 use crate::output::timeseries::{csv_size_estimate, recorded_rows};
-use crate::output::{ColumnLayout, CsvStream, OutputDir};
+use crate::output::{ColumnLayout, CsvStream, MeasurementsCsv, OutputDir};
 use crate::scenario;
 
 /// Default `--max-output`: 4 GB.
@@ -107,11 +112,32 @@ pub fn execute(args: &RunArgs) -> Result<bool> {
     let mut stream = CsvStream::new(layout, file, &shown, s.steps(), every)?;
     let mut bar = StepProgress::new(args.output.quiet, s.steps());
     let opts = RunOptions { perturbation: None, allow_infeasible: args.allow_infeasible };
-    let mut summary = run_scenario(&s, &opts, &mut (&mut bar, &mut stream))?;
+    // an EKF run also streams every sensor sample to measurements.csv
+    let ekf = s.closed_loop().is_some() && s.navigation.mode == NavigationMode::Ekf;
+    let mut measurements = None;
+    let mut summary = if ekf {
+        let file = dir.create("measurements.csv")?;
+        let shown = file.shown().to_path_buf();
+        let vehicles = s.fleet().map(|f| f.vehicles.iter().map(|v| v.name.clone()).collect()).unwrap_or_default();
+        let mut m = MeasurementsCsv::new(file, &shown, vehicles)?;
+        let summary = run_scenario(&s, &opts, &mut (&mut bar, (&mut stream, &mut m)))?;
+        measurements = Some(m);
+        summary
+    } else {
+        run_scenario(&s, &opts, &mut (&mut bar, &mut stream))?
+    };
     summary.provenance = summary.provenance.recording_every(every);
     bar.finish();
     let (sample, file) = stream.finish()?;
     file.close()?;
+    let measurement_rows = match measurements {
+        Some(m) => {
+            let rows = m.rows();
+            m.finish()?.close()?;
+            Some(rows)
+        }
+        None => None,
+    };
     let summary_text = serde_json::to_string_pretty(&summary)
         .map_err(|e| Error::Output { what: "summary.json".into(), reason: e.to_string() })?;
     let figures = if plots {
@@ -156,6 +182,9 @@ pub fn execute(args: &RunArgs) -> Result<bool> {
             rows,
             start.elapsed().as_secs_f64()
         );
+        if let Some(n) = measurement_rows {
+            crate::errln!("measurements.csv: {n} rows (one per measured component)");
+        }
         if let Some(cl) = &summary.closed_loop {
             crate::errln!("{}", crate::cli::progress::verdict_lines(&cl.requirements));
         }

@@ -6,6 +6,7 @@ use serde::Serialize;
 
 use crate::analysis::feasibility::MissionFeasibility;
 use crate::app::feasibility;
+use crate::app::summary::{LinkSummary, vehicle_sensors};
 use crate::base::dof::Dof;
 use crate::base::error::{Error, Result};
 use crate::cli::file_name;
@@ -71,6 +72,12 @@ pub struct Validation {
     pub failures: usize,
     /// How the body is driven, in words.
     pub control: String,
+    /// Navigation of a closed-loop scenario in one line: mode, sensor seed, the sensors of
+    /// each vehicle with their rates.
+    pub navigation: Option<String>,
+    /// Communication of a closed-loop scenario in one line: the link preset with its latency,
+    /// jitter, loss, rate and timeout, and the master vehicle.
+    pub communication: Option<String>,
     /// The mission's demand against the attainable wrench (closed-loop runs).
     pub feasibility: Option<MissionFeasibility>,
     /// Whether `hauv run` would start (false: the mission is infeasible).
@@ -95,6 +102,13 @@ impl Validation {
                 format!("closed loop, {} reference, controller every {} step(s)", file_name(&c.reference), c.ctrl_every)
             }
         };
+        let (navigation, communication) = match s.closed_loop() {
+            Some(_) => {
+                let (nav, comm) = navigation_lines(s)?;
+                (Some(nav), Some(comm))
+            }
+            None => (None, None),
+        };
         let feasibility = feasibility(s)?;
         let runnable = feasibility.as_ref().is_none_or(|f| f.feasible);
         Ok(Self {
@@ -118,6 +132,8 @@ impl Validation {
             allocation: p.map(|_| file_name(&s.allocation.method)),
             failures: s.allocation.failures.len(),
             control,
+            navigation,
+            communication,
             feasibility,
             runnable,
         })
@@ -158,6 +174,12 @@ impl Validation {
             o.push_str(&format!("  allocation: {alloc}, {} failure(s) scheduled\n", self.failures));
         }
         o.push_str(&format!("  control: {}\n", self.control));
+        if let Some(n) = &self.navigation {
+            o.push_str(&format!("  navigation: {n}\n"));
+        }
+        if let Some(c) = &self.communication {
+            o.push_str(&format!("  communication: {c}\n"));
+        }
         if let Some(f) = &self.feasibility {
             for d in &f.dofs {
                 if d.utilisation.is_none_or(|u| u > 0.0) {
@@ -186,6 +208,32 @@ impl Validation {
         }
         o
     }
+}
+
+/// The `navigation:` and `communication:` lines of a closed-loop scenario, e.g.
+/// `mode ekf, sensor seed 7; V1: depth 10 Hz, ahrs 100 Hz; V2: ...` and
+/// `link acoustic (latency 1.00667 s, jitter 0.2 s, loss 15%, rate 0.5 Hz, timeout 10 s), master V1`.
+fn navigation_lines(s: &Scenario) -> Result<(String, String)> {
+    let n = &s.navigation;
+    // vehicles by display name; a body without a fleet by index
+    let names: Vec<String> = match s.fleet() {
+        Some(f) => f.vehicles.iter().map(|v| v.name.clone()).collect(),
+        None => (0..n.sensors.len()).map(|i| format!("vehicle {i}")).collect(),
+    };
+    let per_vehicle: Vec<String> = vehicle_sensors(n, &names)?
+        .iter()
+        .map(|v| {
+            let list: Vec<String> = v.sensors.iter().map(|x| format!("{} {} Hz", x.kind.name(), x.rate_hz)).collect();
+            let list = if list.is_empty() { "no sensors".to_string() } else { list.join(", ") };
+            format!("{}: {list}", v.vehicle)
+        })
+        .collect();
+    let nav = format!("mode {}, sensor seed {}; {}", n.mode.name(), n.seed, per_vehicle.join("; "));
+    let master = names.get(s.communication.master).ok_or_else(|| {
+        Error::Model(format!("the master is vehicle {}; the fleet has {}", s.communication.master, names.len()))
+    })?;
+    let comm = format!("link {}, master {master}", LinkSummary::new(&s.communication).describe());
+    Ok((nav, comm))
 }
 
 /// Run `hauv validate`; prints what was checked.

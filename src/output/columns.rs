@@ -6,11 +6,14 @@
 //! psi_d`, errors `e_x .. e_psi`, bands `tol_x .. tol_psi`; the applied force `X .. N`; closed
 //! loop: the demand `X_d .. N_d`; one column per thruster (`V1.lat`, ...); closed loop with a
 //! fleet: per vehicle [`VEHICLE_FIELDS`] (`V1.x .. V1.tau_N`) and per connection
-//! [`CONNECTION_FIELDS`] (`arm1.Fx .. arm1.Mz`); last, the water at `O` ([`WATER_FIELDS`]:
-//! `current_n current_e current_d wave_elevation`).
+//! [`CONNECTION_FIELDS`] (`arm1.Fx .. arm1.Mz`); the water at `O` ([`WATER_FIELDS`]:
+//! `current_n current_e current_d wave_elevation`); last, for a closed-loop run with
+//! `[navigation] mode = "ekf"`, the filter's estimate `x_hat .. r_hat`, the diagonal of its
+//! covariance `P_x .. P_r` and the `nees`.
 
 use crate::base::dof::{Axis, ETA_NAMES, NU_NAMES, TAU_NAMES};
 use crate::base::error::Error;
+use crate::navigation::NavigationMode;
 use crate::record::StepRecord;
 use crate::scenario::{Control, Scenario};
 
@@ -19,6 +22,9 @@ pub use crate::record::{CONNECTION_FIELDS, VEHICLE_FIELDS};
 /// The water columns, last in every layout: the current at `O` (NED, m/s, without the waves'
 /// particle velocity) and the surface elevation above `O` (m, positive up).
 pub const WATER_FIELDS: [&str; 4] = ["current_n", "current_e", "current_d", "wave_elevation"];
+
+/// Number of navigation columns of an EKF run: 12 estimates, 12 variances and the NEES.
+pub const NAVIGATION_COLUMNS: usize = 25;
 
 /// What a run records, in which column.
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -31,6 +37,8 @@ pub struct ColumnLayout {
     pub vehicles: Vec<String>,
     /// Connection display names.
     pub connections: Vec<String>,
+    /// Whether the filter's estimate, variances and NEES are recorded (closed-loop EKF runs).
+    pub navigation: bool,
 }
 
 impl ColumnLayout {
@@ -49,7 +57,8 @@ impl ColumnLayout {
             ),
             _ => (Vec::new(), Vec::new()),
         };
-        Self { closed_loop, thrusters, vehicles, connections }
+        let navigation = closed_loop && s.navigation.mode == NavigationMode::Ekf;
+        Self { closed_loop, thrusters, vehicles, connections, navigation }
     }
 
     /// Column of the time, s.
@@ -113,9 +122,28 @@ impl ColumnLayout {
         self.connection(self.connections.len(), 0) + k
     }
 
+    fn navigation_base(&self) -> usize {
+        self.water(WATER_FIELDS.len())
+    }
+
+    /// Column of the estimate of state component `i` (0..12; EKF runs).
+    pub fn estimate(&self, i: usize) -> Option<usize> {
+        (self.navigation && i < 12).then(|| self.navigation_base() + i)
+    }
+
+    /// Column of the variance `P_ii` of state component `i` (0..12; EKF runs).
+    pub fn variance(&self, i: usize) -> Option<usize> {
+        (self.navigation && i < 12).then(|| self.navigation_base() + 12 + i)
+    }
+
+    /// Column of the NEES (EKF runs).
+    pub fn nees(&self) -> Option<usize> {
+        self.navigation.then(|| self.navigation_base() + 24)
+    }
+
     /// Number of columns.
     pub fn width(&self) -> usize {
-        self.water(WATER_FIELDS.len())
+        self.navigation_base() + if self.navigation { NAVIGATION_COLUMNS } else { 0 }
     }
 
     /// The CSV header names, in column order.
@@ -141,11 +169,18 @@ impl ColumnLayout {
             c.extend(CONNECTION_FIELDS.iter().map(|k| format!("{a}.{k}")));
         }
         c.extend(WATER_FIELDS.iter().map(|s| s.to_string()));
+        if self.navigation {
+            let state = || ETA_NAMES.iter().chain(NU_NAMES.iter());
+            c.extend(state().map(|s| format!("{s}_hat")));
+            c.extend(state().map(|s| format!("P_{s}")));
+            c.push("nees".to_string());
+        }
         c
     }
 
     /// Write record `r` into `row` (`width()` values). Errors when the record lacks what the
-    /// layout expects (the controller's view, the thrusts, or the vehicle and connection detail).
+    /// layout expects (the controller's view, the thrusts, the vehicle and connection detail, or
+    /// the filter's estimate).
     pub fn fill(&self, r: &StepRecord<'_>, row: &mut [f64]) -> Result<(), Error> {
         let missing = |what: &str| Error::Model(format!("the record at t = {} s has no {what}", r.t));
         row[Self::T] = r.t;
@@ -190,6 +225,13 @@ impl ColumnLayout {
         let w = self.water(0);
         row[w..w + 3].copy_from_slice(r.water.current.as_slice());
         row[w + 3] = r.water.elevation;
+        if self.navigation {
+            let n = r.navigation.ok_or_else(|| missing("navigation estimate"))?;
+            let b = self.navigation_base();
+            row[b..b + 12].copy_from_slice(n.estimate.as_slice());
+            row[b + 12..b + 24].copy_from_slice(n.variance.as_slice());
+            row[b + 24] = n.nees;
+        }
         Ok(())
     }
 }
@@ -226,6 +268,10 @@ const TAU_UNITS: [&str; 6] = ["N", "N", "N", "N m", "N m", "N m"];
 const ETA_UNITS: [&str; 6] = ["m", "m", "m", "rad", "rad", "rad"];
 /// Units of the velocity `nu`.
 const NU_UNITS: [&str; 6] = ["m/s", "m/s", "m/s", "rad/s", "rad/s", "rad/s"];
+/// Units of the variance of the pose estimate.
+const SQ_ETA_UNITS: [&str; 6] = ["m^2", "m^2", "m^2", "rad^2", "rad^2", "rad^2"];
+/// Units of the variance of the velocity estimate.
+const SQ_NU_UNITS: [&str; 6] = ["m^2/s^2", "m^2/s^2", "m^2/s^2", "rad^2/s^2", "rad^2/s^2", "rad^2/s^2"];
 /// Units of the acceleration `nu_dot`.
 const ACC_UNITS: [&str; 6] = ["m/s^2", "m/s^2", "m/s^2", "rad/s^2", "rad/s^2", "rad/s^2"];
 
@@ -306,6 +352,24 @@ impl ColumnLayout {
             );
         }
         push("m", "up from the still-water level", "surface elevation above O (0 under a calm surface)".into());
+        if self.navigation {
+            for i in 0..12 {
+                let (unit, frame) =
+                    if i < 6 { (ETA_UNITS[i], "NED earth frame") } else { (NU_UNITS[i - 6], "body axes of O") };
+                let name = if i < 6 { ETA_NAMES[i] } else { NU_NAMES[i - 6] };
+                push(unit, frame, format!("EKF estimate of {name} (the controller's state at this step)"));
+            }
+            for i in 0..12 {
+                let unit = if i < 6 { SQ_ETA_UNITS[i] } else { SQ_NU_UNITS[i - 6] };
+                let name = if i < 6 { ETA_NAMES[i] } else { NU_NAMES[i - 6] };
+                push(unit, "-", format!("EKF covariance diagonal P_{name}{name}: variance of the estimate of {name}"));
+            }
+            push(
+                "-",
+                "-",
+                "normalised estimation error squared (x - x_hat)^T P^-1 (x - x_hat), angles wrapped; chi-square with 12 degrees of freedom for a consistent filter".into(),
+            );
+        }
         Schema {
             file: "timeseries.csv",
             rows: "one per step, t = 0 first and the last step always; with --record-every N every N-th step (see provenance.record_every in summary.json)",

@@ -3,7 +3,9 @@
 //! [`render_report`] lays out, in order: the scenario (name, description) and the run's
 //! provenance (hauv version, git commit, the scenario's source and SHA-256, the UTC time of the
 //! run), the requirement table (one row per checked quantity: value, limit, margin, PASS/FAIL,
-//! the value that decides a failure highlighted), the run's settings, the metrics, the figures,
+//! the value that decides a failure highlighted), the run's settings, the metrics, for an EKF run
+//! (or one over a non-ideal link) the navigation section (settings, estimation error and NEES,
+//! the filter's counters, the link channels, the `navigation` figure), the figures,
 //! the scenario file, and the combined body's parameters with the source and status of each
 //! value, followed by its 6x6 matrices and hydrostatic data. Requirements and metrics are read
 //! from the typed [`RunSummary`]; enum values are shown as words, never as Rust names. Every
@@ -14,11 +16,14 @@
 use std::fmt::Write as _;
 
 use crate::analysis::metrics::{ArmEnd, ConnectionMetrics};
+use crate::analysis::navigation_metrics::STATE_NAMES;
 use crate::analysis::{Metrics, Requirements};
-use crate::app::summary::{ClosedLoopSummary, FailureImpact, NamedEvent};
+use crate::app::summary::{ClosedLoopSummary, FailureImpact, NamedEvent, NavigationSummary};
 use crate::app::{RunMode, RunSummary};
 use crate::base::math::{Matrix6, Vector3};
+use crate::comms::LinkPreset;
 use crate::model::dynamics::BodyModel;
+use crate::navigation::NavigationMode;
 use crate::output::plots::Figure;
 use crate::propulsion::AllocationMethod;
 use crate::scenario::ReferenceKind;
@@ -104,7 +109,13 @@ pub fn render_report(input: &ReportInput) -> String {
         e(input.title),
     );
     h.push_str(
-        "<nav><a href=\"#scenario\">Scenario and provenance</a><a href=\"#requirements\">Requirements</a><a href=\"#run\">Run settings</a><a href=\"#metrics\">Metrics</a><a href=\"#figures\">Figures</a><a href=\"#scenario-file\">Scenario file</a><a href=\"#body\">Combined body</a></nav>\n",
+        "<nav><a href=\"#scenario\">Scenario and provenance</a><a href=\"#requirements\">Requirements</a><a href=\"#run\">Run settings</a><a href=\"#metrics\">Metrics</a>",
+    );
+    if navigation_shown(input.summary).is_some() {
+        h.push_str("<a href=\"#navigation\">Navigation</a>");
+    }
+    h.push_str(
+        "<a href=\"#figures\">Figures</a><a href=\"#scenario-file\">Scenario file</a><a href=\"#body\">Combined body</a></nav>\n",
     );
 
     // Scenario and provenance.
@@ -176,6 +187,11 @@ pub fn render_report(input: &ReportInput) -> String {
         Some(c) => render_metrics(&mut h, &c.metrics, &c.events, c.failure_impact.as_deref()),
         None => h.push_str("<p class=\"muted\">No metrics recorded.</p>\n"),
     }
+    let nav_section = navigation_shown(input.summary);
+    if let Some(n) = nav_section {
+        h.push_str("<h2 id=\"navigation\">Navigation and communication</h2>\n");
+        render_navigation(&mut h, n, input.figures.iter().find(|f| f.name == NAVIGATION_FIGURE));
+    }
     let pretty = serde_json::to_string_pretty(input.summary).unwrap_or_else(|e| format!("(not serializable: {e})"));
     let _ = write!(
         h,
@@ -188,7 +204,7 @@ pub fn render_report(input: &ReportInput) -> String {
     if input.figures.is_empty() {
         h.push_str("<p class=\"muted\">No figures.</p>\n");
     }
-    for f in input.figures {
+    for f in input.figures.iter().filter(|f| nav_section.is_none() || f.name != NAVIGATION_FIGURE) {
         let _ = write!(
             h,
             "<figure id=\"fig-{}\">\n{}\n<figcaption>{} (<code>plots/{}.svg</code>, <code>plots/{}.png</code>)</figcaption>\n</figure>\n",
@@ -260,6 +276,161 @@ pub fn render_report(input: &ReportInput) -> String {
     }
     h.push_str("</body>\n</html>\n");
     h
+}
+
+/// File stem of the navigation figure (shown in the navigation section, not with the others).
+const NAVIGATION_FIGURE: &str = "navigation";
+
+/// The navigation summary when the report shows its section: an EKF run, or a run whose link is
+/// not ideal (a truth run over an ideal link, today's default, shows nothing new).
+fn navigation_shown(s: &RunSummary) -> Option<&NavigationSummary> {
+    s.navigation.as_ref().filter(|n| n.mode == NavigationMode::Ekf || n.link.preset != LinkPreset::Ideal)
+}
+
+/// The navigation section: settings, estimation error and NEES, the filter's counters, the
+/// link's channels and the navigation figure.
+fn render_navigation(h: &mut String, n: &NavigationSummary, figure: Option<&Figure>) {
+    let e = escape_html;
+    let o = |v: Option<f64>| v.map(fmt_num).unwrap_or_else(|| "&mdash;".into());
+    let mut rows = vec![
+        (
+            "state of the controller",
+            match n.mode {
+                NavigationMode::Ekf => "EKF estimate from the vehicles' sensors".to_string(),
+                NavigationMode::Truth => "true state (shared instantly)".to_string(),
+            },
+        ),
+        ("sensor seed", n.seed.to_string()),
+        ("master (controller and filter)", e(&n.master)),
+        ("link", e(&n.link.describe())),
+    ];
+    for v in &n.sensors {
+        let list: Vec<String> =
+            v.sensors.iter().map(|s| format!("{}[{}] {} Hz", s.kind.name(), s.instance, fmt_num(s.rate_hz))).collect();
+        rows.push(("sensors", format!("{}: {}", e(&v.vehicle), e(&list.join(", ")))));
+    }
+    rows.push((
+        "measurements",
+        format!("{} taken, {} reached the filter", n.measurements_taken, n.measurements_delivered),
+    ));
+    rows.push((
+        "thrusters in the safe state after a link timeout [s, summed over vehicles]",
+        fmt_num(n.safe_state_time),
+    ));
+    key_value_table(h, "navigation-settings", &rows);
+    if let Some(err) = &n.error {
+        h.push_str("<h3>Estimation error <code>x_hat - x</code></h3>\n");
+        let rows: Vec<Vec<String>> = STATE_NAMES
+            .iter()
+            .zip(err.0.iter())
+            .map(|(name, a)| {
+                vec![
+                    format!("<code>{name}</code>"),
+                    e(a.unit),
+                    fmt_num(a.rms),
+                    fmt_num(a.max),
+                    fmt_num(a.time_of_max),
+                    fmt_num(100.0 * a.within_3_sigma),
+                ]
+            })
+            .collect();
+        table(
+            h,
+            "navigation-error",
+            &[],
+            &[
+                Col::plain("state"),
+                Col::plain("unit"),
+                Col::num("RMS error [unit]"),
+                Col::num("max |error| [unit]"),
+                Col::num("at t [s]"),
+                Col::num("within ±3 sigma [%]"),
+            ],
+            &rows,
+        );
+    }
+    if let Some(nees) = &n.nees {
+        key_value_table(
+            h,
+            "navigation-nees",
+            &[
+                ("NEES mean (12 for a consistent filter)", fmt_num(nees.mean)),
+                ("NEES max", fmt_num(nees.max)),
+                (
+                    "steps inside the 95% chi-square bounds [%] (95 for a consistent filter)",
+                    format!(
+                        "{} (bounds {} to {}, 12 degrees of freedom; {} steps)",
+                        fmt_num(100.0 * nees.inside_95),
+                        fmt_num(nees.bounds_95[0]),
+                        fmt_num(nees.bounds_95[1]),
+                        nees.steps
+                    ),
+                ),
+            ],
+        );
+    }
+    if let Some(c) = &n.ekf {
+        let rows = [
+            ("predictions", c.predictions),
+            ("observations applied on arrival", c.applied_now),
+            ("late observations applied through a replay", c.applied_late),
+            ("refused by the innovation gate", c.gated),
+            ("not applied (numerical)", c.not_applied),
+            ("refused: older than the window", c.too_old),
+            ("refused: from the future", c.from_future),
+            ("refused: step full", c.step_full),
+            ("replays (steps predicted again)", c.replays),
+            ("replayed steps", c.replayed_steps),
+            ("verdicts changed in a replay", c.verdicts_changed),
+            ("replays failed", c.replays_failed),
+        ];
+        h.push_str("<h3>Filter</h3>\n");
+        key_value_table(h, "navigation-ekf", &rows.map(|(k, v)| (k, v.to_string())));
+    }
+    h.push_str("<h3>Link channels</h3>\n");
+    if n.channels.is_empty() {
+        h.push_str("<p class=\"muted\">No channels (one vehicle).</p>\n");
+    } else {
+        let rows: Vec<Vec<String>> = n
+            .channels
+            .iter()
+            .map(|c| {
+                vec![
+                    e(&c.channel),
+                    c.offered.to_string(),
+                    c.delivered.to_string(),
+                    c.lost.to_string(),
+                    o(c.max_latency),
+                    o(c.mean_latency),
+                ]
+            })
+            .collect();
+        table(
+            h,
+            "navigation-links",
+            &[],
+            &[
+                Col::plain("channel"),
+                Col::num("offered"),
+                Col::num("delivered"),
+                Col::num("lost"),
+                Col::num("worst latency [s]"),
+                Col::num("mean latency [s]"),
+            ],
+            &rows,
+        );
+    }
+    if let Some(f) = figure {
+        let _ = write!(
+            h,
+            "<figure id=\"fig-{}\">\n{}\n<figcaption>{} (<code>plots/{}.svg</code>, <code>plots/{}.png</code>)</figcaption>\n</figure>\n",
+            e(&f.name),
+            f.svg,
+            e(&f.title),
+            e(&f.name),
+            e(&f.name)
+        );
+    }
 }
 
 /// One checked quantity of a requirement: a row of the requirement table.

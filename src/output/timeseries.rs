@@ -95,14 +95,20 @@ fn csv_line(row: &[f64], s: &mut String) {
         if j > 0 {
             s.push(',');
         }
-        let a = v.abs();
-        if *v == 0.0 || (1e-5..1e16).contains(&a) {
-            let _ = write!(s, "{v}");
-        } else {
-            let _ = write!(s, "{v:e}");
-        }
+        csv_value(*v, s);
     }
     s.push('\n');
+}
+
+/// Append one value to `s` in the shortest form that reads back to the same `f64` (see
+/// [`csv_line`]).
+pub(crate) fn csv_value(v: f64, s: &mut String) {
+    let a = v.abs();
+    if v == 0.0 || (1e-5..1e16).contains(&a) {
+        let _ = write!(s, "{v}");
+    } else {
+        let _ = write!(s, "{v:e}");
+    }
 }
 
 /// Fill `row` from `r` and check that every value is finite (the error names the column).
@@ -363,6 +369,61 @@ mod tests {
         }
         let e = CsvStream::new(ColumnLayout::default(), Full, Path::new("out/timeseries.csv"), 1, 1).err().unwrap();
         assert!(e.to_string().contains("out/timeseries.csv"), "{e}");
+    }
+
+    #[test]
+    fn a_navigation_layout_appends_estimate_variance_and_nees_and_refuses_a_record_without() {
+        let l = ColumnLayout { closed_loop: true, navigation: true, ..Default::default() };
+        let names = l.names();
+        let w = l.water(0);
+        assert_eq!(names.len(), w + 4 + 25);
+        assert_eq!(names[w + 4], "x_hat");
+        assert_eq!(names[w + 4 + 11], "r_hat");
+        assert_eq!(names[w + 4 + 12], "P_x");
+        assert_eq!(names[w + 4 + 17], "P_psi");
+        assert_eq!(names[w + 4 + 24], "nees");
+        assert_eq!(l.schema().columns.len(), names.len());
+        assert_eq!(l.schema().columns[w + 4 + 12].unit, "m^2");
+        assert_eq!((l.estimate(5), l.variance(0), l.nees()), (Some(w + 9), Some(w + 16), Some(w + 28)));
+        assert_eq!(ColumnLayout::default().nees(), None);
+        let x = Vector12::from_element(0.5);
+        let tau = Vector6::zeros();
+        let control = crate::record::ControlRecord::default();
+        let nav = crate::record::NavigationRecord {
+            estimate: Vector12::from_fn(|i, _| i as f64),
+            variance: Vector12::from_fn(|i, _| 0.01 * (i + 1) as f64),
+            nees: 11.5,
+        };
+        let r = StepRecord {
+            step: 0,
+            t: 0.5,
+            state: &x,
+            tau: &tau,
+            thrust: &[],
+            saturated: &[],
+            control: Some(&control),
+            detail: None,
+            clearance: None,
+            water: crate::record::WaterAtO::default(),
+            navigation: Some(&nav),
+            measurements: &[],
+        };
+        let mut ts = TimeSeries::new(l.clone(), 1);
+        ts.record(&r).unwrap();
+        assert_eq!(ts.column(l.estimate(11).unwrap()), vec![11.0]);
+        assert_eq!(ts.column(l.variance(2).unwrap()), vec![0.03]);
+        assert_eq!(ts.column(l.nees().unwrap()), vec![11.5]);
+        assert!(
+            ts.to_csv().trim_end().ends_with(
+                ",0,1,2,3,4,5,6,7,8,9,10,11,0.01,0.02,0.03,0.04,0.05,0.06,0.07,0.08,0.09,0.1,0.11,0.12,11.5"
+            )
+        );
+        let e = ts.record(&StepRecord { navigation: None, ..r }).unwrap_err().to_string();
+        assert!(e.contains("navigation estimate") && e.contains("t = 0.5 s"), "{e}");
+        // a truth-mode closed-loop layout has no navigation columns
+        let truth = ColumnLayout { closed_loop: true, ..Default::default() };
+        assert_eq!(truth.width(), w + 4);
+        assert!(!truth.names().iter().any(|n| n.ends_with("_hat") || n == "nees"));
     }
 
     #[test]

@@ -1,7 +1,7 @@
 //! The figures, described backend-independently from the recorded columns (found by layout
 //! index, never by name). A closed-loop layout gives `tracking`, `tracking_error`, `attitude`,
-//! `thrusters`, `connections` and `path`; an open-loop one (no desired values) gives `states`,
-//! `tau`, `thrusters` and `path`. Nothing here assumes one row per simulation step: times come
+//! `thrusters`, `connections` and `path` (and `navigation` for an EKF run); an open-loop one (no
+//! desired values) gives `states`, `tau`, `thrusters` and `path`. Nothing here assumes one row per simulation step: times come
 //! from the `t` column.
 
 use super::data::{decimate_minmax, min_max, padded_range, thin_path};
@@ -9,9 +9,10 @@ use super::model::{
     ALERT, Band, EVENT, FRAME, FigureSpec, HLine, INK, Line, Mark, Panel, Stroke, VLine, color, pattern,
 };
 use super::{FormationRole, FormationShape, PlotSpec, PlotThruster};
+use crate::analysis::navigation_metrics::nees_bounds_95;
 use crate::base::dof::{Axis, TAU_NAMES};
 use crate::base::math::Vector3;
-use crate::model::kinematics::rzyx;
+use crate::model::kinematics::{rzyx, wrap_to_pi};
 use crate::output::{ColumnLayout, TimeSeries};
 
 /// Most points drawn per time line (min/max decimation keeps the extrema).
@@ -41,7 +42,16 @@ const SNAPSHOTS: usize = 5;
 pub(crate) fn build_all(ts: &TimeSeries, spec: &PlotSpec) -> Vec<FigureSpec> {
     let c = Cols::new(ts, spec);
     let figs = if c.layout().closed_loop {
-        vec![tracking(&c), tracking_error(&c), attitude(&c), thrusters(&c), connections(&c), path(&c), water(&c)]
+        vec![
+            tracking(&c),
+            tracking_error(&c),
+            attitude(&c),
+            thrusters(&c),
+            connections(&c),
+            path(&c),
+            water(&c),
+            navigation(&c),
+        ]
     } else {
         vec![states(&c), tau(&c), thrusters(&c), path(&c), water(&c)]
     };
@@ -76,6 +86,12 @@ enum Col {
     Connection(usize, usize),
     /// Water field `k` at `O` ([`crate::output::columns::WATER_FIELDS`]).
     Water(usize),
+    /// The filter's estimate of state component `i` (0..12).
+    Estimate(usize),
+    /// The variance `P_ii` of state component `i` (0..12).
+    Variance(usize),
+    /// The NEES.
+    Nees,
 }
 
 impl<'a> Cols<'a> {
@@ -101,6 +117,9 @@ impl<'a> Cols<'a> {
             Col::Thruster(j) => (j < l.thrusters.len()).then(|| l.thruster(j)),
             Col::Connection(c, k) => (c < l.connections.len()).then(|| l.connection(c, k)),
             Col::Water(k) => (k < 4).then(|| l.water(k)),
+            Col::Estimate(i) => l.estimate(i),
+            Col::Variance(i) => l.variance(i),
+            Col::Nees => l.nees(),
         }?;
         (!self.ts.is_empty()).then(|| self.ts.column(j))
     }
@@ -998,6 +1017,107 @@ fn water(c: &Cols) -> Option<FigureSpec> {
         cols: 1,
         panels: vec![current, elevation],
         size: (WIDTH, 60 + 320 * 2 + NOTE_H),
+        notes: vec![note],
+    })
+}
+
+/// The components the `navigation` figure shows (state index, key, axis label, plot unit,
+/// angle).
+const NAV_AXES: [(usize, &str, &str, &str, bool); 6] = [
+    (0, "x", "x (north) [m]", "m", false),
+    (1, "y", "y (east) [m]", "m", false),
+    (2, "z", "z (depth, down) [m]", "m", false),
+    (5, "psi", "psi (yaw) [deg]", "deg", true),
+    (6, "u", "u (surge) [m/s]", "m/s", false),
+    (8, "w", "w (heave) [m/s]", "m/s", false),
+];
+
+/// Keep every k-th sample (and the last) so that at most about `max` remain: for bands whose
+/// both edges move (min/max decimation keeps one edge's extrema only).
+fn stride<const N: usize>(t: &[f64], cols: [&[f64]; N], max: usize) -> (Vec<f64>, [Vec<f64>; N]) {
+    let n = cols.iter().map(|c| c.len()).fold(t.len(), usize::min);
+    let k = n.div_ceil(max.max(1)).max(1);
+    let keep: Vec<usize> = (0..n).filter(|i| i % k == 0 || i + 1 == n).collect();
+    let xs = keep.iter().map(|&i| t[i]).collect();
+    (xs, cols.map(|c| keep.iter().map(|&i| c[i]).collect()))
+}
+
+/// The filter of an EKF run: for x, y, z, psi, u and w the estimate against the truth inside
+/// its +-3 sigma band (left) and the error `x_hat - x` against +-3 sigma (right, angles
+/// wrapped); last, the NEES with the two-sided 95% chi-square bounds for 12 degrees of freedom.
+/// Drawn only when the spec says the run is an EKF run and the layout records the estimate.
+fn navigation(c: &Cols) -> Option<FigureSpec> {
+    let t = c.t.as_ref()?;
+    let note = c.spec.navigation.clone()?;
+    let mut panels = Vec::new();
+    for (i, key, label, unit, angle) in NAV_AXES {
+        let (Some(mut truth), Some(mut est), Some(var)) =
+            (c.get(Col::State(i)), c.get(Col::Estimate(i)), c.get(Col::Variance(i)))
+        else {
+            continue;
+        };
+        let mut err: Vec<f64> =
+            est.iter().zip(&truth).map(|(e, x)| if angle { wrap_to_pi(e - x) } else { e - x }).collect();
+        let mut sig3: Vec<f64> = var.iter().map(|v| 3.0 * v.max(0.0).sqrt()).collect();
+        if angle {
+            unwrap_angles(&mut truth);
+            unwrap_angles(&mut est);
+            for v in truth.iter_mut().chain(est.iter_mut()).chain(err.iter_mut()).chain(sig3.iter_mut()) {
+                *v = v.to_degrees();
+            }
+        }
+        let mut left = c.time_panel(format!("{key}: estimate vs truth"), label);
+        let lo: Vec<f64> = est.iter().zip(&sig3).map(|(e, s)| e - s).collect();
+        let hi: Vec<f64> = est.iter().zip(&sig3).map(|(e, s)| e + s).collect();
+        let (xs, [lo, hi]) = stride(t, [&lo, &hi], MAX_POINTS);
+        left.bands.push(Band { label: format!("{key}_hat ± 3 sigma"), xs, lo, hi, color: color(0) });
+        left.lines.extend(c.tline(&truth, &format!("{key} true"), INK, Stroke::Solid(2)));
+        left.lines.extend(c.tline(&est, &format!("{key}_hat estimate"), color(1), Stroke::Dashed(2)));
+        panels.push(left);
+        let inside = err.iter().zip(&sig3).filter(|(e, s)| e.abs() <= **s).count();
+        let n = err.len().min(sig3.len()).max(1);
+        let mut right = c.time_panel(
+            format!("{key}_hat - {key}: {:.1}% of samples inside ± 3 sigma", 100.0 * inside as f64 / n as f64),
+            &format!("error [{unit}]"),
+        );
+        let (xs, hi) = decimate_band(t, &sig3);
+        let lo = hi.iter().map(|v| -v).collect();
+        right.bands.push(Band { label: "± 3 sigma".into(), xs, lo, hi, color: color(2) });
+        right.lines.extend(c.tline(&err, &format!("{key}_hat - {key}"), ALERT, Stroke::Solid(2)));
+        right.hlines.push(HLine { label: "zero error".into(), y: 0.0, color: FRAME, faint: true });
+        panels.push(right);
+    }
+    if let Some(nees) = c.get(Col::Nees) {
+        let (lo, hi) = nees_bounds_95();
+        let inside = nees.iter().filter(|v| **v >= lo && **v <= hi).count();
+        let mut p = c.time_panel(
+            format!(
+                "NEES (12 degrees of freedom): {:.1}% of samples inside the 95% bounds",
+                100.0 * inside as f64 / nees.len().max(1) as f64
+            ),
+            "NEES [-]",
+        );
+        p.lines.extend(c.tline(&nees, "NEES", INK, Stroke::Solid(2)));
+        p.hlines.push(HLine { label: format!("chi2_12(0.025) = {lo:.3}"), y: lo, color: ALERT, faint: false });
+        p.hlines.push(HLine { label: format!("chi2_12(0.975) = {hi:.3}"), y: hi, color: ALERT, faint: false });
+        p.hlines.push(HLine { label: "12 (expected mean)".into(), y: 12.0, color: FRAME, faint: true });
+        // a diverged filter's NEES would flatten the band: clip at 10x the upper bound
+        if min_max(nees.iter().copied()).is_some_and(|(_, m)| m > 10.0 * hi) {
+            p.y_range = Some((0.0, 10.0 * hi));
+            p.title.push_str(" (clipped at 10x the upper bound)");
+        }
+        panels.push(p);
+    }
+    if panels.is_empty() {
+        return None;
+    }
+    let rows = panels.len().div_ceil(2) as u32;
+    Some(FigureSpec {
+        name: "navigation".into(),
+        title: c.title("Navigation: EKF estimate, error and consistency"),
+        cols: 2,
+        panels,
+        size: (WIDTH, 60 + 300 * rows + NOTE_H),
         notes: vec![note],
     })
 }

@@ -4,7 +4,8 @@
 //! a [`PlotSpec`] (vehicles, thrusters, ratings by index, events, the formation's geometry) and
 //! draws, for a closed-loop run, `tracking`, `tracking_error`, `attitude`, `thrusters`,
 //! `connections` and `path`; for an open-loop run `states`, `tau`, `thrusters` and `path`; both
-//! end with `water` (current and wave elevation at `O`) when the water is not still. A
+//! end with `water` (current and wave elevation at `O`) when the water is not still; an EKF
+//! run ends with `navigation` (estimate vs truth with +-3 sigma, the NEES with its 95% bounds). A
 //! figure with nothing to draw is left out. Nothing here panics on odd data: empty, constant or non-finite columns give
 //! padded, finite axis ranges.
 //!
@@ -165,6 +166,10 @@ pub struct PlotSpec {
     /// The water of the run in one line (current model, sea state), the `water` figure's note;
     /// `None` for still water under a calm surface (no `water` figure is drawn then).
     pub water: Option<String>,
+    /// The navigation of an EKF run in one line (sensor seed, link, master), the `navigation`
+    /// figure's note; `None` for a truth run (no `navigation` figure). When set, the series'
+    /// layout must record the estimate ([`ColumnLayout::navigation`]).
+    pub navigation: Option<String>,
 }
 
 /// Roll, pitch and yaw (zyx Euler, deg) of a rotation matrix (axes -> `O`).
@@ -253,7 +258,13 @@ impl PlotSpec {
         let layout = ColumnLayout::for_scenario(s);
         let tolerance = s.closed_loop().map(|c| c.tolerance);
         let Some(f) = s.fleet() else {
-            return Self { title: s.name.clone(), tolerance, water: water_note(s), ..Self::default() };
+            return Self {
+                title: s.name.clone(),
+                tolerance,
+                water: water_note(s),
+                navigation: navigation_note(s, &layout, &[]),
+                ..Self::default()
+            };
         };
         let p = &f.propulsion;
         let with_thrust = !layout.thrusters.is_empty();
@@ -298,8 +309,23 @@ impl PlotSpec {
             events,
             formation: formation(s),
             water: water_note(s),
+            navigation: navigation_note(s, &layout, &f.vehicles.iter().map(|v| v.name.clone()).collect::<Vec<_>>()),
         }
     }
+}
+
+/// The `navigation` figure's note for an EKF run (`None` when the layout records no estimate):
+/// the sensor seed, the link and the master.
+fn navigation_note(s: &Scenario, layout: &ColumnLayout, vehicles: &[String]) -> Option<String> {
+    layout.navigation.then(|| {
+        let link = crate::app::summary::LinkSummary::new(&s.communication).describe();
+        // the scenario layer checked the master's index; a body without a fleet shows the index
+        let master = vehicles
+            .get(s.communication.master)
+            .cloned()
+            .unwrap_or_else(|| format!("vehicle {}", s.communication.master));
+        format!("EKF, sensor seed {}; link {link}; master {master}", s.navigation.seed)
+    })
 }
 
 /// The `water` figure's note, `None` in still water under a calm surface.
@@ -349,7 +375,8 @@ fn check_finite_spec(spec: &PlotSpec) -> Result<(), PlotError> {
 /// A closed-loop series (its layout records the desired values) gives, in this order,
 /// `tracking`, `tracking_error`, `attitude`, `thrusters`, `connections`, `path`; an open-loop
 /// series gives `states`, `tau`, `thrusters`, `path`; both then `water` when
-/// [`PlotSpec::water`] is set. A figure with nothing to draw (e.g.
+/// [`PlotSpec::water`] is set, and a closed-loop one `navigation` when [`PlotSpec::navigation`]
+/// is set. A figure with nothing to draw (e.g.
 /// `connections` without connections, `thrusters` without recorded thrust) is left out. Rows need
 /// not be one per simulation step (a subsampled series is drawn against its `t` column). Errors
 /// when the spec does not match the series' layout (vehicles, thrusters, connections) or has a
@@ -367,6 +394,11 @@ pub fn render_all(ts: &TimeSeries, spec: &PlotSpec) -> Result<Vec<Figure>, PlotE
             l.thrusters.len(),
             l.connections.len()
         )));
+    }
+    if spec.navigation.is_some() && !l.navigation {
+        return Err(PlotError::Mismatch(
+            "the plot spec asks for the navigation figure; the series records no estimate".into(),
+        ));
     }
     check_finite_spec(spec)?;
     ensure_font()?;
