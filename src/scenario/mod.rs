@@ -34,7 +34,7 @@
 //! seed = 0                          # seed of every sensor's random stream, integer >= 0 [0]
 //! q_lin = 1e-3                      # EKF process noise, surge/sway/heave accelerations, m^2/s^3 (>= 0) [1e-3]
 //! q_ang = 1e-4                      # EKF process noise, roll/pitch/yaw accelerations, rad^2/s^3 (>= 0) [1e-4]
-//! window_s = 3.0                    # history for late measurements, s (>= one control period) [3.0]
+//! window_s = 3.0                    # history for late measurements, s (> 0; ekf: >= one control period) [3.0]
 //! initial_std = [0.5, 0.5, 0.5, 0.02, 0.02, 0.02, 0.05, 0.05, 0.05, 0.01, 0.01, 0.01]
 //!                                   # 1-sigma of the initial estimate, [x y z phi theta psi u v w p q r]:
 //!                                   # m, rad, m/s, rad/s (> 0); P0 = diag(initial_std^2) [these]

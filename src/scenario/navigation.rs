@@ -162,8 +162,8 @@ fn mounting(spec: &SensorSpec) -> &Mounting {
 
 /// The `[navigation]` settings. `vehicles` is the fleet (empty without one), `control` the
 /// checked control and `dt` the step: `mode = "ekf"` needs the closed loop, a fleet and sensors
-/// on every vehicle (an error naming the model's `sensors` key in its parameter file otherwise);
-/// `window_s` must cover one control period (`dt` times the controller's step ratio).
+/// on every vehicle (an error naming the model's `sensors` key in its parameter file otherwise),
+/// and a `window_s` of at least one control period (`dt` times the controller's step ratio).
 pub(crate) fn navigation(
     c: &Checker,
     scenario: &Path,
@@ -189,12 +189,6 @@ pub(crate) fn navigation(
         Some(w) => c.positive("navigation.window_s", w)?,
         None => EkfTuning::DEFAULT_WINDOW_S,
     };
-    if window_s < period * (1.0 - 1e-9) {
-        return Err(c.error(
-            "navigation.window_s",
-            format!("{window_s} s is shorter than one filter step, the control period {period} s"),
-        ));
-    }
     let mut initial_std = EkfTuning::DEFAULT_INITIAL_STD;
     if let Some(v) = raw.initial_std {
         for (i, s) in v.iter().enumerate() {
@@ -223,6 +217,12 @@ pub(crate) fn navigation(
         NavigationModeFile::Ekf => NavigationMode::Ekf,
     };
     if mode == NavigationMode::Ekf {
+        if window_s < period * (1.0 - 1e-9) {
+            return Err(c.error(
+                "navigation.window_s",
+                format!("{window_s} s is shorter than one filter step, the control period {period} s"),
+            ));
+        }
         if !matches!(control, Control::ClosedLoop(_)) {
             return Err(c.error(
                 "navigation.mode",
@@ -552,7 +552,12 @@ mod tests {
             ("q_ang = nan".to_string(), closed_loop(), "navigation.q_ang", "finite"),
             ("window_s = 0.0".to_string(), closed_loop(), "navigation.window_s", "positive"),
             // the closed loop runs every 5 steps of 0.01 s: a window of 0.04 s is less than one
-            ("window_s = 0.04".to_string(), closed_loop(), "navigation.window_s", "control period 0.05 s"),
+            (
+                "mode = \"ekf\"\nwindow_s = 0.04".to_string(),
+                closed_loop(),
+                "navigation.window_s",
+                "control period 0.05 s",
+            ),
             (format!("initial_std = {}", twelve(7, 0.0)), closed_loop(), "navigation.initial_std[7]", "positive"),
             (
                 format!("initial_error = {}", twelve(2, f64::INFINITY)),
@@ -581,8 +586,8 @@ mod tests {
             navigation(&checker(), Path::new("s.toml"), &nav("mode = \"ekf\""), &f, &closed_loop(), 0.01).unwrap_err();
         assert_eq!((e.file.as_path(), e.key.as_str()), (Path::new("models.toml"), "vehicle_models.bare.sensors"));
         assert!(e.reason.contains("vehicle `V2`") && e.reason.contains("s.toml"), "{e}");
-        // truth mode does not need them
-        assert!(navigation(&checker(), Path::new("s.toml"), &nav(""), &f, &closed_loop(), 0.01).is_ok());
+        // truth mode needs neither sensors nor a window covering the control period
+        assert!(navigation(&checker(), Path::new("s.toml"), &nav("window_s = 0.04"), &f, &closed_loop(), 0.01).is_ok());
         let e =
             navigation(&checker(), Path::new("s.toml"), &nav("mode = \"ekf\""), &[], &closed_loop(), 0.01).unwrap_err();
         assert!(e.reason.contains("needs a fleet"), "{e}");
