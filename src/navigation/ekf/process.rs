@@ -409,45 +409,46 @@ fn propagate_covariance(a: &Matrix12, position_free: bool, h: f64, p: &Matrix12,
         return out;
     }
     // column-major arrays: m[j][i] is row i of column j; every inner loop runs down a column
-    let ac = a.as_slice();
-    let col = |j: usize| -> &[f64] { &ac[12 * j..12 * j + 12] };
+    let ac = &a.data.0;
     // G = F[:, 3..12] = E + A[:, 3..] h + (A A)[:, 3..] h^2/2, where (A A)[:, 3..] =
-    // A[:, 3..] A[3.., 3..] because the position columns of A are zero
+    // A[:, 3..] A[3.., 3..] because the position columns of A are zero (a zero entry of A, as
+    // most of the kinematic rows' are, skips its column)
     let h22 = 0.5 * h * h;
     let mut g = [[0.0; 12]; 9];
     for (k, gk) in g.iter_mut().enumerate() {
-        let ak = col(3 + k);
+        let ak = &ac[3 + k];
         for i in 0..12 {
             gk[i] = ak[i] * h;
         }
         for l in 0..9 {
+            if ak[3 + l] == 0.0 {
+                continue;
+            }
             let b = ak[3 + l] * h22;
-            let al = col(3 + l);
-            for i in 0..12 {
-                gk[i] += al[i] * b;
+            for (gi, al) in gk.iter_mut().zip(&ac[3 + l]) {
+                *gi += al * b;
             }
         }
         gk[3 + k] += 1.0;
     }
     // Y = F P = E P[0..3, :] + G P[3.., :]
-    let ps = p.as_slice();
+    let pc = &p.data.0;
     let mut y = [[0.0; 12]; 12];
-    for (j, yj) in y.iter_mut().enumerate() {
-        let pj = &ps[12 * j..12 * j + 12];
+    for (yj, pj) in y.iter_mut().zip(pc) {
         yj[..3].copy_from_slice(&pj[..3]);
-        for (k, gk) in g.iter().enumerate() {
-            let b = pj[3 + k];
-            for i in 0..12 {
-                yj[i] += gk[i] * b;
+        for (gk, b) in g.iter().zip(&pj[3..]) {
+            for (yi, gi) in yj.iter_mut().zip(gk) {
+                *yi += gi * b;
             }
         }
     }
-    // F P F^T + Q = Y E^T + Y[:, 3..] G^T + Q (full columns vectorize better than the
-    // triangle; the upper triangle is mirrored below)
+    // the upper triangle of F P F^T + Q = Y E^T + Y[:, 3..] G^T + Q: rows 0..=j of column j,
+    // rounded up to an even count (pairs vectorize; the extra entry below the diagonal is
+    // overwritten by the mirror)
     let mut out = *q;
-    let os = out.as_mut_slice();
-    for j in 0..12 {
-        let oj = &mut os[12 * j..12 * j + 12];
+    for (j, oj) in out.data.0.iter_mut().enumerate() {
+        let n = (j + 2) & !1;
+        let oj = &mut oj[..n];
         if j < 3 {
             for (o, v) in oj.iter_mut().zip(&y[j]) {
                 *o += v;

@@ -31,27 +31,40 @@ use crate::navigation::ekf::observation::{Linearized, Observation};
 /// factorisation without square roots) exists with finite positive pivots `D`.
 #[inline]
 pub(crate) fn positive_definite(cols: &[[f64; 12]; 12]) -> bool {
-    // LDL^T, left-looking by columns: u[k][i] = L[i][k] D[k] for i >= k (zero above), so that
-    // column j of the Schur complement is P[:, j] - sum_k u[k] L[j][k]; the inner loops run
-    // over whole columns (the entries above the diagonal are computed and ignored), which
-    // vectorizes, and the pivots need one division each, no square root
-    let mut u = [[0.0f64; 12]; 12];
-    let mut inv_d = [0.0f64; 12];
-    for j in 0..12 {
-        let mut col = cols[j];
-        for k in 0..j {
-            let ljk = u[k][j] * inv_d[k];
-            for i in 0..12 {
-                col[i] -= u[k][i] * ljk;
-            }
-        }
-        let d = col[j];
-        if !(d > 0.0 && d.is_finite()) {
-            return false;
-        }
-        inv_d[j] = 1.0 / d;
-        for i in 0..12 {
-            u[j][i] = if i >= j { col[i] } else { 0.0 };
+    // LDL^T, right-looking on the lower triangle, in place on a copy: after pivot k, column j
+    // > k of the Schur complement is A[:, j] - A[:, k] L[j][k] (rows j.. only, from an even
+    // row so that the pairs vectorize; the extra entry above the diagonal is never read): 286
+    // multiply-subtracts, the columns of one pivot independent of each other. One function per
+    // pivot (all loop bounds constant: unrolled, no bounds checks)
+    let mut a = *cols;
+    ldl_pivot::<0>(&mut a)
+        && ldl_pivot::<1>(&mut a)
+        && ldl_pivot::<2>(&mut a)
+        && ldl_pivot::<3>(&mut a)
+        && ldl_pivot::<4>(&mut a)
+        && ldl_pivot::<5>(&mut a)
+        && ldl_pivot::<6>(&mut a)
+        && ldl_pivot::<7>(&mut a)
+        && ldl_pivot::<8>(&mut a)
+        && ldl_pivot::<9>(&mut a)
+        && ldl_pivot::<10>(&mut a)
+        && ldl_pivot::<11>(&mut a)
+}
+
+/// Pivot `K` of [`positive_definite`]: false when it is not finite and positive.
+#[inline(always)]
+fn ldl_pivot<const K: usize>(a: &mut [[f64; 12]; 12]) -> bool {
+    let d = a[K][K];
+    if !(d > 0.0 && d.is_finite()) {
+        return false;
+    }
+    let inv = 1.0 / d;
+    let ck = a[K];
+    for j in K + 1..12 {
+        let l = ck[j] * inv;
+        let lo = j & !1;
+        for i in lo..12 {
+            a[j][i] -= ck[i] * l;
         }
     }
     true
@@ -60,13 +73,7 @@ pub(crate) fn positive_definite(cols: &[[f64; 12]; 12]) -> bool {
 /// [`positive_definite`] of a [`Matrix12`].
 #[inline]
 pub(crate) fn positive_definite_matrix(p: &Matrix12) -> bool {
-    let s = p.as_slice();
-    let cols: [[f64; 12]; 12] = std::array::from_fn(|j| {
-        let mut c = [0.0; 12];
-        c.copy_from_slice(&s[12 * j..12 * j + 12]);
-        c
-    });
-    positive_definite(&cols)
+    positive_definite(&p.data.0)
 }
 
 /// One update of `(x, p)` with `obs` linearized at `x`; `(verdict, nis)`.
@@ -104,19 +111,19 @@ fn update_block<const M: usize>(
         y[m] = lin.residual[m];
         var[m] = lin.variance[m];
     }
-    // column-major: P[i][j] = ps[12 j + i]; every long inner loop runs down a column
-    let ps = p.as_slice();
-    let pcol = |j: usize| -> &[f64] { &ps[12 * j..12 * j + 12] };
-    // HP (M x 12), from the six rows c..c+6 of P
+    // column-major storage: pc[j][i] = P[i][j]; every long inner loop runs down a column
+    let pc = &p.data.0;
+    let pcol = |j: usize| -> &[f64; 12] { &pc[j] };
+    // HP (M x 12): row m is sum_k Hb[m][k] P[c+k, :] = sum_k Hb[m][k] P[:, c+k] (P is exactly
+    // symmetric), six column axpys per row
     let mut hp = [[0.0; 12]; M];
-    for j in 0..12 {
-        let pj = &pcol(j)[c..c + 6];
+    for k in 0..6 {
+        let pk = pcol(c + k);
         for m in 0..M {
-            let mut v = 0.0;
-            for k in 0..6 {
-                v += hb[m][k] * pj[k];
+            let b = hb[m][k];
+            for i in 0..12 {
+                hp[m][i] += b * pk[i];
             }
-            hp[m][j] = v;
         }
     }
     // S = HP[:, c..c+6] Hb^T + R, its Cholesky factor L and S^-1 = L^-T L^-1
@@ -202,8 +209,7 @@ fn update_block<const M: usize>(
         }
     }
     for k in 0..6 {
-        let mut wk = [0.0; 12];
-        wk.copy_from_slice(pcol(c + k));
+        let mut wk = *pcol(c + k);
         for m in 0..M {
             let b = hp[m][c + k];
             for i in 0..12 {
@@ -217,18 +223,28 @@ fn update_block<const M: usize>(
             }
         }
     }
-    // P[:, j] - sum_m (K[:, m] HP[m][j] + Z[:, m] K[j][m])
-    let mut out = [[0.0; 12]; 12];
-    let mut ok = true;
-    for (j, oj) in out.iter_mut().enumerate() {
-        oj.copy_from_slice(pcol(j));
-        for m in 0..M {
-            let (b1, b2) = (hp[m][j], kt[m][j]);
-            for i in 0..12 {
-                oj[i] -= kt[m][i] * b1 + zt[m][i] * b2;
-            }
+    // the upper triangle of P[:, j] - sum_m (K[:, m] HP[m][j] + Z[:, m] K[j][m]), rows
+    // 0..=j rounded up to an even count (pairs vectorize; the extra entry below the diagonal
+    // is overwritten by the mirror), then mirrored: P stays exactly symmetric
+    let mut out = *pc;
+    let finite = joseph_col::<0, M>(&mut out[0], &hp, &kt, &zt)
+        & joseph_col::<1, M>(&mut out[1], &hp, &kt, &zt)
+        & joseph_col::<2, M>(&mut out[2], &hp, &kt, &zt)
+        & joseph_col::<3, M>(&mut out[3], &hp, &kt, &zt)
+        & joseph_col::<4, M>(&mut out[4], &hp, &kt, &zt)
+        & joseph_col::<5, M>(&mut out[5], &hp, &kt, &zt)
+        & joseph_col::<6, M>(&mut out[6], &hp, &kt, &zt)
+        & joseph_col::<7, M>(&mut out[7], &hp, &kt, &zt)
+        & joseph_col::<8, M>(&mut out[8], &hp, &kt, &zt)
+        & joseph_col::<9, M>(&mut out[9], &hp, &kt, &zt)
+        & joseph_col::<10, M>(&mut out[10], &hp, &kt, &zt)
+        & joseph_col::<11, M>(&mut out[11], &hp, &kt, &zt);
+    let mut ok = finite;
+    for j in 0..12 {
+        ok &= out[j][j] >= 0.0;
+        for i in 0..j {
+            out[i][j] = out[j][i];
         }
-        ok &= oj[j] >= 0.0;
     }
     let mut dx = [0.0; 12];
     for m in 0..M {
@@ -236,20 +252,14 @@ fn update_block<const M: usize>(
             dx[i] += kt[m][i] * y[m];
         }
     }
-    ok &= out.iter().flatten().chain(dx.iter()).all(|v| v.is_finite());
+    ok &= dx.iter().fold(true, |f, v| f & v.is_finite());
     if !ok || (check && !positive_definite(&out)) {
         return (SlotStatus::Failed, nis);
     }
     for (xi, d) in x.iter_mut().zip(dx) {
         *xi += d;
     }
-    // the upper triangle, mirrored: P stays exactly symmetric
-    for j in 0..12 {
-        for i in 0..=j {
-            p[(i, j)] = out[j][i];
-            p[(j, i)] = out[j][i];
-        }
-    }
+    p.data.0 = out;
     (SlotStatus::Applied, nis)
 }
 #[cfg(test)]
@@ -274,4 +284,24 @@ mod tests {
         p[(5, 3)] = f64::NAN;
         assert!(!positive_definite_matrix(&p));
     }
+}
+
+/// Rows `0..=J` (rounded up to an even count) of column `J` of the Joseph-form covariance:
+/// `P[:, J] - sum_m (K[:, m] HP[m][J] + Z[:, m] K[J][m])`, in place; whether they are finite.
+/// One function per column: the loop bounds are constants (unrolled, no bounds checks).
+#[inline(always)]
+fn joseph_col<const J: usize, const M: usize>(
+    oj: &mut [f64; 12],
+    hp: &[[f64; 12]; M],
+    kt: &[[f64; 12]; M],
+    zt: &[[f64; 12]; M],
+) -> bool {
+    let n = (J + 2) & !1;
+    for m in 0..M {
+        let (b1, b2) = (hp[m][J], kt[m][J]);
+        for i in 0..n {
+            oj[i] -= kt[m][i] * b1 + zt[m][i] * b2;
+        }
+    }
+    oj[..n].iter().fold(true, |f, v| f & v.is_finite())
 }
