@@ -398,6 +398,27 @@ pub fn flow_jacobian_analytic(model: &BodyModel, x: &Vector12, current_ned: &Vec
 /// skip them: 2970 multiply-adds instead of 5184.
 #[inline]
 fn propagate_covariance(a: &Matrix12, position_free: bool, h: f64, p: &Matrix12, q: &Matrix12) -> Matrix12 {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU supports AVX2 (detected just above)
+        return unsafe { propagate_covariance_avx2(a, position_free, h, p, q) };
+    }
+    propagate_covariance_impl(a, position_free, h, p, q)
+}
+
+/// [`propagate_covariance_impl`] compiled for AVX2 (4-wide vectors; the same operations in the
+/// same order, no fused multiply-add: bit for bit the baseline result).
+///
+/// # Safety
+/// The CPU must support AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn propagate_covariance_avx2(a: &Matrix12, position_free: bool, h: f64, p: &Matrix12, q: &Matrix12) -> Matrix12 {
+    propagate_covariance_impl(a, position_free, h, p, q)
+}
+
+#[inline(always)]
+fn propagate_covariance_impl(a: &Matrix12, position_free: bool, h: f64, p: &Matrix12, q: &Matrix12) -> Matrix12 {
     if !position_free {
         let ah = a * h;
         let mut f = ah * ah * 0.5 + ah;
@@ -553,6 +574,15 @@ mod tests {
         let fast = propagate_covariance(&a, true, h, &p, &q);
         assert!((dense - fast).abs().max() < 1e-13 * p.abs().max(), "{:e}", (dense - fast).abs().max());
         assert_eq!(fast, fast.transpose());
+        // the AVX2 build is bit for bit the baseline one
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            for free in [false, true] {
+                // SAFETY: AVX2 detected above
+                let v = unsafe { propagate_covariance_avx2(&a, free, h, &p, &q) };
+                assert_eq!(v, propagate_covariance_impl(&a, free, h, &p, &q));
+            }
+        }
         // and the dense one is F P F^T + Q
         let ah = a * h;
         let f = Matrix12::identity() + ah + ah * ah * 0.5;

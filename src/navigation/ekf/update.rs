@@ -31,6 +31,27 @@ use crate::navigation::ekf::observation::{Linearized, Observation};
 /// factorisation without square roots) exists with finite positive pivots `D`.
 #[inline]
 pub(crate) fn positive_definite(cols: &[[f64; 12]; 12]) -> bool {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU supports AVX2 (detected just above)
+        return unsafe { positive_definite_avx2(cols) };
+    }
+    positive_definite_impl(cols)
+}
+
+/// [`positive_definite_impl`] compiled for AVX2 (4-wide vectors; the same operations in the same
+/// order, no fused multiply-add: bit for bit the baseline result).
+///
+/// # Safety
+/// The CPU must support AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn positive_definite_avx2(cols: &[[f64; 12]; 12]) -> bool {
+    positive_definite_impl(cols)
+}
+
+#[inline(always)]
+fn positive_definite_impl(cols: &[[f64; 12]; 12]) -> bool {
     // LDL^T, right-looking on the lower triangle, in place on a copy: after pivot k, column j
     // > k of the Schur complement is A[:, j] - A[:, k] L[j][k] (rows j.. only, from an even
     // row so that the pairs vectorize; the extra entry above the diagonal is never read): 286
@@ -87,11 +108,44 @@ pub(crate) fn update(
     gate: Option<&Gate>,
     check: bool,
 ) -> (SlotStatus, f64) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU supports AVX2 (detected just above)
+        return unsafe { update_avx2(x, p, obs, gate, check) };
+    }
+    update_impl(x, p, obs, gate, check)
+}
+
+/// [`update_impl`] compiled for AVX2 (4-wide vectors; the same operations in the same order,
+/// no fused multiply-add: bit for bit the baseline result).
+///
+/// # Safety
+/// The CPU must support AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn update_avx2(
+    x: &mut Vector12,
+    p: &mut Matrix12,
+    obs: &Observation,
+    gate: Option<&Gate>,
+    check: bool,
+) -> (SlotStatus, f64) {
+    update_impl(x, p, obs, gate, check)
+}
+
+#[inline(always)]
+fn update_impl(
+    x: &mut Vector12,
+    p: &mut Matrix12,
+    obs: &Observation,
+    gate: Option<&Gate>,
+    check: bool,
+) -> (SlotStatus, f64) {
     let l = obs.linearize(x);
     if l.dim == 1 { update_block::<1>(x, p, &l, gate, check) } else { update_block::<3>(x, p, &l, gate, check) }
 }
 
-#[inline]
+#[inline(always)]
 #[allow(clippy::needless_range_loop)]
 fn update_block<const M: usize>(
     x: &mut Vector12,
@@ -253,7 +307,7 @@ fn update_block<const M: usize>(
         }
     }
     ok &= dx.iter().fold(true, |f, v| f & v.is_finite());
-    if !ok || (check && !positive_definite(&out)) {
+    if !ok || (check && !positive_definite_impl(&out)) {
         return (SlotStatus::Failed, nis);
     }
     for (xi, d) in x.iter_mut().zip(dx) {
@@ -262,6 +316,26 @@ fn update_block<const M: usize>(
     p.data.0 = out;
     (SlotStatus::Applied, nis)
 }
+/// Rows `0..=J` (rounded up to an even count) of column `J` of the Joseph-form covariance:
+/// `P[:, J] - sum_m (K[:, m] HP[m][J] + Z[:, m] K[J][m])`, in place; whether they are finite.
+/// One function per column: the loop bounds are constants (unrolled, no bounds checks).
+#[inline(always)]
+fn joseph_col<const J: usize, const M: usize>(
+    oj: &mut [f64; 12],
+    hp: &[[f64; 12]; M],
+    kt: &[[f64; 12]; M],
+    zt: &[[f64; 12]; M],
+) -> bool {
+    let n = (J + 2) & !1;
+    for m in 0..M {
+        let (b1, b2) = (hp[m][J], kt[m][J]);
+        for i in 0..n {
+            oj[i] -= kt[m][i] * b1 + zt[m][i] * b2;
+        }
+    }
+    oj[..n].iter().fold(true, |f, v| f & v.is_finite())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -286,22 +360,99 @@ mod tests {
     }
 }
 
-/// Rows `0..=J` (rounded up to an even count) of column `J` of the Joseph-form covariance:
-/// `P[:, J] - sum_m (K[:, m] HP[m][J] + Z[:, m] K[J][m])`, in place; whether they are finite.
-/// One function per column: the loop bounds are constants (unrolled, no bounds checks).
-#[inline(always)]
-fn joseph_col<const J: usize, const M: usize>(
-    oj: &mut [f64; 12],
-    hp: &[[f64; 12]; M],
-    kt: &[[f64; 12]; M],
-    zt: &[[f64; 12]; M],
-) -> bool {
-    let n = (J + 2) & !1;
-    for m in 0..M {
-        let (b1, b2) = (hp[m][J], kt[m][J]);
-        for i in 0..n {
-            oj[i] -= kt[m][i] * b1 + zt[m][i] * b2;
+#[cfg(test)]
+mod structured_tests {
+    use super::*;
+    use crate::base::math::Vector3;
+    use crate::base::random::SplitMix64;
+    use nalgebra::{DMatrix, DVector, Matrix3x6};
+
+    /// A random symmetric positive definite `P` (`L L^T + 0.1 I`, `L` lower with entries in
+    /// `[-1, 1)`), a state and a random 1- or 3-row `H` block at columns 0 or 6.
+    fn random_case(rng: &mut SplitMix64, dim: usize, col: usize) -> (Vector12, Matrix12, Linearized) {
+        let mut u = || 2.0 * rng.uniform() - 1.0;
+        let l = Matrix12::from_fn(|i, j| if j <= i { u() } else { 0.0 });
+        let p = l * l.transpose() + Matrix12::identity() * 0.1;
+        let p = (p + p.transpose()) * 0.5;
+        let x = Vector12::from_fn(|_, _| u());
+        let mut block = Matrix3x6::from_fn(|_, _| u());
+        let mut residual = Vector3::from_fn(|_, _| u());
+        let mut variance = Vector3::from_fn(|_, _| 0.01 + u().abs());
+        for r in dim..3 {
+            block.set_row(r, &nalgebra::RowVector6::zeros());
+            residual[r] = 0.0;
+            variance[r] = 0.0;
+        }
+        (x, p, Linearized { dim, residual, block, col, variance })
+    }
+
+    #[test]
+    fn the_structured_update_equals_the_dense_joseph_form() {
+        // the dense reference: H (dim x 12), S = H P H^T + R, K = P H^T S^-1, x + K y and
+        // (I - K H) P (I - K H)^T + K R K^T, all with nalgebra's general products and inverse
+        let mut rng = SplitMix64::new(7);
+        let mut worst = 0.0f64;
+        for case in 0..200 {
+            let (dim, col) = ([1, 3][case % 2], [0, 6][(case / 2) % 2]);
+            let (x, p, lin) = random_case(&mut rng, dim, col);
+            let mut h = DMatrix::zeros(dim, 12);
+            for r in 0..dim {
+                for k in 0..6 {
+                    h[(r, col + k)] = lin.block[(r, k)];
+                }
+            }
+            let pd = DMatrix::from_column_slice(12, 12, p.as_slice());
+            let r = DMatrix::from_diagonal(&DVector::from_iterator(dim, lin.variance.iter().take(dim).copied()));
+            let s = &h * &pd * h.transpose() + &r;
+            let k = &pd * h.transpose() * s.clone().try_inverse().unwrap();
+            let y = DVector::from_iterator(dim, lin.residual.iter().take(dim).copied());
+            let x_ref = DVector::from_column_slice(x.as_slice()) + &k * &y;
+            let ikh = DMatrix::identity(12, 12) - &k * &h;
+            let p_ref = &ikh * &pd * ikh.transpose() + &k * &r * k.transpose();
+            let nis_ref = (y.transpose() * s.try_inverse().unwrap() * &y)[(0, 0)];
+            let (mut x1, mut p1) = (x, p);
+            let (status, nis) = if dim == 1 {
+                update_block::<1>(&mut x1, &mut p1, &lin, None, true)
+            } else {
+                update_block::<3>(&mut x1, &mut p1, &lin, None, true)
+            };
+            assert_eq!(status, SlotStatus::Applied);
+            assert_eq!(p1, p1.transpose(), "P not exactly symmetric");
+            let scale = p.abs().max();
+            let dp = (DMatrix::from_column_slice(12, 12, p1.as_slice()) - &p_ref).abs().max() / scale;
+            let dx = (DVector::from_column_slice(x1.as_slice()) - &x_ref).abs().max() / x_ref.abs().max();
+            let dnis = (nis - nis_ref).abs() / nis_ref;
+            worst = worst.max(dp).max(dx).max(dnis);
+            assert!(dp < 1e-12 && dx < 1e-12 && dnis < 1e-12, "case {case}: dP {dp:e} dx {dx:e} nis {dnis:e}");
+        }
+        println!("structured vs dense Joseph update: worst relative difference {worst:e}");
+    }
+
+    #[test]
+    fn the_avx2_build_is_bit_for_bit_the_baseline() {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            let mut rng = SplitMix64::new(11);
+            for case in 0..50 {
+                let (x, p, lin) = random_case(&mut rng, [1, 3][case % 2], [0, 6][(case / 2) % 2]);
+                let (mut xa, mut pa, mut xb, mut pb) = (x, p, x, p);
+                let ra = if lin.dim == 1 {
+                    update_block::<1>(&mut xa, &mut pa, &lin, None, true)
+                } else {
+                    update_block::<3>(&mut xa, &mut pa, &lin, None, true)
+                };
+                // SAFETY: AVX2 detected above
+                let rb = unsafe { block_avx2(&mut xb, &mut pb, &lin) };
+                assert_eq!((ra.0, ra.1.to_bits(), xa, pa), (rb.0, rb.1.to_bits(), xb, pb), "case {case}");
+                // SAFETY: as above
+                assert_eq!(positive_definite_impl(&pa.data.0), unsafe { positive_definite_avx2(&pa.data.0) });
+            }
         }
     }
-    oj[..n].iter().fold(true, |f, v| f & v.is_finite())
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn block_avx2(x: &mut Vector12, p: &mut Matrix12, lin: &Linearized) -> (SlotStatus, f64) {
+        if lin.dim == 1 { update_block::<1>(x, p, lin, None, true) } else { update_block::<3>(x, p, lin, None, true) }
+    }
 }
