@@ -61,8 +61,9 @@ pub struct EkfSettings {
     /// How `F` is formed.
     pub jacobian: TransitionJacobian,
     /// Check after every update and prediction that `P` is positive definite (an `L D L^T`
-    /// factorisation, 0.23 us each) and refuse the update (or the prediction) otherwise; the
-    /// default. Off, only negative variances are refused: 0.23 us less per update, but round-off
+    /// factorisation, about 1.2k instructions each) and refuse the update (or the prediction)
+    /// otherwise; the default. Off, only negative variances are refused: one factorisation less
+    /// per update, but round-off
     /// of an ill-conditioned `P` (a sensor far more precise than the prior, `R / P` below
     /// about 1e-16) can then leave `P` indefinite unnoticed.
     pub check_definite: bool,
@@ -202,10 +203,12 @@ pub struct EkfCounters {
 ///   observations, and the filter is re-run from that step's prior to now with the stored
 ///   inputs and observations, in their order: bit for bit what processing it on time (after the
 ///   other observations of its step) would have given. The cost is one prediction plus the
-///   updates per step replayed: about 4.5 us per step with two vehicles' attitude and rate
-///   at 100 Hz on the diagonal two-Minerva model with the definiteness check (3.5 us without;
-///   `benches/ekf.rs`), so a USBL fix 0.7 s late costs 0.25-0.3 ms once (about 3 us per
-///   100 Hz step at one fix per second). An observation older
+///   updates per step replayed: with two vehicles' attitude and rate at 100 Hz on the diagonal
+///   two-Minerva model with the definiteness check, 4.5 us per step before the
+///   upper-triangle and AVX2 kernels, and 38 % fewer instructions since (callgrind of
+///   `benches/ekf.rs`: 6.7 M instead of 10.8 M per typical second), i.e. about 3 us, so a USBL
+///   fix 0.7 s late costs about 0.2 ms once (about 2 us per 100 Hz step at one fix per
+///   second). An observation older
 ///   than the window is refused ([`ObserveOutcome::TooOld`], counted in
 ///   [`EkfCounters::too_old`]).
 /// - **Time**: the filter owns its clock, `t = t0 + k dt` at step `k`. An observation belongs

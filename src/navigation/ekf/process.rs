@@ -89,7 +89,10 @@ impl ProcessNoise {
 ///
 /// Cost of one whole prediction (RK4, `F`, `Q_d`, `F P F^T + Q_d`; `benches/ekf.rs`, the
 /// two-Minerva body, diagonal model with matrix drag / full model with drag part by part):
-/// analytic 1.3 / 2.6 us, differences 1.6 / 2.9 us, RK4 central differences 6.9 / 16.8 us.
+/// analytic 1.3 / 2.6 us, differences 1.6 / 2.9 us, RK4 central differences 6.9 / 16.8 us,
+/// measured before the covariance propagation and the definiteness check were cut to the upper
+/// triangle, a right-looking factorisation and AVX2 builds (about 25 % fewer instructions per
+/// analytic prediction since).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum TransitionJacobian {
     /// `A` in closed form ([`flow_jacobian_analytic`]): the kinematics, the Coriolis, damping,
@@ -395,7 +398,10 @@ pub fn flow_jacobian_analytic(model: &BodyModel, x: &Vector12, current_ned: &Vec
 /// `F P F^T + Q` for `F = I + A h + (A h)^2 / 2`, the upper triangle computed and mirrored (the
 /// result is exactly symmetric). When the position columns of `A` are zero (`position_free`,
 /// a body without free surface) `F`'s first three columns are unit vectors, and the products
-/// skip them: 2970 multiply-adds instead of 5184.
+/// skip them, the zero entries of `A` are skipped in forming `F`, and the second product
+/// forms the upper triangle only: about 2.5k multiply-adds instead of 5184. On x86-64 CPUs
+/// with AVX2 (detected at run time) an AVX2 build of the same code runs: the same operations in
+/// the same order, no fused multiply-add, bit for bit the baseline result.
 #[inline]
 fn propagate_covariance(a: &Matrix12, position_free: bool, h: f64, p: &Matrix12, q: &Matrix12) -> Matrix12 {
     #[cfg(target_arch = "x86_64")]

@@ -10,15 +10,20 @@
 //!   `(I - K H) P (I - K H)^T + K R K^T = W - Z K^T` with `W = P - K HP`,
 //!   `Z = W H^T - K R` (`W H^T = W[:, c..c+6] Hb^T`), i.e.
 //!   `P_ij - sum_m (K_im HP_mj + Z_im K_jm)`, whose upper triangle is kept and mirrored (`P`
-//!   stays exactly symmetric). About 1.7k multiply-adds for 3 components.
+//!   stays exactly symmetric): rows `0..=j` of column `j` only, about 1.2k multiply-adds for 3
+//!   components.
 //!
 //! The update is refused (nothing changes) when `S` is not positive definite, anything comes
 //! out non-finite, a new variance negative, or (with the check on, the default) the new `P` is
-//! not positive definite ([`positive_definite`]: an `L D L^T` factorisation, 0.23 us, as much
-//! as a 12 x 12 product: latency-bound). The last guards against round-off, not the algebra:
+//! not positive definite ([`positive_definite`]: a right-looking `L D L^T` factorisation, 286
+//! multiply-subtracts, about 1.2k instructions, 40 % of the former left-looking one's). The last guards against round-off, not the algebra:
 //! the Joseph form is positive definite for any gain in exact arithmetic, but once `P` holds
 //! eigenvalues below its rounding (`R / P` under about 1e-16, e.g. a 1e-9 m sensor against a
 //! 0.5 m prior) the computed result can be indefinite, and then only a refusal keeps it sound.
+//!
+//! On x86-64 CPUs with AVX2 (detected at run time) the update and the check run as AVX2
+//! builds of the same code: 4-wide vectors, the same operations in the same order and no fused
+//! multiply-add, so bit for bit the baseline result (a test pins it).
 
 use crate::base::math::Vector12;
 use crate::navigation::ekf::Matrix12;
