@@ -89,7 +89,10 @@ impl ProcessNoise {
 ///
 /// Cost of one whole prediction (RK4, `F`, `Q_d`, `F P F^T + Q_d`; `benches/ekf.rs`, the
 /// two-Minerva body, diagonal model with matrix drag / full model with drag part by part):
-/// analytic 1.3 / 2.6 us, differences 1.6 / 2.9 us, RK4 central differences 6.9 / 16.8 us.
+/// analytic 1.3 / 2.6 us, differences 1.6 / 2.9 us, RK4 central differences 6.9 / 16.8 us,
+/// measured before the covariance propagation and the definiteness check were cut to the upper
+/// triangle, a right-looking factorisation and AVX2 builds (about 25 % fewer instructions per
+/// analytic prediction since).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum TransitionJacobian {
     /// `A` in closed form ([`flow_jacobian_analytic`]): the kinematics, the Coriolis, damping,
@@ -395,9 +398,33 @@ pub fn flow_jacobian_analytic(model: &BodyModel, x: &Vector12, current_ned: &Vec
 /// `F P F^T + Q` for `F = I + A h + (A h)^2 / 2`, the upper triangle computed and mirrored (the
 /// result is exactly symmetric). When the position columns of `A` are zero (`position_free`,
 /// a body without free surface) `F`'s first three columns are unit vectors, and the products
-/// skip them: 2970 multiply-adds instead of 5184.
+/// skip them, the zero entries of `A` are skipped in forming `F`, and the second product
+/// forms the upper triangle only: about 2.5k multiply-adds instead of 5184. On x86-64 CPUs
+/// with AVX2 (detected at run time) an AVX2 build of the same code runs: the same operations in
+/// the same order, no fused multiply-add, bit for bit the baseline result.
 #[inline]
 fn propagate_covariance(a: &Matrix12, position_free: bool, h: f64, p: &Matrix12, q: &Matrix12) -> Matrix12 {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU supports AVX2 (detected just above)
+        return unsafe { propagate_covariance_avx2(a, position_free, h, p, q) };
+    }
+    propagate_covariance_impl(a, position_free, h, p, q)
+}
+
+/// [`propagate_covariance_impl`] compiled for AVX2 (4-wide vectors; the same operations in the
+/// same order, no fused multiply-add: bit for bit the baseline result).
+///
+/// # Safety
+/// The CPU must support AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn propagate_covariance_avx2(a: &Matrix12, position_free: bool, h: f64, p: &Matrix12, q: &Matrix12) -> Matrix12 {
+    propagate_covariance_impl(a, position_free, h, p, q)
+}
+
+#[inline(always)]
+fn propagate_covariance_impl(a: &Matrix12, position_free: bool, h: f64, p: &Matrix12, q: &Matrix12) -> Matrix12 {
     if !position_free {
         let ah = a * h;
         let mut f = ah * ah * 0.5 + ah;
@@ -409,45 +436,46 @@ fn propagate_covariance(a: &Matrix12, position_free: bool, h: f64, p: &Matrix12,
         return out;
     }
     // column-major arrays: m[j][i] is row i of column j; every inner loop runs down a column
-    let ac = a.as_slice();
-    let col = |j: usize| -> &[f64] { &ac[12 * j..12 * j + 12] };
+    let ac = &a.data.0;
     // G = F[:, 3..12] = E + A[:, 3..] h + (A A)[:, 3..] h^2/2, where (A A)[:, 3..] =
-    // A[:, 3..] A[3.., 3..] because the position columns of A are zero
+    // A[:, 3..] A[3.., 3..] because the position columns of A are zero (a zero entry of A, as
+    // most of the kinematic rows' are, skips its column)
     let h22 = 0.5 * h * h;
     let mut g = [[0.0; 12]; 9];
     for (k, gk) in g.iter_mut().enumerate() {
-        let ak = col(3 + k);
+        let ak = &ac[3 + k];
         for i in 0..12 {
             gk[i] = ak[i] * h;
         }
         for l in 0..9 {
+            if ak[3 + l] == 0.0 {
+                continue;
+            }
             let b = ak[3 + l] * h22;
-            let al = col(3 + l);
-            for i in 0..12 {
-                gk[i] += al[i] * b;
+            for (gi, al) in gk.iter_mut().zip(&ac[3 + l]) {
+                *gi += al * b;
             }
         }
         gk[3 + k] += 1.0;
     }
     // Y = F P = E P[0..3, :] + G P[3.., :]
-    let ps = p.as_slice();
+    let pc = &p.data.0;
     let mut y = [[0.0; 12]; 12];
-    for (j, yj) in y.iter_mut().enumerate() {
-        let pj = &ps[12 * j..12 * j + 12];
+    for (yj, pj) in y.iter_mut().zip(pc) {
         yj[..3].copy_from_slice(&pj[..3]);
-        for (k, gk) in g.iter().enumerate() {
-            let b = pj[3 + k];
-            for i in 0..12 {
-                yj[i] += gk[i] * b;
+        for (gk, b) in g.iter().zip(&pj[3..]) {
+            for (yi, gi) in yj.iter_mut().zip(gk) {
+                *yi += gi * b;
             }
         }
     }
-    // F P F^T + Q = Y E^T + Y[:, 3..] G^T + Q (full columns vectorize better than the
-    // triangle; the upper triangle is mirrored below)
+    // the upper triangle of F P F^T + Q = Y E^T + Y[:, 3..] G^T + Q: rows 0..=j of column j,
+    // rounded up to an even count (pairs vectorize; the extra entry below the diagonal is
+    // overwritten by the mirror)
     let mut out = *q;
-    let os = out.as_mut_slice();
-    for j in 0..12 {
-        let oj = &mut os[12 * j..12 * j + 12];
+    for (j, oj) in out.data.0.iter_mut().enumerate() {
+        let n = (j + 2) & !1;
+        let oj = &mut oj[..n];
         if j < 3 {
             for (o, v) in oj.iter_mut().zip(&y[j]) {
                 *o += v;
@@ -552,6 +580,15 @@ mod tests {
         let fast = propagate_covariance(&a, true, h, &p, &q);
         assert!((dense - fast).abs().max() < 1e-13 * p.abs().max(), "{:e}", (dense - fast).abs().max());
         assert_eq!(fast, fast.transpose());
+        // the AVX2 build is bit for bit the baseline one
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            for free in [false, true] {
+                // SAFETY: AVX2 detected above
+                let v = unsafe { propagate_covariance_avx2(&a, free, h, &p, &q) };
+                assert_eq!(v, propagate_covariance_impl(&a, free, h, &p, &q));
+            }
+        }
         // and the dense one is F P F^T + Q
         let ah = a * h;
         let f = Matrix12::identity() + ah + ah * ah * 0.5;
