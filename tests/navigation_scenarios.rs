@@ -45,13 +45,26 @@ fn position(s: &SensorSpec) -> [f64; 3] {
 
 #[test]
 fn every_shipped_scenario_loads_in_truth_mode_with_an_ideal_link_by_default() {
+    let mut navigated = Vec::new();
     for path in scenarios() {
         let s = load_with(&path, &Overrides::default()).unwrap_or_else(|e| panic!("{e}"));
+        let text = std::fs::read_to_string(&path).unwrap();
+        if text.contains("[navigation]") {
+            // the scenarios that ask for sensors say so; everything else keeps the defaults
+            assert_eq!(s.navigation.mode, NavigationMode::Ekf, "{}", path.display());
+            navigated.push((s.name.clone(), s.communication.preset.name()));
+            continue;
+        }
         assert_eq!(s.navigation.mode, NavigationMode::Truth, "{}", path.display());
         assert_eq!(s.communication, CommunicationSettings::default(), "{}", path.display());
         let vehicles = s.fleet().map_or(0, |f| f.vehicles.len());
         assert_eq!(s.navigation.sensors.len(), vehicles, "{}", path.display());
     }
+    navigated.sort();
+    assert_eq!(
+        navigated,
+        [("paper-trajectory-acoustic".to_string(), "acoustic"), ("paper-trajectory-realistic".to_string(), "tether")]
+    );
 }
 
 #[test]
@@ -84,7 +97,7 @@ fn every_closed_loop_scenario_runs_the_ekf_with_sensors_on_every_vehicle() {
         }
     }
     eprintln!("EKF mode: {ekf} closed-loop scenarios loaded, {refused} open-loop ones refused");
-    assert_eq!((ekf, refused), (10, 3));
+    assert_eq!((ekf, refused), (12, 3));
 }
 
 #[test]

@@ -6,9 +6,11 @@ use crate::analysis::Requirements;
 use crate::analysis::bang_bang::surge_bound;
 use crate::analysis::feasibility::{MissionFeasibility, mission_feasibility};
 use crate::analysis::metrics::{Judging, MetricsSpec, RunMetrics, ThrusterSpec};
+use crate::analysis::navigation_metrics::NavigationMetrics;
 use crate::app::axes::reference_axes;
 use crate::app::summary::{
-    ClosedLoopSummary, EnvironmentSummary, FailureImpact, FinalState, NamedEvent, RunMode, RunSummary, WaterStats,
+    ClosedLoopSummary, EnvironmentSummary, FailureImpact, FinalState, NamedEvent, NavigationSummary, RunMode,
+    RunSummary, WaterStats,
 };
 use crate::base::dof::Axis;
 use crate::base::error::{Error, Result};
@@ -291,14 +293,26 @@ fn run_closed_loop(
     let mut metrics = RunMetrics::new(spec);
     let mut tail = Tail::default();
     let mut d = closed_loop_driver(s, cfg, fleet, p, band, true)?;
-    let x = simulate(p, Some(fleet), clock(s), &s.initial, &mut d, &mut (&mut metrics, (&mut tail, recorder)))?;
+    let mut nav = NavigationMetrics::new();
+    let x =
+        simulate(p, Some(fleet), clock(s), &s.initial, &mut d, &mut (&mut metrics, (&mut nav, (&mut tail, recorder))))?;
     let m = metrics.finish()?;
+    let report = d.navigation_report();
+    let stats = match s.navigation.mode {
+        NavigationMode::Ekf => Some(nav.finish()?),
+        NavigationMode::Truth => None,
+    };
     let requirements = Requirements::judge(&m, metrics.spec());
     let failure_impact =
         if s.allocation.failures.is_empty() { None } else { Some(failure_impact(s, cfg, fleet, p, band, &metrics)?) };
     let names = prop.names();
     let vehicle_names: Vec<String> = fleet.vehicles.iter().map(|v| v.name.clone()).collect();
     let mut summary = header(s, RunMode::ClosedLoop, &tail, &x);
+    // truth over the ideal link: nothing to report (the runs before navigation existed)
+    if s.navigation.mode == NavigationMode::Ekf || s.communication.spec.with_seed(0) != LinkSpec::ideal() {
+        summary.navigation =
+            Some(NavigationSummary::new(&s.navigation, &s.communication, stats.as_ref(), &report, &vehicle_names)?);
+    }
     summary.closed_loop = Some(ClosedLoopSummary {
         reference: cfg.reference,
         allocation: s.allocation.method,

@@ -431,7 +431,9 @@ mod tests {
     }
 
     /// The shipped Minerva suite: the datasheet defaults of every spec but the mountings (on the
-    /// hull box) and the AHRS gravity (the file's 9.81 m/s^2), every value a full record.
+    /// hull box), the AHRS gravity (the file's 9.81 m/s^2) and the two biases a pre-dive
+    /// calibration leaves (depth zeroed at the surface: 0.010 m; gyro bias estimated at rest:
+    /// the in-run stability 10 deg/h), every value a full record.
     #[test]
     fn the_minerva_file_carries_the_default_suite_on_its_hull() {
         let text = include_str!("../../params/minerva.toml");
@@ -453,9 +455,15 @@ mod tests {
             assert!(inside(m.position), "{g:?}");
             assert_eq!(m.rpy, [0.0; 3]);
             let same = match (*g, d) {
-                (SensorSpec::Depth(a), SensorSpec::Depth(b)) => a == DepthSpec { mounting: m, ..b },
+                (SensorSpec::Depth(a), SensorSpec::Depth(b)) => {
+                    a == DepthSpec { mounting: m, bias_std: 0.01, ..b } && (b.bias_std - 0.0497).abs() < 1e-4
+                }
                 (SensorSpec::Ahrs(a), SensorSpec::Ahrs(b)) => {
-                    a == AhrsSpec { mounting: m, gravity: 9.81, ..b } && b.gravity == 9.80665
+                    let in_run = 10f64.to_radians() / 3600.0;
+                    (a.gyro_bias_std - in_run).abs() < 1e-15
+                        && a == AhrsSpec { mounting: m, gravity: 9.81, gyro_bias_std: a.gyro_bias_std, ..b }
+                        && b.gravity == 9.80665
+                        && b.gyro_bias_std > 100.0 * in_run
                 }
                 (SensorSpec::Dvl(a), SensorSpec::Dvl(b)) => a == DvlSpec { mounting: m, ..b },
                 (SensorSpec::Usbl(a), SensorSpec::Usbl(b)) => a == UsblSpec { mounting: m, ..b },
