@@ -145,3 +145,56 @@ fn ekf_runs_are_deterministic_and_seeded() {
     assert_eq!(run(1), run(1), "the same seed gives the same run");
     assert_ne!(run(1), run(2), "another seed draws other noise");
 }
+
+#[test]
+fn remote_thrusters_hold_the_last_command_and_stop_when_the_link_times_out() {
+    use hauv::comms::{CommunicationSettings, LinkPreset, LinkSpec};
+    use hauv::record::EventKind;
+    use hauv::sim::CommandLinks;
+    let s = load("paper-trajectory.toml");
+    let fleet = s.fleet().unwrap();
+    let n = fleet.propulsion.len();
+    let v2 = fleet.vehicles[1].thrusters.clone();
+    // 0.5 s latency, a 0.3 s timeout, no jitter or loss: V2 hears its first command at 0.5 s
+    let spec = LinkSpec { latency: 0.5, jitter: 0.0, loss: 0.0, rate: f64::INFINITY, timeout: 0.3, seed: 3 };
+    let comm = CommunicationSettings { preset: LinkPreset::Tether, spec, master: 0 };
+    let mut links = CommandLinks::new(fleet, &comm).unwrap();
+    let f_cmd: Vec<f64> = (0..n).map(|i| 10.0 + i as f64).collect();
+    let mut held = vec![0.0; n];
+    let mut events = Vec::new();
+    let dt = 0.01;
+    let mut at = |k: usize, send: bool, links: &mut CommandLinks, held: &mut Vec<f64>, ev: &mut Vec<_>| {
+        let t = k as f64 * dt;
+        if send {
+            links.send(t, &f_cmd);
+        }
+        links.deliver(t, &f_cmd, held, &mut |e| ev.push(e)).unwrap();
+    };
+    // the master sends once at t = 0 and then falls silent
+    at(0, true, &mut links, &mut held, &mut events);
+    // V1's thrusters take the command at once, V2's wait
+    for c in 0..n {
+        assert_eq!(held[c], if v2.contains(&c) { 0.0 } else { f_cmd[c] }, "column {c} at t = 0");
+    }
+    for k in 1..=50 {
+        at(k, false, &mut links, &mut held, &mut events);
+    }
+    // silence for 0.3 s: V2 in the safe state at t = 0.30 s, then the command lands at 0.50 s
+    assert_eq!(events.len(), 2, "{events:?}");
+    assert!((events[0].time - 0.30).abs() < 1e-9 && events[0].kind == EventKind::CommandLinkLost { vehicle: 1 });
+    assert!((events[1].time - 0.50).abs() < 1e-9 && events[1].kind == EventKind::CommandLinkRestored { vehicle: 1 });
+    for c in v2.clone() {
+        assert_eq!(held[c], f_cmd[c], "V2 column {c} holds the command that arrived");
+    }
+    // held until the next arrives, and lost again 0.3 s after the last arrival
+    for k in 51..=81 {
+        at(k, false, &mut links, &mut held, &mut events);
+    }
+    assert_eq!(events.len(), 3);
+    assert!((events[2].time - 0.80).abs() < 1e-9, "{:?}", events[2]);
+    assert!(v2.clone().all(|c| held[c] == 0.0), "the safe state is zero thrust");
+    assert!((links.safe_state_time(0.81) - (0.20 + 0.01)).abs() < 1e-9);
+    let ch = links.channels();
+    assert_eq!(ch.len(), 1);
+    assert_eq!((ch[0].from, ch[0].to, ch[0].stats.delivered), (0, 1, 1));
+}
