@@ -292,9 +292,79 @@ pub fn environment(root: &Path) -> Block {
     Block { name: "environment", text: t }
 }
 
+/// The navigation table: the paper mission on the true state, on sensors and the EKF over an
+/// ideal link, over the tether and over the acoustic link.
+pub fn navigation(root: &Path) -> Block {
+    let mut t = String::from(
+        "| scenario | navigation, link | x max error | y max error | z max error | psi max error | estimation error RMS x / y / z / psi | mean NEES (steps inside 95%) | V1 -> V2 commands: delivered / offered, worst delay | verdict |\n|---|---|---|---|---|---|---|---|---|---|\n",
+    );
+    let realistic_ideal = {
+        let mut s = scenario(root, "paper-trajectory-realistic");
+        s.communication = hauv::comms::CommunicationSettings::default();
+        s
+    };
+    let rows = [
+        ("paper-trajectory", "true state, instant", scenario(root, "paper-trajectory")),
+        ("paper-trajectory-realistic", "EKF, ideal link (`--set communication.link=ideal`)", realistic_ideal),
+        ("paper-trajectory-realistic", "EKF, tether", scenario(root, "paper-trajectory-realistic")),
+        ("paper-trajectory-acoustic", "EKF, acoustic modem", scenario(root, "paper-trajectory-acoustic")),
+    ];
+    let mut x_err = Vec::new();
+    for (name, what, s) in rows {
+        let r = run_scenario(&s, &RunOptions { perturbation: None, allow_infeasible: true }, &mut NoRecorder).unwrap();
+        let c = r.closed_loop.as_ref().unwrap();
+        let tr = &c.requirements.tracking_within_tolerance;
+        x_err.push(tr.axis(Axis::X).judged_max_error);
+        let (est, nees, link) = match &r.navigation {
+            Some(n) => {
+                let est = match &n.error {
+                    Some(e) => format!(
+                        "{:.1} / {:.1} / {:.1} mm / {:.2} deg",
+                        e.0[0].rms * 1e3,
+                        e.0[1].rms * 1e3,
+                        e.0[2].rms * 1e3,
+                        e.0[5].rms.to_degrees()
+                    ),
+                    None => "-".into(),
+                };
+                let nees = match &n.nees {
+                    Some(v) => format!("{:.1} ({:.0}%)", v.mean, v.inside_95 * 100.0),
+                    None => "-".into(),
+                };
+                let link = match n.channels.iter().find(|c| c.channel.ends_with("commands")) {
+                    Some(c) => format!(
+                        "{} / {}, {}",
+                        c.delivered,
+                        c.offered,
+                        c.max_latency.map_or("-".into(), |l| format!("{:.3} s", l))
+                    ),
+                    None => "instant".into(),
+                };
+                (est, nees, link)
+            }
+            None => ("0 (true state)".into(), "-".into(), "instant".into()),
+        };
+        t.push_str(&format!(
+            "| `{name}` | {what} | {:.3} m | {:.3} m | {:.3} m | {:.2} deg | {est} | {nees} | {link} | {} |\n",
+            tr.axis(Axis::X).judged_max_error,
+            tr.axis(Axis::Y).judged_max_error,
+            tr.axis(Axis::Z).judged_max_error,
+            tr.axis(Axis::Psi).judged_max_error.to_degrees(),
+            verdict(c)
+        ));
+    }
+    t.push_str(&format!(
+        "\nAgainst the true state, navigating on the sensors moves the worst x error by {:+.1} mm and the tether by another {:+.1} mm (within the noise of one seed); the acoustic link multiplies it by {:.0}.\n",
+        (x_err[1] - x_err[0]) * 1e3,
+        (x_err[2] - x_err[1]) * 1e3,
+        x_err[3] / x_err[2]
+    ));
+    Block { name: "navigation", text: t }
+}
+
 /// Every generated block.
 pub fn all(root: &Path) -> Vec<Block> {
-    vec![experiments(root), setpoint(root), robustness(root), environment(root)]
+    vec![experiments(root), setpoint(root), robustness(root), environment(root), navigation(root)]
 }
 
 /// `readme` with each block's text put between its markers; errors name a missing marker.
