@@ -163,7 +163,7 @@ fn remote_thrusters_hold_the_last_command_and_stop_when_the_link_times_out() {
     let mut held = vec![0.0; n];
     let mut events = Vec::new();
     let dt = 0.01;
-    let mut at = |k: usize, send: bool, links: &mut CommandLinks, held: &mut Vec<f64>, ev: &mut Vec<_>| {
+    let at = |k: usize, send: bool, links: &mut CommandLinks, held: &mut [f64], ev: &mut Vec<_>| {
         let t = k as f64 * dt;
         if send {
             links.send(t, &f_cmd);
