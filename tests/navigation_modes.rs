@@ -198,3 +198,47 @@ fn remote_thrusters_hold_the_last_command_and_stop_when_the_link_times_out() {
     assert_eq!(ch.len(), 1);
     assert_eq!((ch[0].from, ch[0].to, ch[0].stats.delivered), (0, 1, 1));
 }
+
+#[test]
+fn a_link_timeout_within_one_control_period_is_refused_and_three_vehicles_navigate() {
+    let d = tmp("timeout");
+    let out = d.join("a");
+    let (code, _, err) = hauv(
+        &[
+            "run",
+            &scen("paper-trajectory-realistic.toml"),
+            "--set",
+            "communication.timeout=0.005",
+            "--out",
+            out.to_str().unwrap(),
+            "-q",
+        ],
+        &d,
+    );
+    assert_ne!(code, 0);
+    assert!(err.contains("communication.timeout") && err.contains("controller's period"), "{err}");
+    // three vehicles, 15 sensors: every clock fires at t = 0 (more observations than the
+    // filter's default 16 per step)
+    let out = d.join("b");
+    let (code, _, err) = hauv(
+        &[
+            "run",
+            &scen("three-vehicles-box.toml"),
+            "--set",
+            "navigation.mode=ekf",
+            "--set",
+            "communication.link=tether",
+            "--out",
+            out.to_str().unwrap(),
+            "-q",
+        ],
+        &d,
+    );
+    assert_eq!(code, 0, "{err}");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let nav = &summary["navigation"];
+    assert_eq!(nav["mode"], "ekf");
+    assert_eq!(nav["channels"].as_array().unwrap().len(), 2 * 5 + 2, "V2, V3 sensors and commands");
+    assert!(nav["error"]["x"]["rms"].as_f64().unwrap() < 0.05, "{}", nav["error"]);
+}

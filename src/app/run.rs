@@ -226,6 +226,15 @@ pub fn closed_loop_driver<'a>(
     let commands = if s.communication.spec.with_seed(0) == LinkSpec::ideal() {
         None
     } else {
+        let period = s.dt * cfg.ctrl_every as f64;
+        if s.communication.spec.timeout <= period {
+            return Err(Error::Refused(format!(
+                "{}: communication.timeout = {} s is not longer than the controller's period {period} s: the remote \
+                 thrusters would fall into the safe state between every two commands",
+                s.source.display(),
+                s.communication.spec.timeout
+            )));
+        }
         Some(CommandLinks::new(fleet, &s.communication)?)
     };
     let controller = Controller::new(&cfg.gains, cfg.feedforward, cfg.derivative, nominal)

@@ -168,7 +168,11 @@ impl<'a> Navigator<'a> {
             x_hat[i] += e;
         }
         let p0 = Matrix12::from_diagonal(&Vector12::from_iterator(t.initial_std.iter().map(|v| v * v)));
-        let settings = EkfSettings { gate: t.gate, ..EkfSettings::new(s.dt, t.window_s) };
+        // every sensor clock can fire at one step (they all start at t = 0), an AHRS sample
+        // gives two observations, and late samples of earlier steps land there too: room for
+        // two of everything, at least the filter's default
+        let defaults = EkfSettings::new(s.dt, t.window_s);
+        let settings = EkfSettings { gate: t.gate, obs_per_step: defaults.obs_per_step.max(2 * capacity), ..defaults };
         let ekf = Ekf::with_settings(s.filter_model, x_hat, p0, t.process_noise, settings)
             .map_err(|e| Error::Refused(format!("navigation: {e}")))?;
         // a sample waits at most its sensor's latency; 64 per sensor covers a 100 Hz sensor
