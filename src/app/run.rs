@@ -54,13 +54,33 @@ pub fn feasibility(s: &Scenario) -> Result<Option<MissionFeasibility>> {
             Err(e) => return Err(propulsion_error(e, &s.source, "allocation").into()),
         };
         let a = alloc.as_mut().map(|a| (a, p.len()));
-        Ok(mission_feasibility(m, s.body.model(), &p.attainable(), a, &nominal_current(s), s.dt, s.duration))
+        Ok(mission_feasibility(
+            m,
+            s.body.model(),
+            &p.attainable(),
+            a,
+            &nominal_current(s),
+            feasibility_step(s),
+            s.duration,
+        ))
     };
     let mut f = run(Vec::new())?;
     if !s.allocation.failures.is_empty() {
         f.after_failures = run(s.allocation.failures.clone())?.joint_shortfall;
     }
     Ok(Some(f))
+}
+
+/// Most instants the feasibility check samples: the demand of a minimum-snap mission is smooth
+/// (C^6 within a segment), so 10^6 samples over the run find its peaks to round-off, and a
+/// scenario with a tiny step (1e7 steps of 1e-7 s) is checked in a fraction of a second
+/// instead of seconds.
+pub const MAX_FEASIBILITY_SAMPLES: f64 = 1e6;
+
+/// The feasibility check's sampling step, s: the scenario's `dt`, or `duration / 10^6` when
+/// that is longer ([`MAX_FEASIBILITY_SAMPLES`]).
+pub fn feasibility_step(s: &Scenario) -> f64 {
+    s.dt.max(s.duration / MAX_FEASIBILITY_SAMPLES)
 }
 
 /// The plant of `s`, perturbed when `perturbation` is given (composed bodies only).
