@@ -60,7 +60,7 @@ struct EstimateError {
 impl Recorder for EstimateError {
     fn record(&mut self, r: &StepRecord<'_>) -> Result<(), hauv::base::error::Error> {
         let n = r.navigation.expect("an EKF run records the estimate at every step");
-        let e = hauv::sim::navigation_loop::estimation_error(&n.estimate, r.state);
+        let e = hauv::navigation::ekf::estimation_error(&n.estimate, r.state);
         for (m, v) in self.max.iter_mut().zip(e.iter()) {
             *m = m.max(v.abs());
         }

@@ -20,7 +20,7 @@ use serde::Serialize;
 
 use crate::base::dof::{ETA_NAMES, NU_NAMES};
 use crate::base::error::Error;
-use crate::model::kinematics::wrap_to_pi;
+use crate::navigation::ekf::estimation_error;
 use crate::record::{Recorder, StepRecord};
 
 /// Degrees of freedom of the NEES of the 12-component state.
@@ -228,7 +228,7 @@ impl Recorder for NavigationMetrics {
         let Some(nav) = r.navigation else { return Ok(()) };
         let at = |what: String| Error::NonFinite { what: format!("navigation record at t = {} s: {what}", r.t) };
         // check the whole record and compute the errors before adding any of it
-        let mut err = [0.0; 12];
+        let err = estimation_error(&nav.estimate, r.state);
         for (i, name) in STATE_NAMES.iter().enumerate() {
             if !nav.estimate[i].is_finite() {
                 return Err(at(format!("estimate {name}_hat = {}", nav.estimate[i])));
@@ -236,8 +236,6 @@ impl Recorder for NavigationMetrics {
             if !(nav.variance[i].is_finite() && nav.variance[i] >= 0.0) {
                 return Err(at(format!("variance P_{name} = {} (finite and >= 0 expected)", nav.variance[i])));
             }
-            let d = nav.estimate[i] - r.state[i];
-            err[i] = if is_angle(i) { wrap_to_pi(d) } else { d };
             if !err[i].is_finite() {
                 return Err(at(format!("error in {name} (true state {})", r.state[i])));
             }

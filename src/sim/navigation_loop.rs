@@ -27,11 +27,10 @@
 
 use crate::base::error::Error;
 use crate::base::math::{Matrix3, Vector3, Vector6, Vector12};
-use crate::comms::{CommunicationSettings, Link, LinkSpec, LinkStats};
+use crate::comms::{CommunicationSettings, Link, LinkSpec};
 use crate::environment::Environment;
 use crate::fleet::Fleet;
 use crate::model::BodyModel;
-use crate::model::kinematics::wrap_to_pi;
 use crate::model::member_state::member_state;
 use crate::navigation::ekf::{Ekf, EkfSettings, Matrix12, Observation, ObserveOutcome};
 use crate::navigation::{
@@ -337,17 +336,13 @@ impl<'a> Navigator<'a> {
                         from: v,
                         to: self.master,
                         payload: ChannelPayload::Sensor { sensor: s.kind, instance: s.instance },
-                        stats: link_stats(link),
+                        stats: link.stats(),
                     });
                 }
             }
         }
         out
     }
-}
-
-fn link_stats<T: Copy>(l: &Link<T>) -> LinkStats {
-    l.stats()
 }
 
 fn slot_of<'s>(slots: &'s mut [Vec<SensorSlot>], m: &Measurement) -> Result<&'s mut SensorSlot, Error> {
@@ -361,13 +356,4 @@ fn slot_of<'s>(slots: &'s mut [Vec<SensorSlot>], m: &Measurement) -> Result<&'s 
 fn geometry(spec: &SensorSpec, pose: &crate::model::part::Pose) -> Result<Geometry, String> {
     let mount = spec.mounting().build(spec.kind().name())?;
     Ok(Geometry { point: pose.position + pose.rotation * mount.lever, mount: pose.rotation * mount.rotation })
-}
-
-/// `x_hat - x` with the angles wrapped to `(-pi, pi]`.
-pub fn estimation_error(x_hat: &Vector12, x: &Vector12) -> Vector12 {
-    let mut e = x_hat - x;
-    for i in 3..6 {
-        e[i] = wrap_to_pi(e[i]);
-    }
-    e
 }

@@ -12,6 +12,16 @@ use crate::navigation::ekf::observation::Observation;
 use crate::navigation::ekf::process::{ProcessNoise, PropagationFailure, TransitionJacobian, propagate};
 use crate::navigation::ekf::update::update;
 
+/// The estimation error `x_hat - x` of a 12-state estimate, the three Euler-angle errors wrapped
+/// to `(-pi, pi]` (the one definition used by the filter's NEES, the run's metrics and the tests).
+pub fn estimation_error(x_hat: &Vector12, x: &Vector12) -> Vector12 {
+    let mut e = x_hat - x;
+    for i in 3..6 {
+        e[i] = wrap_to_pi(e[i]);
+    }
+    e
+}
+
 /// A chi-square innovation gate: an observation whose normalised innovation squared
 /// `y^T S^-1 y` exceeds the threshold for its dimension is kept out of the estimate.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -353,10 +363,7 @@ impl Ekf {
     /// filter (Bar-Shalom, Li & Kirubarajan 2001, sec. 5.4.2). Err when `P` is not positive
     /// definite.
     pub fn nees(&self, truth: &Vector12) -> Result<f64, String> {
-        let mut e = truth - self.x;
-        for i in 3..6 {
-            e[i] = wrap_to_pi(e[i]);
-        }
+        let e = -estimation_error(&self.x, truth);
         let c = Cholesky::new(self.p).ok_or_else(|| "nees: the covariance is not positive definite".to_string())?;
         Ok(e.dot(&c.solve(&e)))
     }
