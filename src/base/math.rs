@@ -59,6 +59,14 @@ pub fn all_finite<const R: usize, const C: usize>(m: &SMatrix<f64, R, C>) -> boo
     m.iter().all(|x| x.is_finite())
 }
 
+/// `true` when every value of `v` is finite: a branch-free test of the exponent bits that the
+/// compiler vectorizes (a bulk check of millions of values, e.g. a solved trajectory's
+/// coefficients, before a slower search names the first bad one).
+pub fn all_finite_slice(v: &[f64]) -> bool {
+    const EXP: u64 = 0x7ff0_0000_0000_0000;
+    !v.iter().fold(false, |bad, x| bad | (x.to_bits() & EXP == EXP))
+}
+
 /// Piecewise-linear interpolation in a table sorted by `x`, clamped at both ends.
 ///
 /// Used for the empirical coefficient tables (DNV, Hoerner) of [`crate::model::shapes`].
@@ -79,6 +87,20 @@ pub fn interp_clamped(xs: &[f64], ys: &[f64], x: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn all_finite_slice_agrees_with_is_finite_on_every_class_of_value() {
+        let finite = [0.0, -0.0, 1.0, -1.5e-310, f64::MIN_POSITIVE, f64::MAX, f64::MIN, 4.9e-324];
+        assert!(all_finite_slice(&finite));
+        assert!(all_finite_slice(&[]));
+        for bad in [f64::NAN, -f64::NAN, f64::INFINITY, f64::NEG_INFINITY, f64::from_bits(0x7ff0_0000_0000_0001)] {
+            for at in 0..finite.len() {
+                let mut v = finite.to_vec();
+                v[at] = bad;
+                assert!(!all_finite_slice(&v), "{bad} at {at}");
+            }
+        }
+    }
 
     #[test]
     fn skew_is_cross_product() {

@@ -588,9 +588,7 @@ fn guidance_err(file: &Path, names: &[String], e: GuidanceError) -> Error {
 pub fn output_times(file: &Path, input: &Input, traj: &Trajectory, dt: f64) -> Result<Vec<f64>, Error> {
     let (t0, t1) = (traj.start(), traj.end());
     if let Some(q) = &input.query_times {
-        for (i, &t) in q.iter().enumerate() {
-            crate::guidance::spline::check_query(i, t, t0, t1).map_err(|e| guidance_err(file, &input.names, e))?;
-        }
+        check_query_times(file, &input.names, traj, q)?;
         return Ok(q.clone());
     }
     if !dt.is_finite() || dt <= 0.0 {
@@ -611,6 +609,17 @@ pub fn output_times(file: &Path, input: &Input, traj: &Trajectory, dt: f64) -> R
         out.push(t1);
     }
     Ok(out)
+}
+
+/// Checks query times `q` (s) against `traj`'s span as `query_times` of the file `file` (axis
+/// names `names`, for the message): the first that is not finite or lies outside is refused with
+/// its index.
+pub fn check_query_times(file: &Path, names: &[String], traj: &Trajectory, q: &[f64]) -> Result<(), Error> {
+    let (t0, t1) = (traj.start(), traj.end());
+    for (i, &t) in q.iter().enumerate() {
+        crate::guidance::spline::check_query(i, t, t0, t1).map_err(|e| guidance_err(file, names, e))?;
+    }
+    Ok(())
 }
 
 /// The trajectory of a parsed file, and its axis names (the file's, or `q0, q1, ...`).

@@ -94,8 +94,10 @@ pub fn rest_indices(times: &[f64], rest_at: &[f64]) -> Result<Vec<usize>, Guidan
 /// allocate again).
 #[derive(Debug, Default, Clone)]
 pub struct Workspace {
-    /// Per interior knot: the 3x3 multipliers `X` (row-major) then the reduced right-hand side.
-    xz: Vec<[f64; 12]>,
+    /// Per interior knot `b`: entries 8..12 of its forward-sweep record (the last multiplier of
+    /// `X` and the reduced right-hand side `z`); entries 0..8 wait in the output block `b` until
+    /// the back substitution overwrites it (two thirds less memory than a separate record).
+    rest: Vec<[f64; 4]>,
     /// Coefficients of [`solve_into`] before they are checked (then swapped into its output).
     coeffs: Vec<[f64; NCOEF]>,
 }
@@ -176,15 +178,15 @@ fn solve_clamped(t: &[f64], y: &[f64], out: &mut [[f64; NCOEF]], ws: &mut Worksp
     let n = t.len();
     let h = |i: usize| t[i + 1] - t[i];
     let ni = n - 2; // interior knots = unknown blocks
-    if ws.xz.len() < ni {
-        ws.xz.resize(ni, [0.0; 12]);
+    if ws.rest.len() < ni {
+        ws.rest.resize(ni, [0.0; 4]);
     }
     // Forward sweep over knot rows j = 1..=n-2 (block b = j - 1). The previous block's
     // multipliers stay in registers (`xp`, `zp`); for b = 0 they are zero: the clamped start.
     let mut xp = [0.0; 9];
     let mut zp = [0.0; 3];
     let mut inv_hl = 1.0 / h(0);
-    for b in 0..ni {
+    for (b, (head, rest)) in out[..ni].iter_mut().zip(&mut ws.rest[..ni]).enumerate() {
         let j = b + 1;
         let hr = h(j);
         let last = b + 1 == ni;
@@ -223,9 +225,10 @@ fn solve_clamped(t: &[f64], y: &[f64], out: &mut [[f64; NCOEF]], ws: &mut Worksp
             }
         }
         let (xb, zb) = solve3(&a, &up, &r);
-        let slot = &mut ws.xz[b];
-        slot[..9].copy_from_slice(&xb);
-        slot[9..].copy_from_slice(&zb);
+        // the record [X row-major | z] of knot b: its first 8 entries in the output block b (free
+        // until the back substitution writes piece b, after it has read them), the rest aside
+        head.copy_from_slice(&xb[..8]);
+        *rest = [xb[8], zb[0], zb[1], zb[2]];
         xp = xb;
         zp = zb;
         inv_hl = inv_hr;
@@ -246,7 +249,11 @@ fn solve_clamped(t: &[f64], y: &[f64], out: &mut [[f64; NCOEF]], ws: &mut Worksp
     let mut next = [0.0; 3]; // unknowns at knot b + 2
     let mut h_next = h(n - 2); // T_{b+2} (any value at the end: its unknowns are zero)
     for b in (0..ni).rev() {
-        let xz = &ws.xz[b];
+        // the record of knot b (block b + 1, written below, held knot b + 1's: already read)
+        let (head, rest) = (out[b], ws.rest[b]);
+        let xz = [
+            head[0], head[1], head[2], head[3], head[4], head[5], head[6], head[7], rest[0], rest[1], rest[2], rest[3],
+        ];
         let mut cur = [0.0; 3];
         for p in 0..3 {
             cur[p] = xz[9 + p] - (xz[3 * p] * next[0] + xz[3 * p + 1] * next[1] + xz[3 * p + 2] * next[2]);

@@ -118,10 +118,17 @@ impl PiecewisePoly {
     /// controller samples every step.
     #[inline]
     pub fn eval_piece_pva(&self, i: usize, t: f64) -> [f64; 3] {
+        self.eval_piece_n::<3>(i, t)
+    }
+
+    /// Derivatives `0..N` (`N <= 8`) at time `t` (s) on piece `i`, bit for bit the first `N` of
+    /// [`Self::eval_piece`] at `N` Horner passes instead of 7 (see there).
+    #[inline]
+    pub fn eval_piece_n<const N: usize>(&self, i: usize, t: f64) -> [f64; N] {
         let t0 = self.times[i];
         let h = self.times[i + 1] - t0;
         let s = (t - t0) / h;
-        taylor_n::<3>(&self.coeffs[i], s, 1.0 / h)
+        taylor_n::<N>(&self.coeffs[i], s, 1.0 / h)
     }
 
     /// Derivative of order `k` (0..=6, larger orders give 0) at time `t` (s) on piece `i`,
@@ -201,6 +208,9 @@ impl PiecewisePoly {
 /// coefficient that is infinite or NaN, which happens when finite waypoint values are too large
 /// (e.g. a rest-to-rest step of `1e308`: its septic's coefficients reach 168 times the step).
 pub fn check_coeffs(times: &[f64], coeffs: &[[f64; NCOEF]]) -> Result<(), GuidanceError> {
+    if crate::base::math::all_finite_slice(coeffs.as_flattened()) {
+        return Ok(());
+    }
     for (i, c) in coeffs.iter().enumerate() {
         if let Some((j, &v)) = c.iter().enumerate().find(|(_, v)| !v.is_finite()) {
             return Err(GuidanceError::TooLarge {
@@ -334,6 +344,17 @@ mod tests {
             for k in 0..3 {
                 assert!((all[k] - pva[k]).abs() <= 1e-13 * all[k].abs().max(1.0));
             }
+        }
+    }
+
+    #[test]
+    fn fewer_orders_are_bit_for_bit_the_first_of_all_seven() {
+        let c = [0.3, -1.0, 2.0, 0.5, -0.25, 1.5, -0.7, 0.2];
+        let p = PiecewisePoly::from_parts(vec![1.0, 3.0], vec![c]);
+        for t in [1.0, 1.37, 2.9, 3.0] {
+            let all = p.eval_piece(0, t);
+            assert_eq!(p.eval_piece_n::<5>(0, t)[..], all[..5]);
+            assert_eq!(p.eval_piece_pva(0, t)[..], all[..3]);
         }
     }
 

@@ -191,9 +191,16 @@ impl Sampler<'_> {
     /// Position, velocity and acceleration of every axis at `t` (s) into `out` (one `[p, v, a]`
     /// per axis): the controller's per-step query.
     pub fn eval_pva_into(&mut self, t: f64, out: &mut [[f64; 3]]) {
+        self.eval_n_into::<3>(t, out);
+    }
+
+    /// Derivatives `0..N` of every axis at `t` (s) into `out` (one array per axis), bit for bit
+    /// the first `N` of [`Self::eval_into`] at `N` Horner passes instead of 7.
+    #[inline]
+    pub fn eval_n_into<const N: usize>(&mut self, t: f64, out: &mut [[f64; N]]) {
         let i = self.seek(t);
         for (o, ax) in out.iter_mut().zip(&self.traj.axes) {
-            *o = ax.eval_piece_pva(i, t);
+            *o = ax.eval_piece_n::<N>(i, t);
         }
     }
 }
