@@ -10,12 +10,19 @@
     python python/bench/bench_python.py [--repeat N] [--write]
 
 `--write` replaces the block `<!-- BEGIN generated: python-performance -->` of README.md.
+
+numpy's OpenBLAS is limited to one thread (`OPENBLAS_NUM_THREADS=1`, set before numpy is imported):
+its idle worker threads otherwise spin on the second CPU of a 2-CPU machine during both sides of
+every timing (neither side calls BLAS: scipy's banded solve and hauv are single-threaded).
 """
 
 from __future__ import annotations
 
-import argparse
 import os
+
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
+import argparse
 import pathlib
 import platform
 import re
@@ -77,7 +84,7 @@ def main():
     ap.add_argument("--repeat", type=int, default=5)
     ap.add_argument("--write", action="store_true")
     a = ap.parse_args()
-    py, native = run_overhead(max(a.repeat, 5) * 2)
+    py, native = run_overhead(max(a.repeat, 5) * 6)
     h, sp, agree = trajectory_speed(a.repeat)
     load = os.getloadavg()[0]
     block = "\n".join([

@@ -8,6 +8,11 @@
 //! columns and 4000 rows that is 800 000 page-table walks, a quarter of the run's time. The rows
 //! are therefore gathered `CHUNK` at a time in a small row-major block (in cache) and moved into
 //! the columns a block at a time, `CHUNK` contiguous values per column.
+//!
+//! The column-major buffer is reserved, not zeroed: a zeroed 6 MB buffer (which the allocator
+//! clears with a `memset` whenever it reuses freed memory, the usual case in a Python process)
+//! cost a third of the package's overhead over the Rust run. Every value is written exactly once
+//! before the buffer is handed over (see [`ColumnStore::finish`]).
 
 use hauv::base::error::Error;
 use hauv::output::ColumnLayout;
@@ -18,6 +23,9 @@ use hauv::record::{Recorder, StepRecord};
 /// Rows gathered before they move into the columns: 64 rows of ~200 columns are 100 kB, within
 /// the L2 cache.
 const CHUNK: usize = 64;
+
+/// Side of the square tiles the rows are transposed in (`CHUNK` is a multiple of it).
+const TILE: usize = 8;
 
 /// Column-major rows of a run, every `every`-th step and the last (the rows of
 /// `hauv run --record-every N`).
@@ -32,7 +40,8 @@ pub struct ColumnStore {
     chunk: Vec<f64>,
     /// Rows in `chunk`.
     chunk_rows: usize,
-    /// `data[j * rows + i]`: column `j`, row `i`.
+    /// `data[j * rows + i]`: column `j`, row `i`; reserved (`width * rows`), written through its
+    /// spare capacity, its length set once every row is in.
     data: Vec<f64>,
     /// The step of each recorded row.
     steps: Vec<usize>,
@@ -53,7 +62,7 @@ impl ColumnStore {
             filled: 0,
             chunk: vec![0.0; width * CHUNK],
             chunk_rows: 0,
-            data: vec![0.0; width * rows],
+            data: Vec::with_capacity(width * rows),
             steps: Vec::with_capacity(rows),
         }
     }
@@ -63,14 +72,38 @@ impl ColumnStore {
         self.rows
     }
 
-    /// Move the rows of `chunk` into their columns.
+    /// Move the rows of `chunk` into their columns, in tiles of `TILE x TILE` values: each tile
+    /// is read as `TILE` contiguous rows and written as `TILE` contiguous column pieces (one
+    /// bounds check per piece, not per value); the edges that do not fill a tile value by value.
     fn flush(&mut self) {
         let (width, n, k) = (self.layout.width(), self.rows, self.chunk_rows);
         let first = self.filled - k;
-        for j in 0..width {
-            let column = &mut self.data[j * n + first..j * n + first + k];
-            for (r, v) in column.iter_mut().enumerate() {
-                *v = self.chunk[r * width + j];
+        let chunk = &self.chunk[..k * width];
+        let dst = &mut self.data.spare_capacity_mut()[..width * n];
+        let (full_rows, full_cols) = (k - k % TILE, width - width % TILE);
+        for j0 in (0..full_cols).step_by(TILE) {
+            for r0 in (0..full_rows).step_by(TILE) {
+                let mut tile = [[0.0; TILE]; TILE];
+                for (r, t) in tile.iter_mut().enumerate() {
+                    t.copy_from_slice(&chunk[(r0 + r) * width + j0..][..TILE]);
+                }
+                for c in 0..TILE {
+                    let column: [f64; TILE] = std::array::from_fn(|r| tile[r][c]);
+                    for (d, &v) in dst[(j0 + c) * n + first + r0..][..TILE].iter_mut().zip(&column) {
+                        d.write(v);
+                    }
+                }
+            }
+        }
+        // the rows past the last full tile (every column), then the columns past it (all rows)
+        for r in full_rows..k {
+            for j in 0..full_cols {
+                dst[j * n + first + r].write(chunk[r * width + j]);
+            }
+        }
+        for j in full_cols..width {
+            for r in 0..k {
+                dst[j * n + first + r].write(chunk[r * width + j]);
             }
         }
         self.chunk_rows = 0;
@@ -82,6 +115,12 @@ impl ColumnStore {
         if self.filled != self.rows {
             return Err(Error::Model(format!("the run recorded {} rows of the {} expected", self.filled, self.rows)));
         }
+        let len = self.layout.width() * self.rows;
+        // SAFETY: `data` has capacity `len` (reserved in `new`, never reallocated). Every row
+        // 0..rows was recorded (`filled == rows`, checked above) and moved by a `flush` of its
+        // chunk, which writes that row's value in every column `j` at `j * rows + row`: each
+        // of the `len` elements is initialised.
+        unsafe { self.data.set_len(len) };
         Ok((self.layout, self.data, self.steps))
     }
 }

@@ -1,14 +1,14 @@
 //! `hauv.trajectory(times, values, query_times=q, rest_at=None)`: the minimum-snap trajectory of
 //! `hauv trajectory`, built and checked by the same library functions (`cli::trajectory::build`,
-//! `output_times`, `Trajectory::check_samples`), sampled at the query times with the GIL
+//! `check_query_times`, `Trajectory::check_samples`), sampled at the query times with the GIL
 //! released. Errors name the argument like the command names the JSON key
 //! (`hauv.trajectory(): key `times[2]`: ...`).
 
 use std::path::Path;
 
 use hauv::base::error::Error;
-use hauv::cli::trajectory::{Input, build, output_times};
-use hauv::guidance::spline::MAX_DERIV;
+use hauv::base::math::all_finite_slice;
+use hauv::cli::trajectory::{Input, build, check_query_times};
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArrayDyn, PyUntypedArrayMethods};
 use pyo3::prelude::*;
@@ -43,7 +43,7 @@ pub fn trajectory<'py>(
     let shape = values.shape().to_vec();
     let v = values.as_array();
     let out = py
-        .detach(|| -> Result<(Vec<f64>, Vec<Vec<f64>>), Error> {
+        .detach(|| -> Result<(Vec<f64>, [Vec<f64>; ORDERS.len()]), Error> {
             let (rows, columns) = match shape.as_slice() {
                 [n] => (*n, vec![v.iter().copied().collect::<Vec<f64>>()]),
                 [n, d] => {
@@ -65,25 +65,28 @@ pub fn trajectory<'py>(
             if q.is_empty() {
                 return Err(arg_error("query_times", "is empty: give at least one time".into()));
             }
-            let input = Input { times, columns, rows, rest_at: rest, names: Vec::new(), query_times: Some(q) };
+            let input = Input { times, columns, rows, rest_at: rest, names: Vec::new(), query_times: None };
             let file = Path::new(ORIGIN);
             let (traj, _names) = build(file, &input)?;
-            let q = output_times(file, &input, &traj, 0.0)?;
+            check_query_times(file, &input.names, &traj, &q)?;
             let d = traj.dims();
-            let mut outs: Vec<Vec<f64>> = (0..ORDERS.len()).map(|_| Vec::with_capacity(q.len() * d)).collect();
+            // derivatives 0..=4 only (5 Horner passes of the 7), written in place: one
+            // `[p, v, a, j, s]` per axis and query time
+            let mut outs: [Vec<f64>; ORDERS.len()] = std::array::from_fn(|_| vec![0.0; q.len() * d]);
+            let [p, v, a, j, s] = &mut outs;
             let mut sampler = traj.sampler();
-            let mut buf = vec![[0.0; MAX_DERIV + 1]; d];
-            for &t in &q {
-                sampler.eval_into(t, &mut buf);
-                for axis in &buf {
-                    for (k, o) in outs.iter_mut().enumerate() {
-                        o.push(axis[k]);
-                    }
+            let mut buf = vec![[0.0; ORDERS.len()]; d];
+            let rows = p.chunks_exact_mut(d).zip(v.chunks_exact_mut(d)).zip(a.chunks_exact_mut(d));
+            let rows = rows.zip(j.chunks_exact_mut(d)).zip(s.chunks_exact_mut(d));
+            for (&t, ((((p, v), a), j), s)) in q.iter().zip(rows) {
+                sampler.eval_n_into::<{ ORDERS.len() }>(t, &mut buf);
+                for (axis, d) in buf.iter().enumerate() {
+                    (p[axis], v[axis], a[axis], j[axis], s[axis]) = (d[0], d[1], d[2], d[3], d[4]);
                 }
             }
             // every number returned must be finite: on the rare failure the library's own check
             // finds the axis, derivative, piece and time (a second pass only then)
-            if outs.iter().any(|o| o.iter().any(|v| !v.is_finite())) {
+            if !outs.iter().all(|o| all_finite_slice(o)) {
                 traj.check_samples(&q, ORDERS.len() - 1).map_err(|e| arg_error("values", format!("{e}")))?;
                 return Err(arg_error("values", "a sample is not finite".into()));
             }
