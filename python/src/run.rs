@@ -9,7 +9,7 @@ use std::time::Instant;
 use hauv::app::{RunOptions, RunSummary, run_scenario};
 use hauv::base::error::Error;
 use hauv::output::plots::{Figure, PlotSpec, render_all};
-use hauv::output::report::{ReportInput, render_report};
+use hauv::output::report::render_run_report;
 use hauv::output::{ColumnLayout, TimeSeries, write_atomic};
 use hauv::record::NoRecorder;
 use hauv::scenario::Scenario;
@@ -227,17 +227,7 @@ impl PyRunResult {
         let s = self.scenario.clone();
         let summary = &self.summary_rust;
         py.detach(|| -> Result<(), Error> {
-            let html = render_report(&ReportInput {
-                title: &format!("hauv-transport: {}", s.name),
-                scenario_name: &s.name,
-                scenario_description: s.description.as_deref().unwrap_or(""),
-                scenario_source: &s.source.display().to_string(),
-                scenario_text: &s.text,
-                summary,
-                figures: &figures,
-                params: &s.params.records,
-                body: Some(s.body.model()),
-            });
+            let html = render_run_report(&s, summary, &figures);
             write_atomic(&path, html.as_bytes())
         })
         .py_err(py)?;

@@ -14,7 +14,7 @@ use crate::cli::output_args::{OutputArgs, SetArgs};
 use crate::cli::progress::StepProgress;
 use crate::navigation::NavigationMode;
 use crate::output::plots::{PlotSpec, render_all};
-use crate::output::report::{ReportInput, render_report};
+use crate::output::report::render_run_report;
 use crate::output::timeseries::{csv_size_estimate, recorded_rows};
 use crate::output::{ColumnLayout, CsvStream, MeasurementsCsv, OutputDir};
 use crate::scenario;
@@ -165,17 +165,7 @@ pub fn write_run(s: &scenario::Scenario, args: &RunArgs, start: Instant) -> Resu
     }
     if plots {
         progress.stage("report");
-        let html = render_report(&ReportInput {
-            title: &format!("hauv-transport: {}", s.name),
-            scenario_name: &s.name,
-            scenario_description: s.description.as_deref().unwrap_or(""),
-            scenario_source: &s.source.display().to_string(),
-            scenario_text: &s.text,
-            summary: &summary,
-            figures: &figures,
-            params: &s.params.records,
-            body: Some(s.body.model()),
-        });
+        let html = render_run_report(s, &summary, &figures);
         dir.write("report.html", html.as_bytes())?;
     }
     let written = dir.publish()?;

@@ -98,6 +98,22 @@ nav{display:flex;flex-wrap:wrap;gap:.3em 1em}
 @media (max-width:1000px){table{font-size:.8em}th,td{padding:.2em .35em}td.quantity{min-width:11em}}
 ";
 
+/// The `report.html` of one run of scenario `s` (`hauv run`'s and the Python `Result.report`'s):
+/// its name, description, source and text, `summary`, `figures`, parameter records and body.
+pub fn render_run_report(s: &crate::scenario::Scenario, summary: &RunSummary, figures: &[Figure]) -> String {
+    render_report(&ReportInput {
+        title: &format!("hauv-transport: {}", s.name),
+        scenario_name: &s.name,
+        scenario_description: s.description.as_deref().unwrap_or(""),
+        scenario_source: &s.source.display().to_string(),
+        scenario_text: &s.text,
+        summary,
+        figures,
+        params: &s.params.records,
+        body: Some(s.body.model()),
+    })
+}
+
 /// Render the report as one HTML document.
 pub fn render_report(input: &ReportInput) -> String {
     let mut h = String::with_capacity(input.figures.iter().map(|f| f.svg.len()).sum::<usize>() + 64 * 1024);
