@@ -5,7 +5,7 @@
    (`hauv._hauv.run_native_seconds`); best of N interleaved repetitions each.
 2. `hauv.trajectory` on 10^6 waypoints (1-D, sampled at 10^6 query times, derivatives 0-4)
    against scipy's `make_interp_spline(k=7)` with clamped v = a = j = 0 at both ends, then
-   evaluated at the same times for derivatives 0-4; best of N each.
+   evaluated at the same times for derivatives 0-4; best of N interleaved repetitions each.
 
     python python/bench/bench_python.py [--repeat N] [--write]
 
@@ -74,9 +74,12 @@ def trajectory_speed(repeat, n=1_000_000):
     a, b = ours(), theirs()
     scale = np.abs(b[0]).max()
     agree = float(np.abs(a["p"][:, 0] - b[0]).max() / scale)
-    h = min(best(ours, 1) for _ in range(repeat))
-    sp = min(best(theirs, 1) for _ in range(repeat))
-    return h, sp, agree
+    # interleaved, like the run pairs: a slow spell of a shared machine hits both sides
+    h, sp = [], []
+    for _ in range(repeat):
+        h.append(best(ours, 1))
+        sp.append(best(theirs, 1))
+    return min(h), min(sp), agree
 
 
 def main():

@@ -73,8 +73,8 @@ impl ColumnStore {
     }
 
     /// Move the rows of `chunk` into their columns, in tiles of `TILE x TILE` values: each tile
-    /// is read as `TILE` contiguous rows and written as `TILE` contiguous column pieces (one
-    /// bounds check per piece, not per value); the edges that do not fill a tile value by value.
+    /// is read from `TILE` row pieces and written as `TILE` contiguous column pieces (one bounds
+    /// check per piece, not per value); the edges that do not fill a tile value by value.
     fn flush(&mut self) {
         let (width, n, k) = (self.layout.width(), self.rows, self.chunk_rows);
         let first = self.filled - k;
@@ -83,14 +83,11 @@ impl ColumnStore {
         let (full_rows, full_cols) = (k - k % TILE, width - width % TILE);
         for j0 in (0..full_cols).step_by(TILE) {
             for r0 in (0..full_rows).step_by(TILE) {
-                let mut tile = [[0.0; TILE]; TILE];
-                for (r, t) in tile.iter_mut().enumerate() {
-                    t.copy_from_slice(&chunk[(r0 + r) * width + j0..][..TILE]);
-                }
+                let rows: [&[f64]; TILE] = std::array::from_fn(|r| &chunk[(r0 + r) * width + j0..][..TILE]);
                 for c in 0..TILE {
-                    let column: [f64; TILE] = std::array::from_fn(|r| tile[r][c]);
-                    for (d, &v) in dst[(j0 + c) * n + first + r0..][..TILE].iter_mut().zip(&column) {
-                        d.write(v);
+                    let column = &mut dst[(j0 + c) * n + first + r0..][..TILE];
+                    for (d, row) in column.iter_mut().zip(&rows) {
+                        d.write(row[c]);
                     }
                 }
             }

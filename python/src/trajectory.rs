@@ -1,14 +1,15 @@
 //! `hauv.trajectory(times, values, query_times=q, rest_at=None)`: the minimum-snap trajectory of
-//! `hauv trajectory`, built and checked by the same library functions (`cli::trajectory::build`,
+//! `hauv trajectory`, built and checked by the same library functions (`cli::trajectory::build_from`,
 //! `check_query_times`, `Trajectory::check_samples`), sampled at the query times with the GIL
 //! released. Errors name the argument like the command names the JSON key
 //! (`hauv.trajectory(): key `times[2]`: ...`).
 
+use std::borrow::Cow;
 use std::path::Path;
 
 use hauv::base::error::Error;
 use hauv::base::math::all_finite_slice;
-use hauv::cli::trajectory::{Input, build, check_query_times};
+use hauv::cli::trajectory::{build_from, check_query_times};
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArrayDyn, PyUntypedArrayMethods};
 use pyo3::prelude::*;
@@ -21,6 +22,11 @@ pub const ORIGIN: &str = "hauv.trajectory()";
 
 /// Derivative orders returned: position, velocity, acceleration, jerk, snap.
 const ORDERS: [&str; 5] = ["p", "v", "a", "j", "s"];
+
+/// The values of a 1-D array: borrowed when contiguous, else copied.
+fn contiguous<'a>(a: &'a PyReadonlyArray1<'_, f64>) -> Cow<'a, [f64]> {
+    a.as_slice().map_or_else(|_| Cow::Owned(a.as_array().to_vec()), Cow::Borrowed)
+}
 
 fn arg_error(key: &str, reason: String) -> Error {
     Error::Config(hauv::base::error::ConfigError::new(ORIGIN, key, reason))
@@ -37,15 +43,17 @@ pub fn trajectory<'py>(
     query_times: PyReadonlyArray1<'py, f64>,
     rest_at: Option<PyReadonlyArray1<'py, f64>>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let times = times.as_array().to_vec();
+    // contiguous arrays are read in place (no copy of 10^6 values); others are copied
+    let times: Cow<'_, [f64]> = contiguous(&times);
     let q = query_times.as_array().to_vec();
     let rest = rest_at.map(|r| r.as_array().to_vec()).unwrap_or_default();
     let shape = values.shape().to_vec();
+    let flat = values.as_slice().ok();
     let v = values.as_array();
     let out = py
         .detach(|| -> Result<(Vec<f64>, [Vec<f64>; ORDERS.len()]), Error> {
-            let (rows, columns) = match shape.as_slice() {
-                [n] => (*n, vec![v.iter().copied().collect::<Vec<f64>>()]),
+            let (rows, columns): (usize, Vec<Cow<'_, [f64]>>) = match shape.as_slice() {
+                [n] => (*n, vec![flat.map_or_else(|| Cow::Owned(v.iter().copied().collect()), Cow::Borrowed)]),
                 [n, d] => {
                     let mut cols = vec![Vec::with_capacity(*n); *d];
                     for row in v.outer_iter() {
@@ -53,7 +61,7 @@ pub fn trajectory<'py>(
                             c.push(*x);
                         }
                     }
-                    (*n, cols)
+                    (*n, cols.into_iter().map(Cow::Owned).collect())
                 }
                 other => {
                     return Err(arg_error(
@@ -65,10 +73,9 @@ pub fn trajectory<'py>(
             if q.is_empty() {
                 return Err(arg_error("query_times", "is empty: give at least one time".into()));
             }
-            let input = Input { times, columns, rows, rest_at: rest, names: Vec::new(), query_times: None };
             let file = Path::new(ORIGIN);
-            let (traj, _names) = build(file, &input)?;
-            check_query_times(file, &input.names, &traj, &q)?;
+            let (traj, _names) = build_from(file, &[], &times, &columns, rows, &rest)?;
+            check_query_times(file, &[], &traj, &q)?;
             let d = traj.dims();
             // derivatives 0..=4 only (5 Horner passes of the 7), written in place: one
             // `[p, v, a, j, s]` per axis and query time

@@ -30,6 +30,20 @@ def test_shapes_for_one_and_several_axes():
     assert np.allclose(w["v"][[0, -1]], 0.0, atol=1e-12)
 
 
+def test_strided_and_contiguous_inputs_give_identical_results():
+    # contiguous arrays are read in place, strided views are copied: the same numbers either way
+    rng = np.random.default_rng(3)
+    wide_t = np.repeat(np.cumsum(rng.uniform(0.5, 1.5, size=40)), 2)
+    wide_y = np.repeat(rng.normal(size=40), 2)
+    t, y = wide_t[::2], wide_y[::2]
+    assert not t.flags.c_contiguous and not y.flags.c_contiguous
+    q = np.linspace(t[0], t[-1], 101)
+    strided = hauv.trajectory(t, y, np.repeat(q, 2)[::2])
+    packed = hauv.trajectory(np.ascontiguousarray(t), np.ascontiguousarray(y), q)
+    for k in "tpvajs":
+        assert np.array_equal(strided[k], packed[k]), k
+
+
 def test_a_rest_to_rest_segment_is_the_closed_form_septic():
     # between two stops the minimum-snap piece is y0 + (y1 - y0)(35 s^4 - 84 s^5 + 70 s^6 - 20 s^7)
     T, y0, y1 = 10.0, 1.0, 3.0

@@ -624,19 +624,32 @@ pub fn check_query_times(file: &Path, names: &[String], traj: &Trajectory, q: &[
 
 /// The trajectory of a parsed file, and its axis names (the file's, or `q0, q1, ...`).
 pub fn build(file: &Path, input: &Input) -> Result<(Trajectory, Vec<String>), Error> {
-    let err = |e| guidance_err(file, &input.names, e);
-    crate::guidance::spline::check_times(&input.times).map_err(err)?;
-    if input.rows != input.times.len() {
-        return Err(err(GuidanceError::LengthMismatch { times: input.times.len(), values: input.rows }));
+    build_from(file, &input.names, &input.times, &input.columns, input.rows, &input.rest_at)
+}
+
+/// [`build`] on borrowed data (e.g. numpy arrays): waypoint `times` (s), one column per axis of
+/// `rows` values each, stops `rest_at` (s), axis `names` (possibly empty); the errors of `build`.
+pub fn build_from<C: AsRef<[f64]>>(
+    file: &Path,
+    names: &[String],
+    times: &[f64],
+    columns: &[C],
+    rows: usize,
+    rest_at: &[f64],
+) -> Result<(Trajectory, Vec<String>), Error> {
+    let err = |e| guidance_err(file, names, e);
+    crate::guidance::spline::check_times(times).map_err(err)?;
+    if rows != times.len() {
+        return Err(err(GuidanceError::LengthMismatch { times: times.len(), values: rows }));
     }
-    let traj = Trajectory::from_columns(&input.times, &input.columns, &input.rest_at).map_err(err)?;
+    let traj = Trajectory::from_columns(times, columns, rest_at).map_err(err)?;
     let d = traj.dims();
-    let names: Vec<String> = if input.names.is_empty() {
+    let names: Vec<String> = if names.is_empty() {
         (0..d).map(|i| format!("q{i}")).collect()
-    } else if input.names.len() != d {
-        return Err(cfg(file, "names", format!("has {} names but values have {d} axes", input.names.len())));
+    } else if names.len() != d {
+        return Err(cfg(file, "names", format!("has {} names but values have {d} axes", names.len())));
     } else {
-        input.names.clone()
+        names.to_vec()
     };
     Ok((traj, names))
 }

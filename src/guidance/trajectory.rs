@@ -65,12 +65,13 @@ impl Trajectory {
     /// `times[i]` (s); every column must have `times.len()` entries, and there must be at least
     /// one. Saves the row-to-column copy of [`Self::from_rows`] (`hauv trajectory` parses its
     /// file straight into columns).
-    pub fn from_columns(times: &[f64], columns: &[Vec<f64>], rest_at: &[f64]) -> Result<Self, GuidanceError> {
+    pub fn from_columns<C: AsRef<[f64]>>(times: &[f64], columns: &[C], rest_at: &[f64]) -> Result<Self, GuidanceError> {
         spline::check_times(times)?;
         if columns.is_empty() {
             return Err(GuidanceError::RaggedValues { index: 0, expected: 1, found: 0 });
         }
         for c in columns {
+            let c = c.as_ref();
             if c.len() != times.len() {
                 return Err(GuidanceError::LengthMismatch { times: times.len(), values: c.len() });
             }
@@ -78,7 +79,10 @@ impl Trajectory {
         // the first row (then axis) holding a value that is not finite, as `from_rows` reports it
         let bad = columns
             .iter()
-            .filter_map(|c| c.iter().position(|v| !v.is_finite()).map(|i| (i, c[i])))
+            .filter_map(|c| {
+                let c = c.as_ref();
+                c.iter().position(|v| !v.is_finite()).map(|i| (i, c[i]))
+            })
             .min_by_key(|&(i, _)| i);
         if let Some((index, value)) = bad {
             return Err(GuidanceError::NonFinite { what: "values".into(), index, value });
@@ -87,7 +91,7 @@ impl Trajectory {
         let mut ws = Workspace::default();
         let mut axes = Vec::with_capacity(columns.len());
         for (a, column) in columns.iter().enumerate() {
-            axes.push(minsnap::solve_with(times, column, &stops, &mut ws).map_err(|e| e.on_axis(a))?);
+            axes.push(minsnap::solve_with(times, column.as_ref(), &stops, &mut ws).map_err(|e| e.on_axis(a))?);
         }
         let mut stops = stops;
         stops.sort_unstable();
