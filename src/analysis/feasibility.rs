@@ -16,6 +16,7 @@
 use serde::Serialize;
 
 use crate::base::dof::Dof;
+use crate::base::error::Error;
 use crate::base::math::{Vector3, Vector6};
 use crate::guidance::mission::{DesiredState, Mission};
 use crate::model::dynamics::BodyModel;
@@ -142,7 +143,9 @@ pub fn desired_motion(d: &DesiredState) -> (Vector6, Vector6, Vector6) {
 /// Check `mission` for `model` against `attainable` and, when given, the whole demand against an
 /// allocator (constrained, with the scenario's failures), sampling every `dt` s in a constant
 /// NED current, up to the mission's end or `until` (the end of the run: what comes after it is
-/// never flown), whichever is first.
+/// never flown), whichever is first. A demand that is not finite at a sample (a broken model or
+/// mission: every comparison with NaN is false, so it would pass as "no demand") is an error
+/// naming the component and the time.
 pub fn mission_feasibility(
     mission: &Mission,
     model: &BodyModel,
@@ -151,7 +154,7 @@ pub fn mission_feasibility(
     current_ned: &Vector3,
     dt: f64,
     until: f64,
-) -> MissionFeasibility {
+) -> Result<MissionFeasibility, Error> {
     let mut f = vec![0.0; allocator.as_ref().map(|a| a.1).unwrap_or(0)];
     let mut worst: Option<(f64, JointShortfall)> = None;
     let mut sampler = mission.sampler();
@@ -164,6 +167,15 @@ pub fn mission_feasibility(
         let t = (t0 + k as f64 * dt).min(t1);
         let (eta, nu, nu_dot) = desired_motion(&sampler.sample(t));
         let tau = model.mass_matrix() * nu_dot + model.passive_forces(&eta, &nu, current_ned);
+        if let Some(i) = tau.iter().position(|v| !v.is_finite()) {
+            return Err(Error::NonFinite {
+                what: format!(
+                    "the mission's demand {} (M a + C v + D v + g of the desired motion) at t = {t} s is {}",
+                    Dof::ALL[i].describe(),
+                    tau[i]
+                ),
+            });
+        }
         if let Some((alloc, _)) = allocator.as_mut() {
             // an allocation error here is a failure that loses a DOF: the run reports it itself
             if let Ok(rep) = alloc.allocate(t, &tau, &mut f) {
@@ -222,12 +234,31 @@ pub fn mission_feasibility(
         })
         .collect();
     let joint_shortfall = worst.map(|w| w.1);
-    MissionFeasibility { dofs, feasible: feasible && joint_shortfall.is_none(), joint_shortfall, after_failures: None }
+    Ok(MissionFeasibility {
+        dofs,
+        feasible: feasible && joint_shortfall.is_none(),
+        joint_shortfall,
+        after_failures: None,
+    })
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_demand_that_is_not_finite_is_an_error_not_feasible() {
+        // a NaN current makes the drag of the demand NaN: every comparison with it is false, so
+        // before this check it read as "no demand" and the mission as feasible
+        let s = crate::scenario::builtin_default().unwrap();
+        let (mission, p) = (s.mission.as_ref().unwrap(), s.propulsion().unwrap());
+        let at = |current: Vector3| {
+            mission_feasibility(mission, s.body.model(), &p.attainable(), None, &current, 0.1, s.duration)
+        };
+        assert!(at(Vector3::zeros()).unwrap().feasible);
+        let e = at(Vector3::new(f64::NAN, 0.0, 0.0)).unwrap_err().to_string();
+        assert!(e.starts_with("non-finite value: the mission's demand") && e.contains("at t = 0 s is NaN"), "{e}");
+    }
 
     #[test]
     fn capacity_share_reads_as_a_share_or_a_factor() {

@@ -54,15 +54,7 @@ pub fn feasibility(s: &Scenario) -> Result<Option<MissionFeasibility>> {
             Err(e) => return Err(propulsion_error(e, &s.source, "allocation").into()),
         };
         let a = alloc.as_mut().map(|a| (a, p.len()));
-        Ok(mission_feasibility(
-            m,
-            s.body.model(),
-            &p.attainable(),
-            a,
-            &nominal_current(s),
-            feasibility_step(s),
-            s.duration,
-        ))
+        mission_feasibility(m, s.body.model(), &p.attainable(), a, &nominal_current(s), feasibility_step(s), s.duration)
     };
     let mut f = run(Vec::new())?;
     if !s.allocation.failures.is_empty() {

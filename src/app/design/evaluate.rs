@@ -316,7 +316,7 @@ pub fn evaluate(spec: &DesignSpec, c: &Candidate) -> Result<CandidateResult> {
                     &current,
                     step,
                     s.duration,
-                );
+                )?;
                 let fd = dof_uses(&f);
                 let w = worst_dof(&fd);
                 let arm = if spec.margins.redundancy {
