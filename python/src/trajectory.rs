@@ -4,7 +4,6 @@
 //! released. Errors name the argument like the command names the JSON key
 //! (`hauv.trajectory(): key `times[2]`: ...`).
 
-use std::borrow::Cow;
 use std::path::Path;
 
 use hauv::base::error::Error;
@@ -23,11 +22,6 @@ pub const ORIGIN: &str = "hauv.trajectory()";
 /// Derivative orders returned: position, velocity, acceleration, jerk, snap.
 const ORDERS: [&str; 5] = ["p", "v", "a", "j", "s"];
 
-/// The values of a 1-D array: borrowed when contiguous, else copied.
-fn contiguous<'a>(a: &'a PyReadonlyArray1<'_, f64>) -> Cow<'a, [f64]> {
-    a.as_slice().map_or_else(|_| Cow::Owned(a.as_array().to_vec()), Cow::Borrowed)
-}
-
 fn arg_error(key: &str, reason: String) -> Error {
     Error::Config(hauv::base::error::ConfigError::new(ORIGIN, key, reason))
 }
@@ -43,33 +37,33 @@ pub fn trajectory<'py>(
     query_times: PyReadonlyArray1<'py, f64>,
     rest_at: Option<PyReadonlyArray1<'py, f64>>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    // contiguous arrays are read in place (no copy of 10^6 values); others are copied
-    let times: Cow<'_, [f64]> = contiguous(&times);
+    // every input is copied while the GIL is held: with it released, another Python thread
+    // could write to the caller's arrays during the solve (a numpy borrow does not stop that)
+    let times = times.as_array().to_vec();
     let q = query_times.as_array().to_vec();
     let rest = rest_at.map(|r| r.as_array().to_vec()).unwrap_or_default();
-    let shape = values.shape().to_vec();
-    let flat = values.as_slice().ok();
     let v = values.as_array();
+    let (rows, columns): (usize, Vec<Vec<f64>>) = match *values.shape() {
+        [n] => (n, vec![v.iter().copied().collect()]),
+        [n, d] => {
+            let mut cols = vec![Vec::with_capacity(n); d];
+            for row in v.outer_iter() {
+                for (c, x) in cols.iter_mut().zip(row.iter()) {
+                    c.push(*x);
+                }
+            }
+            (n, cols)
+        }
+        ref other => {
+            return Err(arg_error(
+                "values",
+                format!("an array of shape {other:?}: give (waypoints,) or (waypoints, dims)"),
+            ))
+            .py_err(py);
+        }
+    };
     let out = py
         .detach(|| -> Result<(Vec<f64>, [Vec<f64>; ORDERS.len()]), Error> {
-            let (rows, columns): (usize, Vec<Cow<'_, [f64]>>) = match shape.as_slice() {
-                [n] => (*n, vec![flat.map_or_else(|| Cow::Owned(v.iter().copied().collect()), Cow::Borrowed)]),
-                [n, d] => {
-                    let mut cols = vec![Vec::with_capacity(*n); *d];
-                    for row in v.outer_iter() {
-                        for (c, x) in cols.iter_mut().zip(row.iter()) {
-                            c.push(*x);
-                        }
-                    }
-                    (*n, cols.into_iter().map(Cow::Owned).collect())
-                }
-                other => {
-                    return Err(arg_error(
-                        "values",
-                        format!("an array of shape {other:?}: give (waypoints,) or (waypoints, dims)"),
-                    ));
-                }
-            };
             if q.is_empty() {
                 return Err(arg_error("query_times", "is empty: give at least one time".into()));
             }

@@ -31,7 +31,7 @@ def test_shapes_for_one_and_several_axes():
 
 
 def test_strided_and_contiguous_inputs_give_identical_results():
-    # contiguous arrays are read in place, strided views are copied: the same numbers either way
+    # strided views (gathered by numpy's iterator) and contiguous arrays: the same numbers
     rng = np.random.default_rng(3)
     wide_t = np.repeat(np.cumsum(rng.uniform(0.5, 1.5, size=40)), 2)
     wide_y = np.repeat(rng.normal(size=40), 2)

@@ -13,8 +13,9 @@
 //! contains it), so its knot derivatives solve the stationarity equations: a **block-tridiagonal
 //! system with 3x3 blocks** (symmetric positive definite up to row scaling). It is solved by block
 //! Gaussian elimination (block Thomas algorithm: no pivoting across blocks, which the positive
-//! definiteness allows), each 3x3 pivot block by LU without pivoting, in O(N) time and 12 N
-//! numbers of work memory.
+//! definiteness allows), each 3x3 pivot block by LU without pivoting, in O(N) time and 4 N
+//! numbers of work memory besides the output (each knot's 12-number record of the forward sweep
+//! keeps 8 of them in the output block the back substitution overwrites after reading it).
 //!
 //! Scaling: the unknowns at knot `j` are `T_j^k d^k y / dt^k` and its equations are multiplied
 //! by `T_j^7`, with `T_j` the length of the interval that starts at knot `j`, so entries are
