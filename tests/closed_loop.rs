@@ -427,3 +427,19 @@ fn a_far_set_point_bound_costs_no_more_than_a_near_one() {
         "{t}"
     );
 }
+
+#[test]
+fn a_mission_demand_that_is_not_finite_is_an_error_not_feasible() {
+    // a NaN current makes the drag of the demand NaN: every comparison with it is false, so
+    // before this check it read as "no demand" and the mission as feasible
+    use hauv::analysis::feasibility::mission_feasibility;
+    use hauv::base::math::Vector3;
+    let s = hauv::scenario::builtin_default().unwrap();
+    let (mission, p) = (s.mission.as_ref().unwrap(), s.propulsion().unwrap());
+    let at = |current: Vector3| {
+        mission_feasibility(mission, s.body.model(), &p.attainable(), None, &current, 0.1, s.duration)
+    };
+    assert!(at(Vector3::zeros()).unwrap().feasible);
+    let e = at(Vector3::new(f64::NAN, 0.0, 0.0)).unwrap_err().to_string();
+    assert!(e.starts_with("non-finite value: the mission's demand") && e.contains("at t = 0 s is NaN"), "{e}");
+}

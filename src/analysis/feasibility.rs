@@ -247,20 +247,6 @@ mod tests {
     use super::*;
 
     #[test]
-    fn a_demand_that_is_not_finite_is_an_error_not_feasible() {
-        // a NaN current makes the drag of the demand NaN: every comparison with it is false, so
-        // before this check it read as "no demand" and the mission as feasible
-        let s = crate::scenario::builtin_default().unwrap();
-        let (mission, p) = (s.mission.as_ref().unwrap(), s.propulsion().unwrap());
-        let at = |current: Vector3| {
-            mission_feasibility(mission, s.body.model(), &p.attainable(), None, &current, 0.1, s.duration)
-        };
-        assert!(at(Vector3::zeros()).unwrap().feasible);
-        let e = at(Vector3::new(f64::NAN, 0.0, 0.0)).unwrap_err().to_string();
-        assert!(e.starts_with("non-finite value: the mission's demand") && e.contains("at t = 0 s is NaN"), "{e}");
-    }
-
-    #[test]
     fn capacity_share_reads_as_a_share_or_a_factor() {
         assert_eq!(capacity_share(0.664), "66% of capacity");
         assert_eq!(capacity_share(1.39), "139% of capacity");
