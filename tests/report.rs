@@ -9,7 +9,7 @@ use hauv::analysis::Requirements;
 use hauv::app::{RunOptions, RunSummary, run_scenario};
 use hauv::base::dof::Axis;
 use hauv::output::plots::{PlotSpec, render_all};
-use hauv::output::report::{ReportInput, fmt_num, render_report};
+use hauv::output::report::{fmt_num, render_run_report};
 use hauv::output::{ColumnLayout, TimeSeries};
 use hauv::record::NoRecorder;
 use hauv::scenario::{self, Scenario};
@@ -31,17 +31,7 @@ fn report(s: &Scenario, summary: &RunSummary) -> String {
 }
 
 fn report_with(s: &Scenario, summary: &RunSummary, figures: &[hauv::output::plots::Figure]) -> String {
-    render_report(&ReportInput {
-        title: &format!("hauv-transport: {}", s.name),
-        scenario_name: &s.name,
-        scenario_description: s.description.as_deref().unwrap_or(""),
-        scenario_source: &s.source.display().to_string(),
-        scenario_text: &s.text,
-        summary,
-        figures,
-        params: &s.params.records,
-        body: Some(s.body.model()),
-    })
+    render_run_report(s, summary, figures)
 }
 
 fn requirements(summary: &mut RunSummary) -> &mut Requirements {
