@@ -6,6 +6,7 @@ use std::path::PathBuf;
 
 use hauv::base::error::Error;
 use hauv::cli::design::{DesignArgs, execute};
+use hauv::cli::output_args::OutputArgs;
 use pyo3::prelude::*;
 
 use crate::errors::IntoPy;
@@ -17,7 +18,8 @@ use crate::errors::IntoPy;
 #[pyo3(signature = (file, out, *, force = false, plots = true))]
 pub fn design(py: Python<'_>, file: PathBuf, out: PathBuf, force: bool, plots: bool) -> PyResult<String> {
     py.detach(|| -> Result<String, Error> {
-        let args = DesignArgs { file, out: Some(out.clone()), force, strict: false, quiet: true, no_plots: !plots };
+        let output = OutputArgs { out: Some(out.clone()), force, strict: false, quiet: true };
+        let args = DesignArgs { file, output, no_plots: !plots };
         execute(&args)?;
         let path = out.join("design.json");
         std::fs::read_to_string(&path).map_err(|e| Error::io(&path, e))

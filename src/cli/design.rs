@@ -11,6 +11,7 @@ use crate::app::design::verify::{CAMPAIGN_NAME, campaign_text, verify};
 use crate::app::design::{load, report, search};
 use crate::base::error::{Error, Result};
 use crate::base::finite::check_finite;
+use crate::cli::output_args::OutputArgs;
 use crate::output::files::OutputDir;
 
 /// Arguments of `hauv design`.
@@ -21,18 +22,10 @@ use crate::output::files::OutputDir;
 pub struct DesignArgs {
     /// The design file (TOML: payload, vehicle model, arm, arrangements, mission, environment, margins).
     pub file: PathBuf,
-    /// Output directory (default: a new `results/<design>-design-<n>`).
-    #[arg(long)]
-    pub out: Option<PathBuf>,
-    /// Write into an existing non-empty output directory.
-    #[arg(long)]
-    pub force: bool,
-    /// Exit with status 3 when no design meets every margin or its verification run fails a requirement.
-    #[arg(long)]
-    pub strict: bool,
-    /// Print nothing but errors.
-    #[arg(long, short)]
-    pub quiet: bool,
+    /// `--out`, `--force`, `--strict` (exit with status 3 when no design meets every margin or
+    /// its verification run fails a requirement), `--quiet`.
+    #[command(flatten)]
+    pub output: OutputArgs,
     /// Skip the plots (the report then has no figures).
     #[arg(long)]
     pub no_plots: bool,
@@ -42,7 +35,7 @@ pub struct DesignArgs {
 pub fn execute(a: &DesignArgs) -> Result<bool> {
     let started = Instant::now();
     let spec = load(&a.file)?;
-    let mut dir = OutputDir::choose(a.out.as_deref(), &format!("{}-design", spec.name), a.force)?;
+    let mut dir = OutputDir::choose(a.output.out.as_deref(), &format!("{}-design", spec.name), a.output.force)?;
     crate::output::files::cleanup_on_signals()?;
     let found = search(&spec)?;
     let searched = started.elapsed().as_secs_f64();
@@ -88,7 +81,7 @@ pub fn execute(a: &DesignArgs) -> Result<bool> {
     }
     dir.write("report.html", crate::output::design_report::render(&r, &figures, &spec.text).as_bytes())?;
     let written = dir.publish()?;
-    if !a.quiet {
+    if !a.output.quiet {
         for w in &r.why_not_smaller {
             crate::errln!("{w}");
         }
@@ -132,5 +125,5 @@ pub fn execute(a: &DesignArgs) -> Result<bool> {
         crate::errln!("wrote {} in {:.2} s", written.display(), started.elapsed().as_secs_f64());
     }
     let ok = r.chosen.is_some() && r.verification.as_ref().is_none_or(|v| v.all_met);
-    Ok(!a.strict || ok)
+    Ok(!a.output.strict || ok)
 }

@@ -8,13 +8,15 @@ use crate::scenario::Overrides;
 /// `--out`, `--force`, `--strict`, `--quiet`.
 #[derive(Debug, Clone, Default, clap::Args)]
 pub struct OutputArgs {
-    /// Output directory (default: a new `results/<scenario>-<n>`).
+    /// Output directory (default: a new `results/<scenario>-<n>`, for `hauv design`
+    /// `results/<design>-design-<n>`).
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Write into an existing non-empty output directory.
     #[arg(long)]
     pub force: bool,
-    /// Exit with status 3 when a requirement fails.
+    /// Exit with status 3 when a requirement fails (`hauv design`: also when no design meets
+    /// every margin).
     #[arg(long)]
     pub strict: bool,
     /// Print nothing but errors.
