@@ -18,7 +18,7 @@ use serde::Deserialize;
 use crate::base::math::{Vector3, Vector6};
 use crate::control::pid::{Pid, PidGains};
 use crate::model::dynamics::BodyModel;
-use crate::model::kinematics::{jacobian, rzyx, tzyx_inverse, wrap_to_pi};
+use crate::model::kinematics::{Attitude, jacobian_at, tzyx_inverse_sc, wrap_to_pi};
 
 /// Gains of the controller, per DOF. Roll and pitch are optional (the paper relies on static
 /// stability).
@@ -155,9 +155,23 @@ impl Controller {
         dt: f64,
         saturated: &[i8; 6],
     ) -> ControlOutput {
+        self.update_at(desired, eta, &Attitude::of(eta), nu, dt, saturated)
+    }
+
+    /// [`Self::update`] with the attitude terms of `eta` given (`att = Attitude::of(eta)`, shared
+    /// with the caller's other uses of the same pose): bit for bit the same output.
+    pub fn update_at(
+        &mut self,
+        desired: &Desired,
+        eta: &Vector6,
+        att: &Attitude,
+        nu: &Vector6,
+        dt: f64,
+        saturated: &[i8; 6],
+    ) -> ControlOutput {
         let mut e = desired.eta - eta;
         e[5] = wrap_to_pi(e[5]);
-        let j = jacobian(eta);
+        let j = jacobian_at(att);
         let eta_dot = j * nu;
         let mut tau_e = Vector6::zeros();
         for i in 0..6 {
@@ -174,7 +188,7 @@ impl Controller {
             tau_b += restoring_feedforward(&self.nominal.restoring(eta));
         }
         if self.feedforward.model {
-            tau_b += self.model_feedforward(desired, eta, nu);
+            tau_b += self.model_feedforward(desired, eta, att, nu);
         }
         ControlOutput { error: e, tau_earth: tau_e, tau_body: tau_b }
     }
@@ -182,10 +196,9 @@ impl Controller {
     /// `M nu_dot_d + C(nu_d) nu_d + D(nu_d) nu_d` of the nominal model, body axes; with a
     /// current, the hydrodynamic terms on the relative velocity ([`BodyModel::passive_forces`]
     /// without the restoring term, which has its own switch).
-    fn model_feedforward(&self, d: &Desired, eta: &Vector6, nu: &Vector6) -> Vector6 {
-        let r = rzyx(eta[3], eta[4], eta[5]);
-        let t_inv = tzyx_inverse(eta[3], eta[4]);
-        let rt = r.transpose();
+    fn model_feedforward(&self, d: &Desired, eta: &Vector6, att: &Attitude, nu: &Vector6) -> Vector6 {
+        let t_inv = tzyx_inverse_sc(att.phi, att.theta);
+        let rt = att.rotation.transpose();
         let v_d = rt * Vector3::new(d.eta_dot[0], d.eta_dot[1], d.eta_dot[2]);
         let w_d = t_inv * Vector3::new(d.eta_dot[3], d.eta_dot[4], d.eta_dot[5]);
         let omega = Vector3::new(nu[3], nu[4], nu[5]);
@@ -201,24 +214,34 @@ impl Controller {
     /// (roll, pitch when not controlled) are ignored, so that their residual cannot freeze
     /// another channel's integrator through `T^-T`.
     pub fn saturated_channels(&self, eta: &Vector6, unachieved: &Vector6, threshold: f64) -> [i8; 6] {
+        self.saturated_channels_at(&Attitude::of(eta), unachieved, threshold)
+    }
+
+    /// [`Self::saturated_channels`] with the pose's attitude terms given (`Attitude::of(eta)`).
+    pub fn saturated_channels_at(&self, att: &Attitude, unachieved: &Vector6, threshold: f64) -> [i8; 6] {
         let mut u = *unachieved;
         for i in 0..6 {
             if self.pids[i].is_none() {
                 u[i] = 0.0;
             }
         }
-        let s = Self::saturation_signs(eta, &u, threshold);
+        let s = Self::saturation_signs_at(att, &u, threshold);
         std::array::from_fn(|i| if self.pids[i].is_some() { s[i] } else { 0 })
     }
 
     /// The earth-frame direction in which an unachieved body wrench `unachieved = tau_d - tau`
     /// cuts each channel: `+1`, `-1` or `0` (below `threshold` in N or N m).
     pub fn saturation_signs(eta: &Vector6, unachieved: &Vector6, threshold: f64) -> [i8; 6] {
+        Self::saturation_signs_at(&Attitude::of(eta), unachieved, threshold)
+    }
+
+    /// [`Self::saturation_signs`] with the pose's attitude terms given (`Attitude::of(eta)`).
+    pub fn saturation_signs_at(att: &Attitude, unachieved: &Vector6, threshold: f64) -> [i8; 6] {
         // tau_b = J^T tau_e  =>  tau_e = J^-T tau_b; translation: R tau_b; rotation: T^-T tau_b.
-        let r = rzyx(eta[3], eta[4], eta[5]);
-        let lin = r * Vector3::new(unachieved[0], unachieved[1], unachieved[2]);
+        let lin = att.rotation * Vector3::new(unachieved[0], unachieved[1], unachieved[2]);
         // T^-T = (T^-1)^T, in closed form
-        let ang = tzyx_inverse(eta[3], eta[4]).transpose() * Vector3::new(unachieved[3], unachieved[4], unachieved[5]);
+        let ang =
+            tzyx_inverse_sc(att.phi, att.theta).transpose() * Vector3::new(unachieved[3], unachieved[4], unachieved[5]);
         let v = [lin.x, lin.y, lin.z, ang.x, ang.y, ang.z];
         std::array::from_fn(|i| {
             if v[i] > threshold {

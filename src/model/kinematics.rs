@@ -64,8 +64,12 @@ pub fn rzyx_sc((sphi, cphi): (f64, f64), (sth, cth): (f64, f64), (spsi, cpsi): (
 /// (Fossen 2021, eq. 2.41). Singular at `theta = +-90 deg`; see [`euler_singular`].
 #[inline]
 pub fn tzyx(phi: f64, theta: f64) -> Matrix3 {
-    let (sphi, cphi) = phi.sin_cos();
-    let (sth, cth) = theta.sin_cos();
+    tzyx_sc(phi.sin_cos(), theta.sin_cos())
+}
+
+/// [`tzyx`] from the sines and cosines `(sin, cos)` of phi and theta.
+#[inline]
+pub fn tzyx_sc((sphi, cphi): (f64, f64), (sth, cth): (f64, f64)) -> Matrix3 {
     Matrix3::new(1.0, sphi * sth / cth, cphi * sth / cth, 0.0, cphi, -sphi, 0.0, sphi / cth, cphi / cth)
 }
 
@@ -77,8 +81,12 @@ pub fn tzyx(phi: f64, theta: f64) -> Matrix3 {
 /// numerical inversion and no fallback is needed.
 #[inline]
 pub fn tzyx_inverse(phi: f64, theta: f64) -> Matrix3 {
-    let (sp, cp) = phi.sin_cos();
-    let (st, ct) = theta.sin_cos();
+    tzyx_inverse_sc(phi.sin_cos(), theta.sin_cos())
+}
+
+/// [`tzyx_inverse`] from the sines and cosines `(sin, cos)` of phi and theta.
+#[inline]
+pub fn tzyx_inverse_sc((sp, cp): (f64, f64), (st, ct): (f64, f64)) -> Matrix3 {
     Matrix3::new(1.0, 0.0, -st, 0.0, cp, ct * sp, 0.0, -sp, ct * cp)
 }
 
@@ -92,9 +100,15 @@ pub fn euler_singular(theta: f64) -> bool {
 ///
 /// In translation `J` is orthogonal (`R^T R = I`); in rotation it is not.
 pub fn jacobian(eta: &Vector6) -> Matrix6 {
+    jacobian_at(&Attitude::of(eta))
+}
+
+/// [`jacobian`] of the pose whose attitude terms are `att` (`Attitude::of(eta)`), bit for bit.
+#[inline]
+pub fn jacobian_at(att: &Attitude) -> Matrix6 {
     let mut j = Matrix6::zeros();
-    j.fixed_view_mut::<3, 3>(0, 0).copy_from(&rzyx(eta[3], eta[4], eta[5]));
-    j.fixed_view_mut::<3, 3>(3, 3).copy_from(&tzyx(eta[3], eta[4]));
+    j.fixed_view_mut::<3, 3>(0, 0).copy_from(&att.rotation);
+    j.fixed_view_mut::<3, 3>(3, 3).copy_from(&tzyx_sc(att.phi, att.theta));
     j
 }
 

@@ -13,7 +13,7 @@ use crate::base::math::{Vector3, Vector6, Vector12};
 use crate::control::{Controller, Desired};
 use crate::environment::Environment;
 use crate::guidance::mission::{Mission, MissionSampler};
-use crate::model::kinematics::{rzyx, wrap_to_pi};
+use crate::model::kinematics::{Attitude, wrap_to_pi};
 use crate::navigation::NavigationMode;
 use crate::propulsion::{Allocator, Propulsion, ThrustMap, ThrusterFailure, ThrusterState, is_saturated};
 use crate::record::{ControlRecord, EventKind, RunEvent};
@@ -234,6 +234,10 @@ impl Driver for ClosedLoopDriver<'_> {
             }
             None => (eta_true, x.fixed_rows::<6>(6).into_owned()),
         };
+        // the sines and cosines of the true pose, and of the pose the controller sees (the same
+        // one without a navigator): computed once for every use below
+        let att_true = Attitude::of(&eta_true);
+        let att = if self.navigator.is_some() { Attitude::of(&eta) } else { att_true };
         let desired = self.source.desired(t);
         // the record's error is the true one (the requirements judge the motion, not the estimate)
         let mut error = desired.eta - eta_true;
@@ -255,14 +259,14 @@ impl Driver for ClosedLoopDriver<'_> {
             if self.controller_current == ControllerCurrent::TrueAtO {
                 self.controller.set_current(self.water.current_at(&Vector3::new(eta[0], eta[1], eta[2]), t));
             }
-            let out = self.controller.update(&desired, &eta, &nu, dt_ctrl, &self.sat);
+            let out = self.controller.update_at(&desired, &eta, &att, &nu, dt_ctrl, &self.sat);
             self.tau_d = out.tau_body;
             let report = self
                 .allocator
                 .allocate(t, &self.tau_d, &mut self.f_cmd)
                 .map_err(|e| Error::Model(format!("at t = {t:.3} s: {e}")))?;
             let threshold = ANTIWINDUP_RELATIVE_THRESHOLD * self.tau_d.norm().max(1.0);
-            self.sat = self.controller.saturated_channels(&eta, &report.unachieved, threshold);
+            self.sat = self.controller.saturated_channels_at(&att, &report.unachieved, threshold);
             let failed = self.allocator.failed();
             for (i, (now, before)) in failed.iter().zip(self.failed_before.iter_mut()).enumerate() {
                 if *now && !*before {
@@ -281,8 +285,7 @@ impl Driver for ClosedLoopDriver<'_> {
         };
         let f_run: &[f64] = if self.commands.is_some() { &self.f_held } else { &self.f_cmd };
         let nu_true = x.fixed_rows::<6>(6).into_owned();
-        let current_body =
-            rzyx(eta_true[3], eta_true[4], eta_true[5]).transpose() * water_velocity_at_o(self.water, x, t);
+        let current_body = att_true.rotation.transpose() * water_velocity_at_o(self.water, x, t);
         match self.thrust_map {
             ThrustMap::Advance => self.motors.step(f_run, &nu_true, &current_body, self.dt, &mut a.thrust),
             ThrustMap::Bollard => {
