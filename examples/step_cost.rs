@@ -1,9 +1,10 @@
 //! The cost of one closed-loop step of `paper-trajectory-realistic` in each navigation mode:
 //! `truth` (the controller on the true state), `ideal` (sensors and the EKF, an ideal link),
-//! `tether` and `acoustic` (the scenario's links), without output (the engine with a no-op
-//! recorder), as the criterion bench `benches/closed_loop.rs` runs it. Prints the best time per
-//! step over the repetitions; `scripts/step-cost.sh` runs it under callgrind for instruction
-//! counts, which a loaded machine does not change.
+//! `tether` and `acoustic` (the scenario's links), and of `paper` (the paper's mission,
+//! `paper-trajectory.toml`, the Performance table's reference row), without output (the
+//! engine with a no-op recorder), as the criterion bench `benches/closed_loop.rs` runs it.
+//! Prints the best time per step over the repetitions; `scripts/step-cost.sh` runs it under
+//! callgrind for instruction counts, which a loaded machine does not change.
 //!
 //! ```sh
 //! cargo run --release --example step_cost -- ideal          # MODE [DURATION_S [REPETITIONS]]
@@ -23,7 +24,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mode = args.next().unwrap_or_else(|| "ideal".into());
     let duration: f64 = args.next().map_or(Ok(30.0), |d| d.parse())?;
     let repetitions: usize = args.next().map_or(Ok(1), |r| r.parse())?;
-    let file = if mode == "acoustic" { "paper-trajectory-acoustic.toml" } else { "paper-trajectory-realistic.toml" };
+    let file = match mode.as_str() {
+        "acoustic" => "paper-trajectory-acoustic.toml",
+        "paper" => "paper-trajectory.toml",
+        _ => "paper-trajectory-realistic.toml",
+    };
     let mut s = load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios").join(file))?;
     match mode.as_str() {
         "truth" => {
@@ -31,8 +36,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             s.communication = CommunicationSettings::default();
         }
         "ideal" => s.communication = CommunicationSettings::default(),
-        "tether" | "acoustic" => {}
-        other => return Err(format!("mode must be truth, ideal, tether or acoustic, got {other}").into()),
+        "tether" | "acoustic" | "paper" => {}
+        other => return Err(format!("mode must be truth, ideal, tether, acoustic or paper, got {other}").into()),
     }
     s.duration = duration;
     let p = plant(&s, None)?;
