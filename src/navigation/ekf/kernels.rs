@@ -1,5 +1,5 @@
-//! The two arithmetic kernels of the filter's inner loops, a 12-entry `axpy` and the rank-2
-//! Joseph update of a 12 x 12 covariance, in a plain build ([`Scalar`]) and an AVX2 build
+//! The arithmetic kernels of the filter's inner loops, a 12-entry `axpy` and the rank-2
+//! Joseph update of a 12 x 12 covariance (whole, or only its upper triangle), in a plain build ([`Scalar`]) and an AVX2 build
 //! ([`Avx2`], x86-64 only) that performs the same operations in the same order per entry (no
 //! fused multiply-add): bit for bit the same results (the update's and the propagation's tests
 //! pin it).
@@ -21,6 +21,13 @@ pub(crate) trait Kernels: Copy {
     /// diagonal differ from their mirror images by round-off only, and the caller copies the
     /// upper triangle onto them at the end.
     fn joseph(self, w: &mut [[f64; 12]; 12], kg: &[f64; 12], z: &[f64; 12], b: &[f64; 12]);
+
+    /// [`Self::joseph`] on the upper triangle only, for the last component of an update (whose
+    /// lower triangle the caller overwrites with the mirror of the upper): column `j` in rows
+    /// `0 .. 4 (j / 4 + 1)` (whole 4-row groups down to the diagonal's, 24 of the 36 groups),
+    /// each entry by the same operations as [`Self::joseph`], so the upper triangle is bit for
+    /// bit the same; the rows below are left as they were.
+    fn joseph_upper(self, w: &mut [[f64; 12]; 12], kg: &[f64; 12], z: &[f64; 12], b: &[f64; 12]);
 }
 
 /// The plain build.
@@ -39,6 +46,15 @@ impl Kernels for Scalar {
     fn joseph(self, w: &mut [[f64; 12]; 12], kg: &[f64; 12], z: &[f64; 12], b: &[f64; 12]) {
         for (wj, (bj, kj)) in w.iter_mut().zip(b.iter().zip(kg)) {
             for i in 0..12 {
+                wj[i] -= kg[i] * bj + z[i] * kj;
+            }
+        }
+    }
+
+    #[inline(always)]
+    fn joseph_upper(self, w: &mut [[f64; 12]; 12], kg: &[f64; 12], z: &[f64; 12], b: &[f64; 12]) {
+        for (j, (wj, (bj, kj))) in w.iter_mut().zip(b.iter().zip(kg)).enumerate() {
+            for i in 0..4 * (j / 4 + 1) {
                 wj[i] -= kg[i] * bj + z[i] * kj;
             }
         }
@@ -73,6 +89,12 @@ impl Kernels for Avx2 {
     fn joseph(self, w: &mut [[f64; 12]; 12], kg: &[f64; 12], z: &[f64; 12], b: &[f64; 12]) {
         // SAFETY: as in axpy
         unsafe { joseph_avx2(w, kg, z, b) }
+    }
+
+    #[inline(always)]
+    fn joseph_upper(self, w: &mut [[f64; 12]; 12], kg: &[f64; 12], z: &[f64; 12], b: &[f64; 12]) {
+        // SAFETY: as in axpy
+        unsafe { joseph_upper_avx2(w, kg, z, b) }
     }
 }
 
@@ -119,6 +141,95 @@ unsafe fn joseph_avx2(w: &mut [[f64; 12]; 12], kg: &[f64; 12], z: &[f64; 12], b:
             for (c, o) in [0usize, 4, 8].into_iter().enumerate() {
                 let t = _mm256_add_pd(_mm256_mul_pd(kv[c], bj), _mm256_mul_pd(zv[c], kj));
                 _mm256_storeu_pd(p.add(o), _mm256_sub_pd(_mm256_loadu_pd(p.add(o)), t));
+            }
+        }
+    }
+}
+
+/// [`Kernels::joseph_upper`] in 4-wide AVX vectors: the columns in three groups of four, with
+/// one, two and three vectors per column (constant trip counts, unrolled).
+///
+/// # Safety
+/// The CPU must support AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn joseph_upper_avx2(w: &mut [[f64; 12]; 12], kg: &[f64; 12], z: &[f64; 12], b: &[f64; 12]) {
+    use std::arch::x86_64::_mm256_loadu_pd;
+    // SAFETY: every offset o + 4 <= 12 lies in the 12-entry arrays; unaligned loads
+    let (kv, zv) = unsafe {
+        (
+            [_mm256_loadu_pd(kg.as_ptr()), _mm256_loadu_pd(kg.as_ptr().add(4)), _mm256_loadu_pd(kg.as_ptr().add(8))],
+            [_mm256_loadu_pd(z.as_ptr()), _mm256_loadu_pd(z.as_ptr().add(4)), _mm256_loadu_pd(z.as_ptr().add(8))],
+        )
+    };
+    // SAFETY: the CPU supports AVX2 (this function's contract)
+    unsafe {
+        joseph_group_avx2::<0>(w, &kv, &zv, kg, b);
+        joseph_group_avx2::<1>(w, &kv, &zv, kg, b);
+        joseph_group_avx2::<2>(w, &kv, &zv, kg, b);
+    }
+}
+
+/// Columns `4 G .. 4 G + 4` of [`joseph_upper_avx2`], rows `0 .. 4 (G + 1)`.
+///
+/// # Safety
+/// The CPU must support AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline]
+unsafe fn joseph_group_avx2<const G: usize>(
+    w: &mut [[f64; 12]; 12],
+    kv: &[std::arch::x86_64::__m256d; 3],
+    zv: &[std::arch::x86_64::__m256d; 3],
+    kg: &[f64; 12],
+    b: &[f64; 12],
+) {
+    use std::arch::x86_64::{
+        _mm256_add_pd, _mm256_loadu_pd, _mm256_mul_pd, _mm256_set1_pd, _mm256_storeu_pd, _mm256_sub_pd,
+    };
+    for j in 4 * G..4 * G + 4 {
+        let (bj, kj) = (_mm256_set1_pd(b[j]), _mm256_set1_pd(kg[j]));
+        let p = w[j].as_mut_ptr();
+        for c in 0..=G {
+            let t = _mm256_add_pd(_mm256_mul_pd(kv[c], bj), _mm256_mul_pd(zv[c], kj));
+            // SAFETY: 4 c + 4 <= 12 lies in the 12-entry column; unaligned load and store
+            unsafe { _mm256_storeu_pd(p.add(4 * c), _mm256_sub_pd(_mm256_loadu_pd(p.add(4 * c)), t)) };
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::base::random::SplitMix64;
+
+    fn random(rng: &mut SplitMix64) -> ([[f64; 12]; 12], [f64; 12], [f64; 12], [f64; 12]) {
+        let mut u = || 2.0 * rng.uniform() - 1.0;
+        let w = std::array::from_fn(|_| std::array::from_fn(|_| u()));
+        let (kg, z, b) = (std::array::from_fn(|_| u()), std::array::from_fn(|_| u()), std::array::from_fn(|_| u()));
+        (w, kg, z, b)
+    }
+
+    #[test]
+    fn the_upper_joseph_is_the_whole_one_on_and_above_the_diagonal() {
+        let mut rng = SplitMix64::new(3);
+        for _ in 0..20 {
+            let (w, kg, z, b) = random(&mut rng);
+            let (mut whole, mut upper) = (w, w);
+            Scalar.joseph(&mut whole, &kg, &z, &b);
+            Scalar.joseph_upper(&mut upper, &kg, &z, &b);
+            for j in 0..12 {
+                for i in 0..12 {
+                    let expected = if i < 4 * (j / 4 + 1) { whole[j][i] } else { w[j][i] };
+                    assert_eq!(upper[j][i].to_bits(), expected.to_bits(), "({i}, {j})");
+                }
+            }
+            #[cfg(target_arch = "x86_64")]
+            if let Some(k) = Avx2::detect() {
+                let (mut wa, mut ua) = (w, w);
+                k.joseph(&mut wa, &kg, &z, &b);
+                k.joseph_upper(&mut ua, &kg, &z, &b);
+                assert_eq!((wa, ua), (whole, upper));
             }
         }
     }

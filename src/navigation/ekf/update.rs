@@ -11,8 +11,9 @@
 //!   innovation `y_m - h dx` (`dx` the correction so far), `k = b / s`, `dx += k y'`;
 //! - the Joseph form (Bucy & Joseph 1968; Grewal & Andrews 2015, sec. 5.4), exact for any gain:
 //!   `(I - k h) P (I - k h)^T + r k k^T = P - k b^T - z k^T`, `z = b - s k`, in place (288
-//!   multiply-adds per component, in 4-wide vectors), the upper triangle mirrored at the end
-//!   (`P` stays exactly symmetric);
+//!   multiply-adds per component, in 4-wide vectors; the last component forms only the 4-row
+//!   groups down to the diagonal, 192, its lower triangle being overwritten), the upper
+//!   triangle mirrored at the end (`P` stays exactly symmetric);
 //! - `nis = sum_m y'_m^2 / s_m`, which is `y^T S^-1 y` of the block (`S = H P H^T + R`: the
 //!   sequential innovations are its `L D L^T` decorrelation).
 //!
@@ -281,7 +282,12 @@ fn sequential<const M: usize, K: Kernels>(
             z[i] = b[i] - kg[i] * s;
             dx[i] += kg[i] * y;
         }
-        kernels.joseph(w, &kg, &z, &b);
+        if m + 1 < M {
+            kernels.joseph(w, &kg, &z, &b);
+        } else {
+            // the last component: its lower triangle is overwritten by the mirror below
+            kernels.joseph_upper(w, &kg, &z, &b);
+        }
     }
     if !nis.is_finite() {
         return (SlotStatus::Failed, nis, dx);
