@@ -250,6 +250,9 @@ pub struct Ekf {
     /// Step, slot and batch index of every observation [`Ekf::observe_batch`] stored for its
     /// replay.
     stored: Vec<(u64, usize, usize)>,
+    /// Where a prediction forms its covariance before it is accepted (no copy out of a return
+    /// value).
+    p_next: Matrix12,
 }
 
 /// Largest history the filter will allocate, bytes.
@@ -334,6 +337,7 @@ impl Ekf {
             counters: EkfCounters::default(),
             // a batch may carry late observations of several steps besides the current ones
             stored: Vec::with_capacity(4 * obs_per_step),
+            p_next: p0,
         })
     }
 
@@ -401,7 +405,21 @@ impl Ekf {
         if !current_ned.iter().all(|v| v.is_finite()) {
             return Err(PredictError::NonFiniteInput { field: "current_ned" });
         }
-        (self.x, self.p) = self.propagate(&self.x, &self.p, tau, current_ned)?;
+        let s = &self.settings;
+        self.x = propagate(
+            &self.model,
+            &self.noise,
+            s.jacobian,
+            s.dt,
+            &self.x,
+            &self.p,
+            tau,
+            current_ned,
+            s.check_definite,
+            &mut self.p_next,
+        )
+        .map_err(predict_error)?;
+        self.p = self.p_next;
         self.history.set_input(self.step, tau, current_ned);
         self.step += 1;
         self.history.begin(self.step, &self.x, &self.p);
@@ -616,11 +634,18 @@ impl Ekf {
         current: &Vector3,
     ) -> Result<(Vector12, Matrix12), PredictError> {
         let s = &self.settings;
-        propagate(&self.model, &self.noise, s.jacobian, s.dt, x, p, tau, current, s.check_definite).map_err(|e| match e
-        {
-            PropagationFailure::Diverged => PredictError::Diverged,
-            PropagationFailure::NotPositiveDefinite => PredictError::NotPositiveDefinite,
-            PropagationFailure::EulerSingular(theta) => PredictError::EulerSingular { theta },
-        })
+        let mut p1 = *p;
+        let x1 = propagate(&self.model, &self.noise, s.jacobian, s.dt, x, p, tau, current, s.check_definite, &mut p1)
+            .map_err(predict_error)?;
+        Ok((x1, p1))
+    }
+}
+
+/// The filter's error for a failed propagation.
+fn predict_error(e: PropagationFailure) -> PredictError {
+    match e {
+        PropagationFailure::Diverged => PredictError::Diverged,
+        PropagationFailure::NotPositiveDefinite => PredictError::NotPositiveDefinite,
+        PropagationFailure::EulerSingular(theta) => PredictError::EulerSingular { theta },
     }
 }

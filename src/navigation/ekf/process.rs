@@ -416,8 +416,9 @@ pub fn flow_jacobian_analytic(model: &BodyModel, x: &Vector12, current_ned: &Vec
     Some(a)
 }
 
-/// `F P F^T + Q` for `F = I + A h + (A h)^2 / 2`, the upper triangle mirrored onto the lower (the
-/// result is exactly symmetric). When the position columns of `A` are zero (`position_free`,
+/// `out = F P F^T + Q` for `F = I + A h + (A h)^2 / 2` (every entry of `out` written; no
+/// matrix returned by value), the upper triangle mirrored onto the lower (the result is exactly
+/// symmetric). When the position columns of `A` are zero (`position_free`,
 /// a body without free surface) `F`'s first three columns are unit vectors, and the products
 /// skip them, and the zero entries of `A` are skipped in forming `F`: about 3.4k multiply-adds
 /// instead of 5184, every one in a 12-entry column axpy. On x86-64 CPUs with AVX2 (detected at
@@ -425,13 +426,13 @@ pub fn flow_jacobian_analytic(model: &BodyModel, x: &Vector12, current_ned: &Vec
 /// no fused multiply-add, bit for bit the baseline result. (Forming only the upper triangle
 /// saves a third of the second product but its ragged columns do not vectorize: 2x slower.)
 #[inline]
-fn propagate_covariance(a: &Matrix12, position_free: bool, h: f64, p: &Matrix12, q: &Matrix12) -> Matrix12 {
+fn propagate_covariance(a: &Matrix12, position_free: bool, h: f64, p: &Matrix12, q: &Matrix12, out: &mut Matrix12) {
     #[cfg(target_arch = "x86_64")]
     if let Some(k) = Avx2::detect() {
         // SAFETY: the CPU supports AVX2 (the token exists only after detection)
-        return unsafe { propagate_covariance_avx2(k, a, position_free, h, p, q) };
+        return unsafe { propagate_covariance_avx2(k, a, position_free, h, p, q, out) };
     }
-    propagate_covariance_impl(Scalar, a, position_free, h, p, q)
+    propagate_covariance_impl(Scalar, a, position_free, h, p, q, out)
 }
 
 /// [`propagate_covariance_impl`] compiled for AVX2 (4-wide vectors; the same operations in the
@@ -448,8 +449,9 @@ unsafe fn propagate_covariance_avx2(
     h: f64,
     p: &Matrix12,
     q: &Matrix12,
-) -> Matrix12 {
-    propagate_covariance_impl(k, a, position_free, h, p, q)
+    out: &mut Matrix12,
+) {
+    propagate_covariance_impl(k, a, position_free, h, p, q, out)
 }
 
 /// `kernels`: the plain or the AVX2 arithmetic ([`Kernels`]).
@@ -461,16 +463,17 @@ fn propagate_covariance_impl<K: Kernels>(
     h: f64,
     p: &Matrix12,
     q: &Matrix12,
-) -> Matrix12 {
+    out: &mut Matrix12,
+) {
     if !position_free {
         let ah = a * h;
         let mut f = ah * ah * 0.5 + ah;
         for i in 0..12 {
             f[(i, i)] += 1.0;
         }
-        let mut out = f * p * f.transpose() + q;
-        mirror_upper(&mut out);
-        return out;
+        *out = f * p * f.transpose() + q;
+        mirror_upper(out);
+        return;
     }
     // column-major arrays: m[j][i] is row i of column j; every inner loop is a 12-entry axpy
     // down a column (three 4-wide vectors)
@@ -503,17 +506,17 @@ fn propagate_covariance_impl<K: Kernels>(
     // F P F^T + Q = Y E^T + Y[:, 3..] G^T + Q, column j = Y[:, j] (j < 3) + sum_k Y[:, 3+k]
     // G[j][k] + Q[:, j]: whole columns, then the upper triangle mirrored (the result exactly
     // symmetric)
-    let mut out = *q;
-    for (j, oj) in out.data.0.iter_mut().enumerate() {
+    for (j, (oj, qj)) in out.data.0.iter_mut().zip(&q.data.0).enumerate() {
+        let mut acc = *qj;
         if j < 3 {
-            kernels.axpy(oj, 1.0, &y[j]);
+            kernels.axpy(&mut acc, 1.0, &y[j]);
         }
         for k in 0..9 {
-            kernels.axpy(oj, g[k][j], &y[3 + k]);
+            kernels.axpy(&mut acc, g[k][j], &y[3 + k]);
         }
+        *oj = acc;
     }
-    mirror_upper(&mut out);
-    out
+    mirror_upper(out);
 }
 
 /// Copy the upper triangle onto the lower.
@@ -538,8 +541,9 @@ pub(crate) enum PropagationFailure {
     EulerSingular(f64),
 }
 
-/// One prediction of `(x, p)` over `dt` with `(tau, current)` held; `check`: refuse a
-/// covariance that is not positive definite (else only negative variances).
+/// One prediction of `(x, p)` over `dt` with `(tau, current)` held: the new state, the new
+/// covariance written into `p_out` (every entry; on a failure it holds anything); `check`:
+/// refuse a covariance that is not positive definite (else only negative variances).
 #[inline]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn propagate(
@@ -552,7 +556,8 @@ pub(crate) fn propagate(
     tau: &Vector6,
     current: &Vector3,
     check: bool,
-) -> Result<(Vector12, Matrix12), PropagationFailure> {
+    p_out: &mut Matrix12,
+) -> Result<Vector12, PropagationFailure> {
     let (x1, mid, f_mid) = rk4_with_midpoint(model, x, tau, current, dt);
     if !x1.iter().all(|v| v.is_finite()) {
         return Err(PropagationFailure::Diverged);
@@ -560,32 +565,31 @@ pub(crate) fn propagate(
     if crate::model::kinematics::euler_singular(x1[4]) {
         return Err(PropagationFailure::EulerSingular(x1[4]));
     }
-    let p1 = match kind {
+    match kind {
         TransitionJacobian::MidpointAnalytic | TransitionJacobian::MidpointDifferences => {
             let (a, position_free) = midpoint_flow_jacobian(model, kind, &mid, &f_mid, tau, current);
             // J = blockdiag(R, T) at the midpoint: the kinematic blocks of A
             let r = a.fixed_view::<3, 3>(0, 6).into_owned();
             let t = a.fixed_view::<3, 3>(3, 9).into_owned();
             let q = noise.discrete_with(&r, &t, dt);
-            propagate_covariance(&a, position_free, dt, p, &q)
+            propagate_covariance(&a, position_free, dt, p, &q, p_out);
         }
         TransitionJacobian::Rk4CentralDifference => {
             let eta = x.fixed_rows::<6>(0).into_owned();
             let q = noise.discrete(&eta, dt);
             let f = rk4_central_difference(model, x, tau, current, dt);
-            let mut out = f * p * f.transpose() + q;
-            mirror_upper(&mut out);
-            out
+            *p_out = f * p * f.transpose() + q;
+            mirror_upper(p_out);
         }
-    };
-    if !all_finite(&p1.data.0) {
+    }
+    if !all_finite(&p_out.data.0) {
         return Err(PropagationFailure::Diverged);
     }
-    let definite = if check { positive_definite_matrix(&p1) } else { (0..12).all(|i| p1[(i, i)] >= 0.0) };
+    let definite = if check { positive_definite_matrix(p_out) } else { (0..12).all(|i| p_out[(i, i)] >= 0.0) };
     if !definite {
         return Err(PropagationFailure::NotPositiveDefinite);
     }
-    Ok((x1, p1))
+    Ok(x1)
 }
 
 #[cfg(test)]
@@ -604,8 +608,9 @@ mod tests {
         let p = l * l.transpose();
         let q = Matrix12::identity() * 1e-3;
         let h = 0.01;
-        let dense = propagate_covariance(&a, false, h, &p, &q);
-        let fast = propagate_covariance(&a, true, h, &p, &q);
+        let (mut dense, mut fast) = (Matrix12::zeros(), Matrix12::zeros());
+        propagate_covariance(&a, false, h, &p, &q, &mut dense);
+        propagate_covariance(&a, true, h, &p, &q, &mut fast);
         assert!((dense - fast).abs().max() < 1e-13 * p.abs().max(), "{:e}", (dense - fast).abs().max());
         assert_eq!(fast, fast.transpose());
         // the AVX2 build is bit for bit the baseline one
@@ -613,8 +618,10 @@ mod tests {
         if std::arch::is_x86_feature_detected!("avx2") {
             for free in [false, true] {
                 // SAFETY: AVX2 detected above
-                let v = unsafe { propagate_covariance_avx2(Avx2::detect().unwrap(), &a, free, h, &p, &q) };
-                assert_eq!(v, propagate_covariance_impl(Scalar, &a, free, h, &p, &q));
+                let (mut v, mut w) = (Matrix12::zeros(), Matrix12::zeros());
+                unsafe { propagate_covariance_avx2(Avx2::detect().unwrap(), &a, free, h, &p, &q, &mut v) };
+                propagate_covariance_impl(Scalar, &a, free, h, &p, &q, &mut w);
+                assert_eq!(v, w);
             }
         }
         // and the dense one is F P F^T + Q
