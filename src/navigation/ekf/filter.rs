@@ -70,7 +70,7 @@ pub struct EkfSettings {
     pub gate: Option<Gate>,
     /// How `F` is formed.
     pub jacobian: TransitionJacobian,
-    /// Check that `P` is positive definite (an `L D L^T` factorisation, about 1.2k
+    /// Check that `P` is positive definite (an `L D L^T` factorisation, about 0.75k
     /// instructions) after every prediction and after every update with an ill-conditioned
     /// component (`R / S` below 1e-8, where round-off can break it; `update.rs`), and
     /// refuse the update (or the prediction) otherwise; the default. Off, only negative

@@ -1,5 +1,6 @@
-//! The arithmetic kernels of the filter's inner loops, a 12-entry `axpy` and the rank-2
-//! Joseph update of a 12 x 12 covariance (whole, or only its upper triangle), in a plain build ([`Scalar`]) and an AVX2 build
+//! The arithmetic kernels of the filter's inner loops, a 12-entry `axpy`, the rank-2 Joseph
+//! update of a 12 x 12 covariance (whole, or only its upper triangle) and the column update of
+//! an `L D L^T` factorisation, in a plain build ([`Scalar`]) and an AVX2 build
 //! ([`Avx2`], x86-64 only) that performs the same operations in the same order per entry (no
 //! fused multiply-add): bit for bit the same results (the update's and the propagation's tests
 //! pin it).
@@ -28,6 +29,10 @@ pub(crate) trait Kernels: Copy {
     /// each entry by the same operations as [`Self::joseph`], so the upper triangle is bit for
     /// bit the same; the rows below are left as they were.
     fn joseph_upper(self, w: &mut [[f64; 12]; 12], kg: &[f64; 12], z: &[f64; 12], b: &[f64; 12]);
+
+    /// `col[i] -= src[i] l` for the rows `i` from `from` (0, 4 or 8) to 11: one column of a
+    /// pivot's Schur-complement update in the `L D L^T` factorisation (whole 4-row groups).
+    fn sub_scaled(self, col: &mut [f64; 12], l: f64, src: &[f64; 12], from: usize);
 }
 
 /// The plain build.
@@ -57,6 +62,13 @@ impl Kernels for Scalar {
             for i in 0..4 * (j / 4 + 1) {
                 wj[i] -= kg[i] * bj + z[i] * kj;
             }
+        }
+    }
+
+    #[inline(always)]
+    fn sub_scaled(self, col: &mut [f64; 12], l: f64, src: &[f64; 12], from: usize) {
+        for i in from..12 {
+            col[i] -= src[i] * l;
         }
     }
 }
@@ -95,6 +107,36 @@ impl Kernels for Avx2 {
     fn joseph_upper(self, w: &mut [[f64; 12]; 12], kg: &[f64; 12], z: &[f64; 12], b: &[f64; 12]) {
         // SAFETY: as in axpy
         unsafe { joseph_upper_avx2(w, kg, z, b) }
+    }
+
+    #[inline(always)]
+    fn sub_scaled(self, col: &mut [f64; 12], l: f64, src: &[f64; 12], from: usize) {
+        // SAFETY: as in axpy
+        unsafe { sub_scaled_avx2(col, l, src, from) }
+    }
+}
+
+/// [`Kernels::sub_scaled`] in 4-wide AVX vectors (multiply, then subtract).
+///
+/// # Safety
+/// The CPU must support AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn sub_scaled_avx2(col: &mut [f64; 12], l: f64, src: &[f64; 12], from: usize) {
+    use std::arch::x86_64::{_mm256_loadu_pd, _mm256_mul_pd, _mm256_set1_pd, _mm256_storeu_pd, _mm256_sub_pd};
+    let lv = _mm256_set1_pd(l);
+    for o in [0, 4, 8] {
+        if o < from {
+            continue;
+        }
+        // SAFETY: o + 4 <= 12 lies in both arrays; unaligned loads and stores
+        unsafe {
+            let v = _mm256_sub_pd(
+                _mm256_loadu_pd(col.as_ptr().add(o)),
+                _mm256_mul_pd(_mm256_loadu_pd(src.as_ptr().add(o)), lv),
+            );
+            _mm256_storeu_pd(col.as_mut_ptr().add(o), v);
+        }
     }
 }
 

@@ -24,7 +24,7 @@
 //! anything comes out non-finite, a new variance negative, the gate refuses it, or (with the
 //! check on, the default) a component is ill-conditioned (`r / s` below [`ILL_CONDITIONED`])
 //! and the new `P` is not positive definite ([`positive_definite`]: a right-looking `L D L^T`
-//! factorisation, 286 multiply-subtracts). The check guards against round-off, not the
+//! factorisation, 100 4-wide vector multiply-subtracts). The check guards against round-off, not the
 //! algebra: the Joseph form is positive definite for any gain in exact arithmetic, but once the
 //! update removes nearly all the variance along `h` (`r / s` under about 1e-16, e.g. a 1e-9 m
 //! sensor against a 0.5 m prior) the computed result can be indefinite, and then only a refusal
@@ -55,11 +55,11 @@ use crate::navigation::ekf::observation::{Linearized, Observation};
 #[inline]
 pub(crate) fn positive_definite(cols: &[[f64; 12]; 12]) -> bool {
     #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx2") {
-        // SAFETY: the CPU supports AVX2 (detected just above)
-        return unsafe { positive_definite_avx2(cols) };
+    if let Some(k) = Avx2::detect() {
+        // SAFETY: the CPU supports AVX2 (the token exists only after detection)
+        return unsafe { positive_definite_avx2(k, cols) };
     }
-    positive_definite_impl(cols)
+    positive_definite_impl(Scalar, cols)
 }
 
 /// [`positive_definite_impl`] compiled for AVX2 (4-wide vectors; the same operations in the same
@@ -69,54 +69,53 @@ pub(crate) fn positive_definite(cols: &[[f64; 12]; 12]) -> bool {
 /// The CPU must support AVX2.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-unsafe fn positive_definite_avx2(cols: &[[f64; 12]; 12]) -> bool {
-    positive_definite_impl(cols)
+unsafe fn positive_definite_avx2(k: Avx2, cols: &[[f64; 12]; 12]) -> bool {
+    positive_definite_impl(k, cols)
 }
 
 #[inline(always)]
-fn positive_definite_impl(cols: &[[f64; 12]; 12]) -> bool {
+fn positive_definite_impl<K: Kernels>(k: K, cols: &[[f64; 12]; 12]) -> bool {
     // LDL^T, right-looking on the lower triangle, in place on a copy: after pivot k, column j
-    // > k of the Schur complement is A[:, j] - A[:, k] L[j][k] (rows j.. only, from an even
-    // row so that the pairs vectorize; the extra entry above the diagonal is never read): 286
-    // multiply-subtracts, the columns of one pivot independent of each other. One function per
-    // pivot (all loop bounds constant: unrolled, no bounds checks)
+    // > k of the Schur complement is A[:, j] - A[:, k] L[j][k] (rows j.. only, from the start
+    // of j's 4-row group so that whole 4-wide vectors do it; the extra entries above the
+    // diagonal are never read, and every entry on and below it sees the same operations as
+    // rows j.. alone would give it): 100 vector multiply-subtracts, the columns of one pivot
+    // independent of each other. One function per pivot (all loop bounds constant: unrolled, no
+    // bounds checks)
     let mut a = *cols;
-    ldl_in_place(&mut a)
+    ldl_in_place(k, &mut a)
 }
 
 /// The `L D L^T` factorisation of `a` in place ([`positive_definite`]); false at the first
 /// pivot that is not finite and positive.
 #[inline(always)]
-fn ldl_in_place(a: &mut [[f64; 12]; 12]) -> bool {
-    ldl_pivot::<0>(a)
-        && ldl_pivot::<1>(a)
-        && ldl_pivot::<2>(a)
-        && ldl_pivot::<3>(a)
-        && ldl_pivot::<4>(a)
-        && ldl_pivot::<5>(a)
-        && ldl_pivot::<6>(a)
-        && ldl_pivot::<7>(a)
-        && ldl_pivot::<8>(a)
-        && ldl_pivot::<9>(a)
-        && ldl_pivot::<10>(a)
-        && ldl_pivot::<11>(a)
+fn ldl_in_place<K: Kernels>(k: K, a: &mut [[f64; 12]; 12]) -> bool {
+    ldl_pivot::<0, K>(k, a)
+        && ldl_pivot::<1, K>(k, a)
+        && ldl_pivot::<2, K>(k, a)
+        && ldl_pivot::<3, K>(k, a)
+        && ldl_pivot::<4, K>(k, a)
+        && ldl_pivot::<5, K>(k, a)
+        && ldl_pivot::<6, K>(k, a)
+        && ldl_pivot::<7, K>(k, a)
+        && ldl_pivot::<8, K>(k, a)
+        && ldl_pivot::<9, K>(k, a)
+        && ldl_pivot::<10, K>(k, a)
+        && ldl_pivot::<11, K>(k, a)
 }
 
-/// Pivot `K` of [`positive_definite`]: false when it is not finite and positive.
+/// Pivot `P` of [`positive_definite`]: false when it is not finite and positive.
 #[inline(always)]
-fn ldl_pivot<const K: usize>(a: &mut [[f64; 12]; 12]) -> bool {
-    let d = a[K][K];
+fn ldl_pivot<const P: usize, K: Kernels>(k: K, a: &mut [[f64; 12]; 12]) -> bool {
+    let d = a[P][P];
     if !(d > 0.0 && d.is_finite()) {
         return false;
     }
     let inv = 1.0 / d;
-    let ck = a[K];
-    for j in K + 1..12 {
+    let ck = a[P];
+    for j in P + 1..12 {
         let l = ck[j] * inv;
-        let lo = j & !1;
-        for i in lo..12 {
-            a[j][i] -= ck[i] * l;
-        }
+        k.sub_scaled(&mut a[j], l, &ck, j & !3);
     }
     true
 }
@@ -305,7 +304,7 @@ fn sequential<const M: usize, K: Kernels>(
         }
     }
     ok &= all_finite(w) && dx.iter().all(|v| v.is_finite());
-    if !ok || (check && ill && !positive_definite_impl(w)) {
+    if !ok || (check && ill && !positive_definite_impl(kernels, w)) {
         return (SlotStatus::Failed, nis, dx);
     }
     (SlotStatus::Applied, nis, dx)
@@ -317,11 +316,11 @@ fn sequential<const M: usize, K: Kernels>(
 #[inline]
 pub(crate) fn normalized_squared(p: &Matrix12, e: &Vector12) -> Option<f64> {
     #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx2") {
-        // SAFETY: the CPU supports AVX2 (detected just above)
-        return unsafe { normalized_squared_avx2(&p.data.0, e) };
+    if let Some(k) = Avx2::detect() {
+        // SAFETY: the CPU supports AVX2 (the token exists only after detection)
+        return unsafe { normalized_squared_avx2(k, &p.data.0, e) };
     }
-    normalized_squared_impl(&p.data.0, e)
+    normalized_squared_impl(Scalar, &p.data.0, e)
 }
 
 /// [`normalized_squared_impl`] compiled for AVX2 (bit for bit the baseline result).
@@ -330,14 +329,14 @@ pub(crate) fn normalized_squared(p: &Matrix12, e: &Vector12) -> Option<f64> {
 /// The CPU must support AVX2.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-unsafe fn normalized_squared_avx2(cols: &[[f64; 12]; 12], e: &Vector12) -> Option<f64> {
-    normalized_squared_impl(cols, e)
+unsafe fn normalized_squared_avx2(k: Avx2, cols: &[[f64; 12]; 12], e: &Vector12) -> Option<f64> {
+    normalized_squared_impl(k, cols, e)
 }
 
 #[inline(always)]
-fn normalized_squared_impl(cols: &[[f64; 12]; 12], e: &Vector12) -> Option<f64> {
+fn normalized_squared_impl<K: Kernels>(k: K, cols: &[[f64; 12]; 12], e: &Vector12) -> Option<f64> {
     let mut a = *cols;
-    if !ldl_in_place(&mut a) {
+    if !ldl_in_place(k, &mut a) {
         return None;
     }
     // below the diagonal, column k holds d_k L[:, k]: forward substitution L u = e, right-looking
@@ -377,6 +376,73 @@ mod tests {
         p[(3, 5)] = f64::NAN;
         p[(5, 3)] = f64::NAN;
         assert!(!positive_definite_matrix(&p));
+    }
+}
+
+#[cfg(test)]
+mod factorisation_tests {
+    use super::*;
+    use crate::base::random::SplitMix64;
+
+    /// The textbook right-looking `L D L^T` on rows `j..` of each column only, and the
+    /// normalised squared error from it.
+    fn reference(cols: &[[f64; 12]; 12], e: &Vector12) -> ([[f64; 12]; 12], Option<f64>) {
+        let mut a = *cols;
+        for k in 0..12 {
+            let d = a[k][k];
+            if !(d > 0.0 && d.is_finite()) {
+                return (a, None);
+            }
+            let inv = 1.0 / d;
+            let ck = a[k];
+            for j in k + 1..12 {
+                let l = ck[j] * inv;
+                for i in j..12 {
+                    a[j][i] -= ck[i] * l;
+                }
+            }
+        }
+        let mut u = [0.0; 12];
+        u.copy_from_slice(e.as_slice());
+        let mut sum = 0.0;
+        for k in 0..12 {
+            let (d, uk) = (a[k][k], u[k]);
+            sum += uk * uk / d;
+            let l = uk / d;
+            for i in k + 1..12 {
+                u[i] -= a[k][i] * l;
+            }
+        }
+        (a, sum.is_finite().then_some(sum))
+    }
+
+    #[test]
+    fn the_grouped_factorisation_is_bit_for_bit_the_textbook_one() {
+        let mut rng = SplitMix64::new(5);
+        for case in 0..100 {
+            let mut u = || 2.0 * rng.uniform() - 1.0;
+            let l = Matrix12::from_fn(|i, j| if j <= i { u() } else { 0.0 });
+            // every fifth case indefinite (a negative shift)
+            let shift = if case % 5 == 4 { -0.5 } else { 0.05 };
+            let p = l * l.transpose() + Matrix12::identity() * shift;
+            let p = (p + p.transpose()) * 0.5;
+            let e = Vector12::from_fn(|_, _| u());
+            let (lref, nref) = reference(&p.data.0, &e);
+            let mut a = p.data.0;
+            let ok = ldl_in_place(Scalar, &mut a);
+            assert_eq!(ok, nref.is_some(), "case {case}");
+            if ok {
+                for j in 0..12 {
+                    for i in j..12 {
+                        assert_eq!(a[j][i].to_bits(), lref[j][i].to_bits(), "case {case} ({i}, {j})");
+                    }
+                }
+            }
+            let n = normalized_squared_impl(Scalar, &p.data.0, &e);
+            assert_eq!(n.map(f64::to_bits), nref.map(f64::to_bits), "case {case}");
+            assert_eq!(normalized_squared(&p, &e).map(f64::to_bits), nref.map(f64::to_bits), "case {case}");
+            assert_eq!(positive_definite_matrix(&p), nref.is_some(), "case {case}");
+        }
     }
 }
 
@@ -465,7 +531,14 @@ mod structured_tests {
                 let rb = unsafe { block_avx2(Avx2::detect().unwrap(), &mut xb, &mut pb, &lin) };
                 assert_eq!((ra.0, ra.1.to_bits(), xa, pa), (rb.0, rb.1.to_bits(), xb, pb), "case {case}");
                 // SAFETY: as above
-                assert_eq!(positive_definite_impl(&pa.data.0), unsafe { positive_definite_avx2(&pa.data.0) });
+                let k = Avx2::detect().unwrap();
+                assert_eq!(positive_definite_impl(Scalar, &pa.data.0), unsafe {
+                    positive_definite_avx2(k, &pa.data.0)
+                });
+                let e = Vector12::from_fn(|i, _| (i as f64 * 0.37).sin());
+                // SAFETY: as above
+                let nees = unsafe { normalized_squared_avx2(k, &pa.data.0, &e) };
+                assert_eq!(normalized_squared_impl(Scalar, &pa.data.0, &e).map(f64::to_bits), nees.map(f64::to_bits));
             }
         }
     }
