@@ -27,24 +27,111 @@ use crate::model::part::Part;
 /// Taylor error is of order `(|b| L / |a|)^2`, i.e. 1e-8 relative.
 const STRIP_UNIFORM: f64 = 1e-4;
 
-/// A straight strip along the part's own x axis, from `s0` to `s1` (m, from the hydro origin).
+/// A straight strip along the part's own x axis, from `s0` to `s1` (m, from the hydro origin),
+/// with the constants its integrals use, computed once.
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Strip {
     s0: f64,
     s1: f64,
-    /// The strip's offset from the hydro origin across its axis (own y, z), m.
-    offset: Vector3,
-    /// Share of the part's translational drag the strip carries (sum of its stations' weights).
-    weight: f64,
+    /// The strip's offset from the hydro origin across its axis (own y, z), m; `None` when it is
+    /// exactly zero (a strip on the axis: the built-in cylinders), whose terms are then skipped.
+    offset: Option<Vector3>,
+    /// `s1 - s0`, m.
+    len: f64,
+    /// `s1^2 - s0^2`, m^2, and `s1^3 - s0^3`, m^3 (the Taylor form's moments).
+    d2: f64,
+    d3: f64,
+    /// `weight / len`, 1/m, with `weight` the share of the part's translational drag the strip
+    /// carries (the sum of its stations' weights).
+    per_len: f64,
+}
+
+impl Strip {
+    fn new(s0: f64, s1: f64, offset: Vector3, weight: f64) -> Self {
+        Self {
+            s0,
+            s1,
+            offset: (offset != Vector3::zeros()).then_some(offset),
+            len: s1 - s0,
+            d2: s1 * s1 - s0 * s0,
+            d3: s1 * s1 * s1 - s0 * s0 * s0,
+            per_len: weight / (s1 - s0),
+        }
+    }
+
+    /// `(integral |a + b s| (a + b s) ds, integral s |a + b s| (a + b s) ds)` over the strip.
+    #[inline]
+    fn integrals(&self, a: f64, b: f64) -> (f64, f64) {
+        let (s0, s1, len) = (self.s0, self.s1, self.len);
+        if b.abs() * len <= STRIP_UNIFORM * a.abs() {
+            // |x| x ~ |a| a + 2 |a| b s
+            let (d2, d3) = (self.d2, self.d3);
+            let i0 = a.abs() * a * len + a.abs() * b * d2;
+            let i1 = a.abs() * a * d2 / 2.0 + 2.0 * a.abs() * b * d3 / 3.0;
+            return (i0, i1);
+        }
+        // antiderivatives in x = a + b s: G' = |x| x, H' = x^2 |x|
+        let g = |x: f64| x * x * x.abs() / 3.0;
+        let h = |x: f64| x * x * x * x.abs() / 4.0;
+        let (x0, x1) = (a + b * s0, a + b * s1);
+        let i0 = (g(x1) - g(x0)) / b;
+        let i1 = ((h(x1) - h(x0)) - a * (g(x1) - g(x0))) / (b * b);
+        (i0, i1)
+    }
+
+    /// [`Self::integrals`] for a velocity uniform along the strip (`b = 0`: the axial component,
+    /// which a rotation does not change along the own x axis), the Taylor form with its `b`
+    /// terms dropped: they are exact zeros, and the result only differs from the full form in
+    /// the sign of a zero, which the drag sums absorb (they start from `+0`).
+    #[inline]
+    fn uniform_integrals(&self, a: f64) -> (f64, f64) {
+        (a.abs() * a * self.len, a.abs() * a * self.d2 / 2.0)
+    }
 }
 
 /// The drag stations of a part, as the evaluation uses them.
 #[derive(Debug, Clone, PartialEq)]
 enum Stations {
+    /// One station at the hydro origin with weight `w` (a vehicle, a sphere): no moment.
+    Origin(f64),
     /// Discrete points `(s, w)`, own axes from the hydro origin.
     Points(Vec<(Vector3, f64)>),
     /// A continuous strip along the own x axis.
     Strip(Strip),
+}
+
+/// A 3x3 coefficient block of `Q`, as the evaluation applies it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Block {
+    /// All zero: skipped.
+    Zero,
+    /// Diagonal: applied per axis (every built-in shape).
+    Diagonal(Vector3),
+    /// General.
+    Full(Matrix3),
+}
+
+impl Block {
+    fn of(m: &Matrix3) -> Self {
+        if m.iter().all(|x| *x == 0.0) {
+            Self::Zero
+        } else if (0..3).all(|i| (0..3).all(|j| i == j || m[(i, j)] == 0.0)) {
+            Self::Diagonal(m.diagonal())
+        } else {
+            Self::Full(*m)
+        }
+    }
+
+    /// `Q x`; `None` for a zero block. A diagonal block gives `Q x` up to the sign of zero
+    /// entries (its products with the zero off-diagonal entries are dropped).
+    #[inline]
+    fn apply(&self, x: &Vector3) -> Option<Vector3> {
+        match self {
+            Self::Zero => None,
+            Self::Diagonal(d) => Some(d.component_mul(x)),
+            Self::Full(m) => Some(m * x),
+        }
+    }
 }
 
 /// One part's quadratic drag, ready to evaluate (no allocation per call).
@@ -52,22 +139,18 @@ enum Stations {
 pub struct PartDrag {
     /// Part -> `O` rotation `R`.
     rotation: Matrix3,
+    /// `R^T`, `O` -> part.
+    rotation_t: Matrix3,
     /// The hydro origin `r` in `O`, m.
     origin: Vector3,
-    /// Whether the rotational and cross blocks are non-zero (skipped when zero: the built-in
-    /// shapes have no cross terms, spheres and cylinders no rotational ones).
-    has_rr: bool,
-    has_cross: bool,
-    /// `Some(diagonal)` when `Q_tt` is diagonal (every built-in shape): then applied per axis.
-    q_tt_diag: Option<Vector3>,
-    /// Translational block `Q_tt` (own axes).
-    q_tt: Matrix3,
-    /// Rotational block `Q_rr`.
-    q_rr: Matrix3,
-    /// Cross block `Q_tr` (force from rotation).
-    q_tr: Matrix3,
-    /// Cross block `Q_rt` (moment from translation).
-    q_rt: Matrix3,
+    /// Translational block `Q_tt` (own axes). Never [`Block::Zero`] in use: a zero block is kept
+    /// as `Diagonal(0)`, so the stations' sums are formed as before.
+    q_tt: Block,
+    /// Rotational block `Q_rr` (zero for spheres and cylinders).
+    q_rr: Block,
+    /// Cross blocks `Q_tr` (force from rotation) and `Q_rt` (moment from translation), when
+    /// either is non-zero (never for the built-in shapes).
+    cross: Option<(Matrix3, Matrix3)>,
     stations: Stations,
 }
 
@@ -78,23 +161,9 @@ fn abs_sq(v: &Vector3) -> Vector3 {
 }
 
 /// `(integral |a + b s| (a + b s) ds, integral s |a + b s| (a + b s) ds)` over `[s0, s1]`.
-#[inline]
+#[cfg(test)]
 fn strip_integrals(a: f64, b: f64, s0: f64, s1: f64) -> (f64, f64) {
-    let len = s1 - s0;
-    if b.abs() * len <= STRIP_UNIFORM * a.abs() {
-        // |x| x ~ |a| a + 2 |a| b s
-        let (d2, d3) = (s1 * s1 - s0 * s0, s1 * s1 * s1 - s0 * s0 * s0);
-        let i0 = a.abs() * a * len + a.abs() * b * d2;
-        let i1 = a.abs() * a * d2 / 2.0 + 2.0 * a.abs() * b * d3 / 3.0;
-        return (i0, i1);
-    }
-    // antiderivatives in x = a + b s: G' = |x| x, H' = x^2 |x|
-    let g = |x: f64| x * x * x.abs() / 3.0;
-    let h = |x: f64| x * x * x * x.abs() / 4.0;
-    let (x0, x1) = (a + b * s0, a + b * s1);
-    let i0 = (g(x1) - g(x0)) / b;
-    let i1 = ((h(x1) - h(x0)) - a * (g(x1) - g(x0))) / (b * b);
-    (i0, i1)
+    Strip::new(s0, s1, Vector3::zeros(), 1.0).integrals(a, b)
 }
 
 impl PartDrag {
@@ -105,52 +174,55 @@ impl PartDrag {
         let block = |i: usize, j: usize| q.fixed_view::<3, 3>(i, j).into_owned();
         let rel: Vec<(Vector3, f64)> = part.drag_stations.iter().map(|(s, w)| (s - part.hydro_origin, *w)).collect();
         let nonzero = |m: &Matrix3| m.iter().any(|x| *x != 0.0);
+        let q_tt = match Block::of(&block(0, 0)) {
+            Block::Zero => Block::Diagonal(Vector3::zeros()),
+            b => b,
+        };
+        let stations = match rel.as_slice() {
+            [(s, w)] if *s == Vector3::zeros() => Stations::Origin(*w),
+            _ => strip_of(&rel).map_or(Stations::Points(rel), Stations::Strip),
+        };
         Self {
             rotation: part.pose.rotation,
+            rotation_t: part.pose.rotation.transpose(),
             origin: r,
-            has_rr: nonzero(&block(3, 3)),
-            has_cross: nonzero(&block(0, 3)) || nonzero(&block(3, 0)),
-            q_tt_diag: {
-                let t = block(0, 0);
-                let off = (0..3).any(|i| (0..3).any(|j| i != j && t[(i, j)] != 0.0));
-                (!off).then(|| t.diagonal())
-            },
-            q_tt: block(0, 0),
-            q_rr: block(3, 3),
-            q_tr: block(0, 3),
-            q_rt: block(3, 0),
-            stations: strip_of(&rel).map_or(Stations::Points(rel), Stations::Strip),
+            q_tt,
+            q_rr: Block::of(&block(3, 3)),
+            cross: (nonzero(&block(0, 3)) || nonzero(&block(3, 0))).then(|| (block(0, 3), block(3, 0))),
+            stations,
         }
     }
 
-    /// `Q_tt x` (per axis when `Q_tt` is diagonal).
+    /// `Q_tt x`.
     #[inline]
     fn apply_tt(&self, x: &Vector3) -> Vector3 {
-        match &self.q_tt_diag {
-            Some(d) => d.component_mul(x),
-            None => self.q_tt * x,
-        }
+        self.q_tt.apply(x).unwrap_or_else(Vector3::zeros)
     }
 
     /// The drag wrench `D_Q(nu) nu` of the part (positive sign: the force the fluid exerts is its
     /// negative), about `O` in `O` axes, for the body velocity relative to the water `nu_r`
     /// (about `O`, body axes). Allocation-free.
+    ///
+    /// The force and moment sums start from `+0`, so a term that is zero of either sign adds
+    /// nothing: the terms of exactly zero coefficients (off-diagonal entries, a strip's zero
+    /// offset, the unit axis's zero components) are skipped without changing a bit of the result.
     #[inline]
     pub fn force(&self, nu_r: &Vector6) -> Vector6 {
         // the part's velocity at its hydro origin, own axes: R^T (v + omega x r), R^T omega
         let (vo, wo) = (Vector3::new(nu_r[0], nu_r[1], nu_r[2]), Vector3::new(nu_r[3], nu_r[4], nu_r[5]));
-        let rt = self.rotation.transpose();
+        let rt = &self.rotation_t;
         let v = rt * (vo + wo.cross(&self.origin));
         let w = rt * wo;
         let (mut f, mut m) = (Vector3::zeros(), Vector3::zeros());
-        if self.has_rr {
-            m += self.q_rr * abs_sq(&w);
+        if let Some(mr) = self.q_rr.apply(&abs_sq(&w)) {
+            m += mr;
         }
-        if self.has_cross {
-            f += self.q_tr * abs_sq(&w);
-            m += self.q_rt * abs_sq(&v);
+        if let Some((q_tr, q_rt)) = &self.cross {
+            f += q_tr * abs_sq(&w);
+            m += q_rt * abs_sq(&v);
         }
         match &self.stations {
+            Stations::Origin(weight) => f += self.apply_tt(&abs_sq(&v)) * *weight,
             Stations::Points(points) => {
                 for (s, weight) in points {
                     let vs = if *s == Vector3::zeros() { v } else { v + w.cross(s) };
@@ -163,21 +235,26 @@ impl PartDrag {
             }
             Stations::Strip(st) => {
                 // velocity along the strip: v + omega x (o + s e_x) = (v + omega x o) + s (0, w_z, -w_y)
-                let v0 = v + w.cross(&st.offset);
-                let slope = Vector3::new(0.0, w.z, -w.y);
-                let per_len = st.weight / (st.s1 - st.s0);
-                let mut i0 = Vector3::zeros();
-                let mut i1 = Vector3::zeros();
-                for k in 0..3 {
-                    let (a, b) = strip_integrals(v0[k], slope[k], st.s0, st.s1);
-                    i0[k] = a * per_len;
-                    i1[k] = b * per_len;
-                }
+                let v0 = match &st.offset {
+                    Some(o) => v + w.cross(o),
+                    None => v,
+                };
+                let (x0, x1) = st.uniform_integrals(v0.x);
+                let (y0, y1) = st.integrals(v0.y, w.z);
+                let (z0, z1) = st.integrals(v0.z, -w.y);
+                let p = st.per_len;
+                let i0 = Vector3::new(x0 * p, y0 * p, z0 * p);
+                let i1 = Vector3::new(x1 * p, y1 * p, z1 * p);
                 // force q_tt i0; moment of the force density at (o + s e_x)
                 let fs = self.apply_tt(&i0);
                 let fs1 = self.apply_tt(&i1); // first moment along s
                 f += fs;
-                m += st.offset.cross(&fs) + Vector3::x().cross(&fs1);
+                // e_x x fs1 = (0, -fs1_z, fs1_y)
+                let ex_fs1 = Vector3::new(0.0, -fs1.z, fs1.y);
+                match &st.offset {
+                    Some(o) => m += o.cross(&fs) + ex_fs1,
+                    None => m += ex_fs1,
+                }
             }
         }
         // back to O: F_O = R F, M_O = R M + r x F_O
@@ -214,7 +291,7 @@ fn strip_of(stations: &[(Vector3, f64)]) -> Option<Strip> {
     } else {
         (first.x + (n as f64 - 0.5) * dx, first.x - 0.5 * dx)
     };
-    Some(Strip { s0: lo, s1: hi, offset: Vector3::new(0.0, first.y, first.z), weight: w0 * n as f64 })
+    Some(Strip::new(lo, hi, Vector3::new(0.0, first.y, first.z), w0 * n as f64))
 }
 
 #[cfg(test)]
