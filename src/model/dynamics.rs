@@ -428,10 +428,24 @@ impl BodyModel {
         current_ned: &Vector3,
         sin_cos: impl Fn(f64) -> (f64, f64),
     ) -> Vector12 {
+        self.state_derivative_sc(x, tau, current_ned, sin_cos(x[3]), sin_cos(x[4]), || sin_cos(x[5]))
+    }
+
+    /// [`Self::state_derivative`] with the `(sin, cos)` of roll and pitch given, and of yaw given
+    /// by `psi` (called only when the body is not partly emerged, whose derivative takes its own
+    /// path).
+    #[inline]
+    fn state_derivative_sc(
+        &self,
+        x: &Vector12,
+        tau: &Vector6,
+        current_ned: &Vector3,
+        (sph, cph): (f64, f64),
+        (sth, cth): (f64, f64),
+        psi: impl FnOnce() -> (f64, f64),
+    ) -> Vector12 {
         let eta = x.fixed_rows::<6>(0).into_owned();
         let nu = x.fixed_rows::<6>(6).into_owned();
-        let (sph, cph) = sin_cos(eta[3]);
-        let (sth, cth) = sin_cos(eta[4]);
         if let Some(fs) = self.free_surface.as_deref()
             && !fs.all_deep_sc(eta[2], (sph, cph), (sth, cth))
             && !fs.immersion(&eta).all_submerged
@@ -442,7 +456,7 @@ impl BodyModel {
                 ed[0], ed[1], ed[2], ed[3], ed[4], ed[5], nd[0], nd[1], nd[2], nd[3], nd[4], nd[5],
             ]);
         }
-        let (sps, cps) = sin_cos(eta[5]);
+        let (sps, cps) = psi();
         // eta_dot = [R v; T omega] (Fossen 2021, eqs. 2.18 and 2.41)
         let (u, v, w, p, q, r) = (nu[0], nu[1], nu[2], nu[3], nu[4], nu[5]);
         let xd = cps * cth * u + (-sps * cph + cps * sth * sph) * v + (sps * sph + cps * cph * sth) * w;
@@ -594,6 +608,42 @@ impl BodyModel {
             *e = f.elevation;
         }
         Some(fs.immersion_in(eta, &elevations[..n]))
+    }
+
+    /// The [`Immersion::clearance`] of [`Self::immersion_in`] alone, bit for bit, with the pose's
+    /// attitude `att` (`Attitude::of(eta)`) given: the depth below the local surface of the
+    /// highest point of any hull (m, negative: out of the water) and that part's index, if the
+    /// model has a free surface. Allocation-free.
+    pub fn clearance_in(&self, eta: &Vector6, att: &Attitude, water: &impl Water, t: f64) -> Option<(f64, usize)> {
+        let fs = self.free_surface.as_deref()?;
+        if water.steady_uniform().is_some() {
+            return Some(fs.clearance(eta, &att.rotation));
+        }
+        let n = self.flow_parts.len();
+        let flows = self.sample_parts(&att.rotation, eta, water, t);
+        let mut elevations = [0.0; MAX_PARTS];
+        for (e, f) in elevations.iter_mut().zip(&flows[..n]) {
+            *e = f.elevation;
+        }
+        Some(fs.clearance_in(eta, &att.rotation, &elevations[..n]))
+    }
+
+    /// [`Self::state_derivative_in`] at a state whose pose's attitude `att` (`Attitude::of` its
+    /// `eta`) is given: bit for bit the same, without its own trigonometry in a steady uniform
+    /// current (an unsteady or non-uniform flow takes [`Self::state_derivative_in`]).
+    #[inline]
+    pub fn state_derivative_in_at(
+        &self,
+        x: &Vector12,
+        tau: &Vector6,
+        water: &impl Water,
+        t: f64,
+        att: &Attitude,
+    ) -> Vector12 {
+        match water.steady_uniform() {
+            Some(vc) => self.state_derivative_sc(x, tau, &vc, att.phi, att.theta, || att.psi),
+            None => self.state_derivative_in(x, tau, water, t),
+        }
     }
 
     /// State derivative in `water` at time `t` (s): [`Self::state_derivative`] for a steady,

@@ -19,7 +19,7 @@ use nalgebra::Cholesky;
 use crate::base::math::{Matrix3, Matrix6, Vector3, Vector6};
 use crate::model::kinematics::rzyx;
 use crate::model::part::Part;
-use crate::model::submerged::{Hull, SurfacePlane, submerged};
+use crate::model::submerged::{Hull, SurfacePlane, submerged, top_depth};
 
 /// Most parts a body with a free surface may have (their fractions live on the stack).
 pub const MAX_PARTS: usize = 64;
@@ -150,6 +150,38 @@ impl FreeSurface {
         self.immersion_under(eta, |k| SurfacePlane::level(elevations[k]))
     }
 
+    /// The [`Immersion::clearance`] of [`Self::immersion`] alone, bit for bit, at pose `eta` whose
+    /// body -> NED rotation `rotation` (`rzyx` of its angles) is given: the depth of the highest
+    /// point of any hull below the calm surface (m, negative: out of the water) and that part's
+    /// index, from each hull's placement without its submerged volume. Allocation-free.
+    #[inline]
+    pub fn clearance(&self, eta: &Vector6, rotation: &Matrix3) -> (f64, usize) {
+        self.clearance_under(eta, rotation, |_| self.surface)
+    }
+
+    /// [`Self::clearance`] with part `i` under the level surface at elevation `elevations[i]` (m,
+    /// positive up), as [`Self::immersion_in`] places it.
+    #[inline]
+    pub fn clearance_in(&self, eta: &Vector6, rotation: &Matrix3, elevations: &[f64]) -> (f64, usize) {
+        self.clearance_under(eta, rotation, |k| SurfacePlane::level(elevations[k]))
+    }
+
+    /// The clearance loop of [`Self::immersion_under`], the same placement of every hull.
+    #[inline]
+    fn clearance_under(&self, eta: &Vector6, r: &Matrix3, surface: impl Fn(usize) -> SurfacePlane) -> (f64, usize) {
+        let o = Vector3::new(eta[0], eta[1], eta[2]);
+        let mut clearance = (f64::INFINITY, 0);
+        for (k, p) in self.parts.iter().enumerate() {
+            let rot = r * p.rotation;
+            let pos = o + r * p.position;
+            let top = top_depth(&p.hull, &rot, &pos, &surface(k));
+            if top < clearance.0 {
+                clearance = (top, p.name_index);
+            }
+        }
+        clearance
+    }
+
     #[inline]
     fn immersion_under(&self, eta: &Vector6, surface: impl Fn(usize) -> SurfacePlane) -> Immersion {
         let r = rzyx(eta[3], eta[4], eta[5]);
@@ -206,4 +238,37 @@ impl FreeSurface {
 /// `M^-1 rhs` for the mass matrix `m_rb + m_a`, or `None` when it is not positive definite.
 pub fn solve_mass(m_rb: &Matrix6, m_a: &Matrix6, rhs: &Vector6) -> Option<Vector6> {
     Cholesky::new(m_rb + m_a).map(|c| c.solve(rhs))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::kinematics::{rotation_from_rpy_deg, rzyx};
+    use crate::model::part::{PartKind, Pose};
+    use crate::model::shapes::{DragOverrides, Fluid, cylinder, sphere};
+
+    const ENV: Fluid = Fluid { rho: 1025.0, gravity: 9.81 };
+
+    #[test]
+    fn clearance_alone_is_bit_for_bit_the_immersions() {
+        let mut s = sphere("s", PartKind::Payload, 0.3, 100.0, 0.4, ENV, DragOverrides::default());
+        s.pose = Pose { position: Vector3::new(0.5, -0.2, 0.1), rotation: Matrix3::identity() };
+        let mut c = cylinder("c", PartKind::Manipulator, 0.05, 0.8, 4.0, ENV, DragOverrides::default());
+        c.pose = Pose { position: Vector3::new(-0.4, 0.3, -0.1), rotation: rotation_from_rpy_deg([10.0, 20.0, 90.0]) };
+        let parts = [s, c];
+        let hydro: Vec<_> = parts.iter().map(|p| p.hydro).collect();
+        let fs = FreeSurface::new(&parts, &hydro).unwrap();
+        for (k, z) in [-0.5, -0.05, 0.0, 0.2, 0.35, 3.0].into_iter().enumerate() {
+            let a = 0.3 * k as f64;
+            let eta = Vector6::new(1.0, -2.0, z, 0.2 - a, 0.1 + 0.5 * a, 2.0 * a);
+            let r = rzyx(eta[3], eta[4], eta[5]);
+            let (top, i) = fs.clearance(&eta, &r);
+            let (top_im, i_im) = fs.immersion(&eta).clearance;
+            assert_eq!((top.to_bits(), i), (top_im.to_bits(), i_im), "calm, eta {eta}");
+            let elevations = [0.1 * a, -0.2];
+            let (top, i) = fs.clearance_in(&eta, &r, &elevations);
+            let (top_im, i_im) = fs.immersion_in(&eta, &elevations).clearance;
+            assert_eq!((top.to_bits(), i), (top_im.to_bits(), i_im), "waves, eta {eta}");
+        }
+    }
 }

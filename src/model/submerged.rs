@@ -395,6 +395,15 @@ pub fn submerged(hull: &Hull, rotation: &Matrix3, position: &Vector3, surface: &
     }
 }
 
+/// The depth below `surface` of the highest point of `hull` (m, negative when it sticks out of
+/// the water), for a part at `position` (NED, m) with axes `rotation` (part -> NED): the
+/// [`Submerged::top_depth`] of [`submerged`] alone, bit for bit (the same placement, without the
+/// volume and its centroid). Pure and allocation-free.
+#[inline]
+pub fn top_depth(hull: &Hull, rotation: &Matrix3, position: &Vector3, surface: &SurfacePlane) -> f64 {
+    Frame::new(hull, rotation, position, surface).top_depth
+}
+
 /// A hull placed relative to a plane: what the fast path and the clipping share.
 struct Frame<'a> {
     hull: &'a Hull,

@@ -6,8 +6,9 @@
 use crate::base::dof::TAU_NAMES;
 use crate::base::error::Error;
 use crate::base::math::{Vector3, Vector6, Vector12};
-use crate::environment::Environment;
+use crate::environment::{Environment, Water};
 use crate::fleet::Fleet;
+use crate::model::kinematics::Attitude;
 use crate::navigation::Measurement;
 use crate::record::{ControlRecord, Detail, NavigationRecord, Recorder, RunEvent, StepRecord, WaterAtO};
 use crate::sim::plant::{DetailBuffers, Plant};
@@ -73,9 +74,10 @@ pub trait Driver {
 
 /// A thruster whose disk centre is at or above the local water surface (the wave elevation above
 /// it) gives no thrust (no ventilation loss is modelled below it: no source was found for these
-/// thrusters); recomputes `tau`.
+/// thrusters); recomputes `tau`. `r` is the pose's body -> NED rotation (`rzyx` of its angles).
 fn emerged_thrusters_off(
     eta: &crate::base::math::Vector6,
+    r: &crate::base::math::Matrix3,
     fleet: &Fleet,
     water: &Environment,
     t: f64,
@@ -85,7 +87,6 @@ fn emerged_thrusters_off(
     if act.thrust.len() != fleet.propulsion.len() {
         return;
     }
-    let r = crate::model::kinematics::rzyx(eta[3], eta[4], eta[5]);
     let mut changed = false;
     for (j, th) in fleet.propulsion.thrusters().iter().enumerate() {
         let p = Vector3::new(eta[0], eta[1], eta[2]) + r * th.position;
@@ -117,6 +118,9 @@ pub fn simulate(
         _ => None,
     };
     let bounds = DivergenceBounds::default();
+    // the pose's sines, cosines and rotation, computed once per step for everything that uses
+    // them at the step's start (bit for bit each one's own): when any of them can take them
+    let share_attitude = plant.free_surface || detail.is_some() || plant.environment.steady_uniform().is_some();
     let mut x = *x0;
     for k in 0..=clock.steps {
         let t = k as f64 * clock.dt;
@@ -133,22 +137,28 @@ pub fn simulate(
                 what: format!("the controller's demand {} at t = {t} s is {}", TAU_NAMES[i], c.tau_demand[i]),
             });
         }
+        let eta = x.fixed_rows::<6>(0).into_owned();
+        let att = share_attitude.then(|| Attitude::of(&eta));
         // thrusters out of the water stop before anything uses the step's force
         let clearance = if plant.free_surface {
-            let eta = x.fixed_rows::<6>(0).into_owned();
+            let att = att.unwrap_or_else(|| Attitude::of(&eta));
             if let Some(f) = fleet {
-                emerged_thrusters_off(&eta, f, &plant.environment, t, &mut act);
+                emerged_thrusters_off(&eta, &att.rotation, f, &plant.environment, t, &mut act);
             }
-            plant.model.immersion_in(&eta, &plant.environment, t).map(|im| im.clearance)
+            plant.model.clearance_in(&eta, &att, &plant.environment, t)
         } else {
             None
         };
         // the derivative at the start of the step: the integrator's first stage, and the body's
         // acceleration the detail needs (evaluated once for both)
-        let k1 = plant.model.state_derivative_in(&x, &act.tau, &plant.environment, t);
+        let k1 = match &att {
+            Some(a) => plant.model.state_derivative_in_at(&x, &act.tau, &plant.environment, t, a),
+            None => plant.model.state_derivative_in(&x, &act.tau, &plant.environment, t),
+        };
         let d = match (&mut detail, fleet) {
             (Some(b), Some(f)) => {
-                b.compute(plant, f, &x, t, &k1.fixed_rows::<6>(6).into_owned(), &act.thrust);
+                let att = att.unwrap_or_else(|| Attitude::of(&eta));
+                b.compute_at(plant, f, &x, &att, t, &k1.fixed_rows::<6>(6).into_owned(), &act.thrust);
                 Some(Detail { vehicles: &b.vehicles, connection_loads: &b.loads, joint_loads: &b.joint_loads })
             }
             _ => None,

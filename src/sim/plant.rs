@@ -70,10 +70,26 @@ impl DetailBuffers {
     /// computed once for every vehicle and part (bit for bit what each part's own evaluation
     /// gives); otherwise every part samples the flow at its own place and time.
     pub(crate) fn compute(&mut self, plant: &Plant, fleet: &Fleet, x: &Vector12, t: f64, nu_dot: &Vector6, f: &[f64]) {
+        let att = Attitude::of(&x.fixed_rows::<6>(0).into_owned());
+        self.compute_at(plant, fleet, x, &att, t, nu_dot, f);
+    }
+
+    /// [`Self::compute`] with the attitude of the state's pose, `att = Attitude::of(eta)`, given
+    /// (the engine shares it with the step's other users of that pose). Allocation-free.
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn compute_at(
+        &mut self,
+        plant: &Plant,
+        fleet: &Fleet,
+        x: &Vector12,
+        att: &Attitude,
+        t: f64,
+        nu_dot: &Vector6,
+        f: &[f64],
+    ) {
         let eta = &x.fixed_rows::<6>(0).into_owned();
         let nu = &x.fixed_rows::<6>(6).into_owned();
         let steady = plant.environment.steady_uniform();
-        let att = Attitude::of(eta);
         let m = fleet.propulsion.matrix();
         for ((v, wt), rec) in fleet.vehicles.iter().zip(self.vehicle_thrust_o.iter_mut()).zip(self.vehicles.iter_mut())
         {
@@ -97,7 +113,7 @@ impl DetailBuffers {
         }
         for (w, p) in self.part_wrench.iter_mut().zip(&self.part_dynamics) {
             *w = match &steady {
-                Some(vc) => p.wrench_at(eta, nu, nu_dot, vc, &att),
+                Some(vc) => p.wrench_at(eta, nu, nu_dot, vc, att),
                 None => p.wrench_in(eta, nu, nu_dot, &plant.environment, t),
             };
         }
