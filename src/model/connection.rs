@@ -19,7 +19,7 @@
 use crate::base::math::{Vector3, Vector6};
 use crate::environment::Water;
 use crate::model::composition::part_hydrodynamics_at_o;
-use crate::model::dynamics::{BodyModel, ModelError};
+use crate::model::dynamics::{BodyModel, ModelError, QuadraticDrag};
 use crate::model::kinematics::Attitude;
 use crate::model::part::Part;
 use crate::model::part_drag::PartDrag;
@@ -92,6 +92,30 @@ impl PartDynamics {
         m * nu_dot + passive
     }
 
+    /// [`Self::wrench_at`] with the part's quadratic drag at the body's velocity relative to the
+    /// water given (`drag`: its [`Self::drag`]'s `PartDrag::force` there, as the combined body's
+    /// derivative at this state evaluated it): bit for bit the same, without evaluating it again.
+    #[inline]
+    pub fn wrench_with_drag_at(
+        &self,
+        eta: &Vector6,
+        nu: &Vector6,
+        nu_dot: &Vector6,
+        current_ned: &Vector3,
+        att: &Attitude,
+        drag: &Vector6,
+    ) -> Vector6 {
+        self.model.wrench_with_drag_at(eta, nu, nu_dot, current_ned, att, drag)
+    }
+
+    /// The part's quadratic drag (the one [`PartDrag`] of its model).
+    pub fn drag(&self) -> Option<&PartDrag> {
+        match self.model.quadratic_drag() {
+            QuadraticDrag::Parts(d) if d.len() == 1 => Some(&d[0]),
+            QuadraticDrag::Parts(_) | QuadraticDrag::Matrix => None,
+        }
+    }
+
     /// [`Self::wrench`] in `water` at time `t` (s): the part samples the flow at its own place.
     pub fn wrench_in(&self, eta: &Vector6, nu: &Vector6, nu_dot: &Vector6, water: &impl Water, t: f64) -> Vector6 {
         let (m, passive) = self.model.mass_and_passive_in(eta, nu, water, t);
@@ -126,4 +150,35 @@ pub fn connection_load(
 ) -> Vector6 {
     let w = part_wrench[vehicle_part] + part_wrench[arm_part] - vehicle_thrust;
     wrench_about(&w, root)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::base::math::Matrix3;
+    use crate::model::kinematics::{rotation_from_rpy_deg, rzyx};
+    use crate::model::part::{PartKind, Pose};
+    use crate::model::shapes::{DragOverrides, Fluid, cylinder};
+
+    #[test]
+    fn a_wrench_with_its_drag_given_is_bit_for_bit_its_own() {
+        let env = Fluid { rho: 1025.0, gravity: 9.81 };
+        let mut c = cylinder("c", PartKind::Manipulator, 0.05, 0.8, 4.0, env, DragOverrides::default());
+        c.pose = Pose { position: Vector3::new(0.7, -0.3, 0.1), rotation: rotation_from_rpy_deg([0.0, 30.0, 90.0]) };
+        let p = PartDynamics::from_part(&c, false).unwrap();
+        let eta = Vector6::new(1.0, 2.0, 3.0, 0.1, -0.2, 0.7);
+        let nu = Vector6::new(0.4, -0.1, 0.05, 0.02, -0.03, 0.1);
+        let nu_dot = Vector6::new(0.01, 0.02, -0.01, 0.001, 0.002, -0.003);
+        let att = Attitude::of(&eta);
+        for current in [Vector3::zeros(), Vector3::new(0.2, -0.1, 0.0)] {
+            // the drag at the velocity relative to the water, as the body's derivative takes it
+            let r: &Matrix3 = &rzyx(eta[3], eta[4], eta[5]);
+            let vc = r.transpose() * current;
+            let nu_r = Vector6::new(nu[0] - vc.x, nu[1] - vc.y, nu[2] - vc.z, nu[3], nu[4], nu[5]);
+            let drag = p.drag().unwrap().force(&nu_r);
+            let a = p.wrench_with_drag_at(&eta, &nu, &nu_dot, &current, &att, &drag);
+            let b = p.wrench_at(&eta, &nu, &nu_dot, &current, &att);
+            assert_eq!(a.map(f64::to_bits), b.map(f64::to_bits), "current {current}");
+        }
+    }
 }

@@ -268,10 +268,21 @@ impl BodyModel {
     /// the water `nu_r` (about `O`, body axes). Allocation-free.
     #[inline]
     fn damping_of(&self, nu_r: &Vector6) -> Vector6 {
+        self.damping_with(nu_r, |_, _| {})
+    }
+
+    /// [`Self::damping_of`] handing each part's drag `(index, PartDrag::force(nu_r))` to `sink`
+    /// as it is summed (with [`QuadraticDrag::Parts`]; never with the matrix form).
+    #[inline]
+    fn damping_with(&self, nu_r: &Vector6, mut sink: impl FnMut(usize, &Vector6)) -> Vector6 {
         let linear = self.hydro.linear_damping * nu_r;
         match &self.quadratic {
             QuadraticDrag::Matrix => linear + self.hydro.quadratic_damping * nu_r.map(|x| x.abs() * x),
-            QuadraticDrag::Parts(parts) => parts.iter().fold(linear, |acc, p| acc + p.force(nu_r)),
+            QuadraticDrag::Parts(parts) => parts.iter().enumerate().fold(linear, |acc, (i, p)| {
+                let f = p.force(nu_r);
+                sink(i, &f);
+                acc + f
+            }),
         }
     }
 
@@ -383,16 +394,54 @@ impl BodyModel {
     /// [`Self::passive_forces`], term for term).
     #[inline]
     fn deep_passive_at(&self, nu: &Vector6, current_ned: &Vector3, att: &Attitude) -> Vector6 {
+        self.deep_passive_with(nu, current_ned, att, |nu_r| self.damping_of(nu_r))
+    }
+
+    /// [`Self::deep_passive_at`] with the damping `D(nu_r) nu_r` given by `damping`.
+    #[inline]
+    fn deep_passive_with(
+        &self,
+        nu: &Vector6,
+        current_ned: &Vector3,
+        att: &Attitude,
+        damping: impl Fn(&Vector6) -> Vector6,
+    ) -> Vector6 {
         let g = restoring_force_sc(self.weight, self.buoyancy, &self.r_g, &self.r_b, att.phi, att.theta);
         if current_ned.iter().all(|c| *c == 0.0) {
-            return self.coriolis_force(nu) + self.damping_force(nu) + g;
+            return self.coriolis_force(nu) + damping(nu) + g;
         }
         let (nu_r, omega_x_vc) = relative_velocity(&att.rotation, nu, current_ned);
         coriolis_force(&self.m_rb, nu)
             + coriolis_force(&self.hydro.added_mass, &nu_r)
-            + self.damping_of(&nu_r)
+            + damping(&nu_r)
             + g
             + self.hydro.added_mass * omega_x_vc
+    }
+
+    /// `M(eta) nu_dot + C nu + D nu + g` as [`Self::mass_and_passive_at`] gives them, for a body
+    /// whose quadratic drag is one part's ([`QuadraticDrag::Parts`] with one [`PartDrag`]) with
+    /// that drag at the body's velocity relative to the water given (`drag`, its
+    /// `PartDrag::force`, evaluated elsewhere at this state): bit for bit the same, without
+    /// evaluating the drag again when the body is deep (otherwise, or for any other drag, the
+    /// body's own evaluation is taken and `drag` is not used).
+    #[inline]
+    pub fn wrench_with_drag_at(
+        &self,
+        eta: &Vector6,
+        nu: &Vector6,
+        nu_dot: &Vector6,
+        current_ned: &Vector3,
+        att: &Attitude,
+        drag: &Vector6,
+    ) -> Vector6 {
+        let one_part = matches!(&self.quadratic, QuadraticDrag::Parts(p) if p.len() == 1);
+        let deep = self.free_surface.as_deref().is_none_or(|fs| fs.all_deep_sc(eta[2], att.phi, att.theta));
+        if !(one_part && deep) {
+            let (m, passive) = self.mass_and_passive_at(eta, nu, current_ned, att);
+            return m * nu_dot + passive;
+        }
+        let linear = &self.hydro.linear_damping;
+        self.m_total * nu_dot + self.deep_passive_with(nu, current_ned, att, |nu_r| linear * nu_r + drag)
     }
 
     /// `nu_dot = M^-1 (tau - C(nu) nu - D(nu) nu - g(eta))`, with an optional constant NED current.
@@ -428,13 +477,14 @@ impl BodyModel {
         current_ned: &Vector3,
         sin_cos: impl Fn(f64) -> (f64, f64),
     ) -> Vector12 {
-        self.state_derivative_sc(x, tau, current_ned, sin_cos(x[3]), sin_cos(x[4]), || sin_cos(x[5]))
+        self.state_derivative_sc(x, tau, current_ned, sin_cos(x[3]), sin_cos(x[4]), || sin_cos(x[5]), |_, _| {})
     }
 
     /// [`Self::state_derivative`] with the `(sin, cos)` of roll and pitch given, and of yaw given
     /// by `psi` (called only when the body is not partly emerged, whose derivative takes its own
-    /// path).
+    /// path); the parts' drags go to `sink` as in [`Self::state_derivative_in_at_with`].
     #[inline]
+    #[allow(clippy::too_many_arguments)]
     fn state_derivative_sc(
         &self,
         x: &Vector12,
@@ -443,6 +493,7 @@ impl BodyModel {
         (sph, cph): (f64, f64),
         (sth, cth): (f64, f64),
         psi: impl FnOnce() -> (f64, f64),
+        sink: impl FnMut(usize, &Vector6),
     ) -> Vector12 {
         let eta = x.fixed_rows::<6>(0).into_owned();
         let nu = x.fixed_rows::<6>(6).into_owned();
@@ -468,13 +519,13 @@ impl BodyModel {
         // g(eta) with the same sines and cosines
         let g = restoring_force_sc(self.weight, self.buoyancy, &self.r_g, &self.r_b, (sph, cph), (sth, cth));
         let passive = if current_ned.iter().all(|c| *c == 0.0) {
-            coriolis_force(&self.m_total, &nu) + self.damping_of(&nu) + g
+            coriolis_force(&self.m_total, &nu) + self.damping_with(&nu, sink) + g
         } else {
             let r = rzyx_sc((sph, cph), (sth, cth), (sps, cps));
             let (nu_r, omega_x_vc) = relative_velocity(&r, &nu, current_ned);
             coriolis_force(&self.m_rb, &nu)
                 + coriolis_force(&self.hydro.added_mass, &nu_r)
-                + self.damping_of(&nu_r)
+                + self.damping_with(&nu_r, sink)
                 + g
                 + self.hydro.added_mass * omega_x_vc
         };
@@ -640,8 +691,25 @@ impl BodyModel {
         t: f64,
         att: &Attitude,
     ) -> Vector12 {
+        self.state_derivative_in_at_with(x, tau, water, t, att, |_, _| {})
+    }
+
+    /// [`Self::state_derivative_in_at`] handing each part's quadratic drag `(index,
+    /// PartDrag::force)` at the body's velocity relative to the water to `sink` when it evaluates
+    /// them one by one at this state: a body deep under any surface with [`QuadraticDrag::Parts`]
+    /// in a steady uniform current. `sink` is not called otherwise.
+    #[inline]
+    pub fn state_derivative_in_at_with(
+        &self,
+        x: &Vector12,
+        tau: &Vector6,
+        water: &impl Water,
+        t: f64,
+        att: &Attitude,
+        sink: impl FnMut(usize, &Vector6),
+    ) -> Vector12 {
         match water.steady_uniform() {
-            Some(vc) => self.state_derivative_sc(x, tau, &vc, att.phi, att.theta, || att.psi),
+            Some(vc) => self.state_derivative_sc(x, tau, &vc, att.phi, att.theta, || att.psi, sink),
             None => self.state_derivative_in(x, tau, water, t),
         }
     }

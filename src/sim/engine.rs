@@ -151,9 +151,13 @@ pub fn simulate(
         };
         // the derivative at the start of the step: the integrator's first stage, and the body's
         // acceleration the detail needs (evaluated once for both)
-        let k1 = match &att {
-            Some(a) => plant.model.state_derivative_in_at(&x, &act.tau, &plant.environment, t, a),
-            None => plant.model.state_derivative_in(&x, &act.tau, &plant.environment, t),
+        let k1 = match (&att, &mut detail) {
+            // the parts' drags it evaluates serve the detail's part wrenches too
+            (Some(a), Some(b)) => {
+                plant.model.state_derivative_in_at_with(&x, &act.tau, &plant.environment, t, a, |i, f| b.set_drag(i, f))
+            }
+            (Some(a), None) => plant.model.state_derivative_in_at(&x, &act.tau, &plant.environment, t, a),
+            (None, _) => plant.model.state_derivative_in(&x, &act.tau, &plant.environment, t),
         };
         let d = match (&mut detail, fleet) {
             (Some(b), Some(f)) => {

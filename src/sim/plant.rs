@@ -6,7 +6,7 @@ use crate::base::math::{Vector6, Vector12, rotation6};
 use crate::environment::{Environment, Water};
 use crate::fleet::Fleet;
 use crate::model::connection::{PartDynamics, connection_load, joint_load, wrench_about};
-use crate::model::dynamics::BodyModel;
+use crate::model::dynamics::{BodyModel, QuadraticDrag};
 use crate::model::kinematics::Attitude;
 use crate::model::member_state::member_state_at;
 use crate::model::part::Part;
@@ -37,6 +37,13 @@ pub(crate) struct DetailBuffers {
     pub(crate) vehicles: Vec<VehicleRecord>,
     pub(crate) loads: Vec<Vector6>,
     pub(crate) joint_loads: Vec<Vector6>,
+    /// Whether the plant's drag parts are the part dynamics' own, one for one (then their drags
+    /// at a state, evaluated by the plant's derivative there, serve the detail too).
+    shares_drag: bool,
+    /// Each part's drag handed over by [`Self::set_drag`] for the next [`Self::compute_at`], and
+    /// how many were (all of them, or they are not used).
+    drags: Vec<Vector6>,
+    drags_set: usize,
 }
 
 impl DetailBuffers {
@@ -52,7 +59,17 @@ impl DetailBuffers {
                 .collect::<Result<_, _>>()
                 .map_err(|e| Error::Model(format!("a part of the plant: {e}")))?
         };
+        let shares_drag = !part_dynamics.is_empty()
+            && match plant.model.quadratic_drag() {
+                QuadraticDrag::Parts(d) => {
+                    d.len() == part_dynamics.len() && d.iter().zip(&part_dynamics).all(|(a, p)| p.drag() == Some(a))
+                }
+                QuadraticDrag::Matrix => false,
+            };
         Ok(Self {
+            shares_drag,
+            drags: vec![Vector6::zeros(); part_dynamics.len()],
+            drags_set: 0,
             part_wrench: vec![Vector6::zeros(); part_dynamics.len()],
             part_dynamics,
             vehicle_thrust_o: vec![Vector6::zeros(); fleet.vehicles.len()],
@@ -60,6 +77,16 @@ impl DetailBuffers {
             loads: vec![Vector6::zeros(); fleet.connections.len()],
             joint_loads: vec![Vector6::zeros(); fleet.connections.len()],
         })
+    }
+
+    /// Hand over part `i`'s drag `PartDrag::force` at the state the next [`Self::compute_at`]
+    /// takes (the plant's derivative there evaluates it: `BodyModel::state_derivative_in_at_with`);
+    /// used only when every part's was handed over.
+    pub(crate) fn set_drag(&mut self, i: usize, drag: &Vector6) {
+        if self.shares_drag {
+            self.drags[i] = *drag;
+            self.drags_set += 1;
+        }
     }
 
     /// Fill the vehicle records and connection loads at the state `x = [eta; nu]` and time `t`
@@ -90,6 +117,7 @@ impl DetailBuffers {
         let eta = &x.fixed_rows::<6>(0).into_owned();
         let nu = &x.fixed_rows::<6>(6).into_owned();
         let steady = plant.environment.steady_uniform();
+        let drags_given = std::mem::replace(&mut self.drags_set, 0) == self.part_dynamics.len();
         let m = fleet.propulsion.matrix();
         for ((v, wt), rec) in fleet.vehicles.iter().zip(self.vehicle_thrust_o.iter_mut()).zip(self.vehicles.iter_mut())
         {
@@ -111,8 +139,9 @@ impl DetailBuffers {
         if fleet.connections.is_empty() {
             return;
         }
-        for (w, p) in self.part_wrench.iter_mut().zip(&self.part_dynamics) {
+        for ((w, p), drag) in self.part_wrench.iter_mut().zip(&self.part_dynamics).zip(&self.drags) {
             *w = match &steady {
+                Some(vc) if drags_given => p.wrench_with_drag_at(eta, nu, nu_dot, vc, att, drag),
                 Some(vc) => p.wrench_at(eta, nu, nu_dot, vc, att),
                 None => p.wrench_in(eta, nu, nu_dot, &plant.environment, t),
             };
