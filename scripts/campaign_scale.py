@@ -3,7 +3,7 @@
 README's "Campaigns" section.
 
   cargo build --release && cargo bench --bench campaign   # the criterion rows (optional)
-  python3 scripts/campaign_scale.py [--large 10000] [--write]
+  python3 scripts/campaign_scale.py [--large 10000] [--instructions] [--write]
 
 Runs campaigns/paper-robustness.toml (1000 paper-mission runs) on 1 and 2 threads and a
 larger campaign of the same file (`--large` runs, 2 threads), each under /usr/bin/time for its
@@ -49,6 +49,8 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--large", type=int, default=10000)
     ap.add_argument("--write", action="store_true")
+    ap.add_argument("--instructions", action="store_true",
+                    help="also count the instructions of one run with scripts/campaign-cost.sh (needs valgrind)")
     a = ap.parse_args()
     rows = []
     with tempfile.TemporaryDirectory() as t:
@@ -85,6 +87,16 @@ def main():
                      f"(the 4000-step simulation with the streaming metrics and connection loads {b['simulate']:.1f} ms, "
                      f"the scenario built from the file with the draws {b['scenario']:.2f} ms, the draws {b['draws'] * 1000:.0f} us): "
                      f"{1000 / b['run']:.0f} runs/s per core.")
+    if a.instructions:
+        p = subprocess.run([str(ROOT / "scripts" / "campaign-cost.sh"), "1"], capture_output=True, text=True)
+        if p.returncode != 0:
+            sys.exit(f"scripts/campaign-cost.sh failed: {p.stderr}")
+        m = re.search(r"(\d+) instructions per run, (\d+) per step", p.stdout)
+        if not m:
+            sys.exit(f"scripts/campaign-cost.sh printed no instruction count: {p.stdout}")
+        lines.append("")
+        lines.append(f"Instructions (callgrind, `scripts/campaign-cost.sh`, which the machine's load does not change): "
+                     f"{int(m.group(1)) / 1e6:.1f} M per run, {int(m.group(2)) / 1000:.1f}k per step.")
     lines.append("")
     verdict = (f"The 1000 runs: {s1000['passed']}/{s1000['runs']} meet every requirement, P = {ci['estimate']:.4f}, "
                f"95% interval [{ci['lower']:.4f}, {ci['upper']:.4f}]")
