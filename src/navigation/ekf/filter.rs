@@ -10,7 +10,7 @@ use crate::navigation::ekf::Matrix12;
 use crate::navigation::ekf::history::{Entry, History, Slot, SlotStatus};
 use crate::navigation::ekf::observation::Observation;
 use crate::navigation::ekf::process::{ProcessNoise, PropagationFailure, TransitionJacobian, propagate};
-use crate::navigation::ekf::update::{normalized_squared, update};
+use crate::navigation::ekf::update::{normalized_squared, update, update_in_place};
 
 /// The estimation error `x_hat - x` of a 12-state estimate, the three Euler-angle errors wrapped
 /// to `(-pi, pi]` (the one definition used by the filter's NEES, the run's metrics and the tests).
@@ -244,15 +244,23 @@ pub struct Ekf {
     settings: EkfSettings,
     step: u64,
     x: Vector12,
-    p: Matrix12,
+    /// The covariance, `p[cur]`, and the buffer the next prediction or update forms its result
+    /// in, `p[1 - cur]` (accepted by flipping `cur`: no copy in, out or back).
+    p: [Matrix12; 2],
+    /// Which of `p` holds the covariance (0 or 1).
+    cur: usize,
     history: History,
     counters: EkfCounters,
     /// Step, slot and batch index of every observation [`Ekf::observe_batch`] stored for its
     /// replay.
     stored: Vec<(u64, usize, usize)>,
-    /// Where a prediction forms its covariance before it is accepted (no copy out of a return
-    /// value).
-    p_next: Matrix12,
+}
+
+/// The covariance `p[cur]` to read and the other buffer to write.
+#[inline]
+fn split(p: &mut [Matrix12; 2], cur: usize) -> (&Matrix12, &mut Matrix12) {
+    let [a, b] = p;
+    if cur == 0 { (a, b) } else { (b, a) }
 }
 
 /// Largest history the filter will allocate, bytes.
@@ -332,12 +340,12 @@ impl Ekf {
             settings,
             step: 0,
             x: x0,
-            p: p0,
+            p: [p0; 2],
+            cur: 0,
             history,
             counters: EkfCounters::default(),
             // a batch may carry late observations of several steps besides the current ones
             stored: Vec::with_capacity(4 * obs_per_step),
-            p_next: p0,
         })
     }
 
@@ -348,7 +356,7 @@ impl Ekf {
 
     /// The current covariance `P` (symmetric).
     pub fn covariance(&self) -> &Matrix12 {
-        &self.p
+        &self.p[self.cur]
     }
 
     /// Time of the current step, s: `t0 + k dt`.
@@ -392,7 +400,8 @@ impl Ekf {
     /// definite.
     pub fn nees(&self, truth: &Vector12) -> Result<f64, String> {
         let e = -estimation_error(&self.x, truth);
-        normalized_squared(&self.p, &e).ok_or_else(|| "nees: the covariance is not positive definite".to_string())
+        normalized_squared(&self.p[self.cur], &e)
+            .ok_or_else(|| "nees: the covariance is not positive definite".to_string())
     }
 
     /// Advance one step `dt` with the generalized force `tau` (N, N m, body axes, about `O`)
@@ -406,23 +415,24 @@ impl Ekf {
             return Err(PredictError::NonFiniteInput { field: "current_ned" });
         }
         let s = &self.settings;
+        let (p, p_next) = split(&mut self.p, self.cur);
         self.x = propagate(
             &self.model,
             &self.noise,
             s.jacobian,
             s.dt,
             &self.x,
-            &self.p,
+            p,
             tau,
             current_ned,
             s.check_definite,
-            &mut self.p_next,
+            p_next,
         )
         .map_err(predict_error)?;
-        self.p = self.p_next;
+        self.cur ^= 1;
         self.history.set_input(self.step, tau, current_ned);
         self.step += 1;
-        self.history.begin(self.step, &self.x, &self.p);
+        self.history.begin(self.step, &self.x, &self.p[self.cur]);
         self.counters.predictions += 1;
         Ok(())
     }
@@ -449,14 +459,18 @@ impl Ekf {
             return ObserveOutcome::StepFull;
         };
         let status = if back == 0 {
+            let (p, p_next) = split(&mut self.p, self.cur);
             let (status, nis) =
-                update(&mut self.x, &mut self.p, obs, self.settings.gate.as_ref(), self.settings.check_definite);
+                update(&mut self.x, p, p_next, obs, self.settings.gate.as_ref(), self.settings.check_definite);
+            if status == SlotStatus::Applied {
+                self.cur ^= 1;
+            }
             self.history.set_verdict(j, slot, status, nis);
             (status, nis)
         } else {
             self.counters.replays += 1;
             self.counters.replayed_steps += back;
-            let (x, p, changed) = (self.x, self.p, self.counters.verdicts_changed);
+            let (x, p, changed) = (self.x, self.p[self.cur], self.counters.verdicts_changed);
             if let Err(e) = self.replay_from(j) {
                 self.counters.replays_failed += 1;
                 self.history.pop(j);
@@ -467,7 +481,7 @@ impl Ekf {
                     self.counters.replays_failed += 1;
                 }
                 self.x = x;
-                self.p = p;
+                self.p[self.cur] = p;
                 self.counters.verdicts_changed = changed;
                 return ObserveOutcome::ReplayFailed(e);
             }
@@ -550,7 +564,7 @@ impl Ekf {
             self.counters.replayed_steps += back;
             out.steps_replayed += back;
         }
-        let (x, p, changed) = (self.x, self.p, self.counters.verdicts_changed);
+        let (x, p, changed) = (self.x, self.p[self.cur], self.counters.verdicts_changed);
         if self.replay_from(j).is_err() {
             // take the stored ones out again, restore, and observe them one by one: exactly what
             // observe in order gives (the failing ones refused, the others applied)
@@ -562,7 +576,7 @@ impl Ekf {
                 self.counters.replays_failed += 1;
             }
             self.x = x;
-            self.p = p;
+            self.p[self.cur] = p;
             self.counters.verdicts_changed = changed;
             for k in 0..self.stored.len() {
                 let obs = batch[self.stored[k].2];
@@ -607,7 +621,7 @@ impl Ekf {
             self.apply_stored(i + 1, &mut x, &mut p);
         }
         self.x = x;
-        self.p = p;
+        self.p[self.cur] = p;
         Ok(())
     }
 
@@ -616,7 +630,7 @@ impl Ekf {
         let (gate, check) = (self.settings.gate, self.settings.check_definite);
         for k in 0..self.history.entry(step).count {
             let s = *self.history.slot(step, k);
-            let (status, nis) = update(x, p, &s.obs, gate.as_ref(), check);
+            let (status, nis) = update_in_place(x, p, &s.obs, gate.as_ref(), check);
             if status != s.status && s.status != SlotStatus::Pending {
                 self.counters.verdicts_changed += 1;
             }

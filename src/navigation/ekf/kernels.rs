@@ -30,6 +30,21 @@ pub(crate) trait Kernels: Copy {
     /// bit the same; the rows below are left as they were.
     fn joseph_upper(self, w: &mut [[f64; 12]; 12], kg: &[f64; 12], z: &[f64; 12], b: &[f64; 12]);
 
+    /// [`Self::joseph`] out of place: `w` becomes the update of `src` (the first component of
+    /// an update, which so leaves the prior untouched without a copy of it).
+    fn joseph_into(self, src: &[[f64; 12]; 12], w: &mut [[f64; 12]; 12], kg: &[f64; 12], z: &[f64; 12], b: &[f64; 12]);
+
+    /// [`Self::joseph_upper`] out of place: the upper groups of `w` become those of the
+    /// update of `src`; the rows below are left as they were in `w`.
+    fn joseph_upper_into(
+        self,
+        src: &[[f64; 12]; 12],
+        w: &mut [[f64; 12]; 12],
+        kg: &[f64; 12],
+        z: &[f64; 12],
+        b: &[f64; 12],
+    );
+
     /// `col[i] -= src[i] l` for the rows `i` from `from` (0, 4 or 8) to 11: one column of a
     /// pivot's Schur-complement update in the `L D L^T` factorisation (whole 4-row groups).
     fn sub_scaled(self, col: &mut [f64; 12], l: f64, src: &[f64; 12], from: usize);
@@ -61,6 +76,31 @@ impl Kernels for Scalar {
         for (j, (wj, (bj, kj))) in w.iter_mut().zip(b.iter().zip(kg)).enumerate() {
             for i in 0..4 * (j / 4 + 1) {
                 wj[i] -= kg[i] * bj + z[i] * kj;
+            }
+        }
+    }
+
+    #[inline(always)]
+    fn joseph_into(self, src: &[[f64; 12]; 12], w: &mut [[f64; 12]; 12], kg: &[f64; 12], z: &[f64; 12], b: &[f64; 12]) {
+        for ((wj, sj), (bj, kj)) in w.iter_mut().zip(src).zip(b.iter().zip(kg)) {
+            for i in 0..12 {
+                wj[i] = sj[i] - (kg[i] * bj + z[i] * kj);
+            }
+        }
+    }
+
+    #[inline(always)]
+    fn joseph_upper_into(
+        self,
+        src: &[[f64; 12]; 12],
+        w: &mut [[f64; 12]; 12],
+        kg: &[f64; 12],
+        z: &[f64; 12],
+        b: &[f64; 12],
+    ) {
+        for (j, ((wj, sj), (bj, kj))) in w.iter_mut().zip(src).zip(b.iter().zip(kg)).enumerate() {
+            for i in 0..4 * (j / 4 + 1) {
+                wj[i] = sj[i] - (kg[i] * bj + z[i] * kj);
             }
         }
     }
@@ -99,14 +139,36 @@ impl Kernels for Avx2 {
 
     #[inline(always)]
     fn joseph(self, w: &mut [[f64; 12]; 12], kg: &[f64; 12], z: &[f64; 12], b: &[f64; 12]) {
-        // SAFETY: as in axpy
-        unsafe { joseph_avx2(w, kg, z, b) }
+        let p = w.as_mut_ptr();
+        // SAFETY: as in axpy; source and destination are the one valid array (each entry is
+        // read before it is written, by the same vector)
+        unsafe { joseph_avx2(p, p, kg, z, b) }
     }
 
     #[inline(always)]
     fn joseph_upper(self, w: &mut [[f64; 12]; 12], kg: &[f64; 12], z: &[f64; 12], b: &[f64; 12]) {
-        // SAFETY: as in axpy
-        unsafe { joseph_upper_avx2(w, kg, z, b) }
+        let p = w.as_mut_ptr();
+        // SAFETY: as in joseph
+        unsafe { joseph_upper_avx2(p, p, kg, z, b) }
+    }
+
+    #[inline(always)]
+    fn joseph_into(self, src: &[[f64; 12]; 12], w: &mut [[f64; 12]; 12], kg: &[f64; 12], z: &[f64; 12], b: &[f64; 12]) {
+        // SAFETY: as in axpy; two valid arrays (distinct: one is borrowed mutably)
+        unsafe { joseph_avx2(src.as_ptr(), w.as_mut_ptr(), kg, z, b) }
+    }
+
+    #[inline(always)]
+    fn joseph_upper_into(
+        self,
+        src: &[[f64; 12]; 12],
+        w: &mut [[f64; 12]; 12],
+        kg: &[f64; 12],
+        z: &[f64; 12],
+        b: &[f64; 12],
+    ) {
+        // SAFETY: as in joseph_into
+        unsafe { joseph_upper_avx2(src.as_ptr(), w.as_mut_ptr(), kg, z, b) }
     }
 
     #[inline(always)]
@@ -161,14 +223,16 @@ unsafe fn axpy_avx2(b: &mut [f64; 12], h: f64, col: &[f64; 12]) {
     }
 }
 
-/// [`Kernels::joseph`] in 4-wide AVX vectors: per column three loads, four multiplies or adds
-/// each and three stores, `k` and `z` held in registers.
+/// [`Kernels::joseph`] in 4-wide AVX vectors from the columns at `src` to those at `dst` (the
+/// same array in place): per column three loads, four multiplies or adds each and three
+/// stores, `k` and `z` held in registers.
 ///
 /// # Safety
-/// The CPU must support AVX2.
+/// The CPU must support AVX2; `src` and `dst` must each point to 12 valid columns, `dst`
+/// writable and not otherwise borrowed, and be either the same array or disjoint ones.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-unsafe fn joseph_avx2(w: &mut [[f64; 12]; 12], kg: &[f64; 12], z: &[f64; 12], b: &[f64; 12]) {
+unsafe fn joseph_avx2(src: *const [f64; 12], dst: *mut [f64; 12], kg: &[f64; 12], z: &[f64; 12], b: &[f64; 12]) {
     use std::arch::x86_64::{
         _mm256_add_pd, _mm256_loadu_pd, _mm256_mul_pd, _mm256_set1_pd, _mm256_storeu_pd, _mm256_sub_pd,
     };
@@ -177,25 +241,26 @@ unsafe fn joseph_avx2(w: &mut [[f64; 12]; 12], kg: &[f64; 12], z: &[f64; 12], b:
         let kv =
             [_mm256_loadu_pd(kg.as_ptr()), _mm256_loadu_pd(kg.as_ptr().add(4)), _mm256_loadu_pd(kg.as_ptr().add(8))];
         let zv = [_mm256_loadu_pd(z.as_ptr()), _mm256_loadu_pd(z.as_ptr().add(4)), _mm256_loadu_pd(z.as_ptr().add(8))];
-        for (j, wj) in w.iter_mut().enumerate() {
+        for j in 0..12 {
             let (bj, kj) = (_mm256_set1_pd(b[j]), _mm256_set1_pd(kg[j]));
-            let p = wj.as_mut_ptr();
+            let (s, p) = (src.add(j).cast::<f64>(), dst.add(j).cast::<f64>());
             for (c, o) in [0usize, 4, 8].into_iter().enumerate() {
                 let t = _mm256_add_pd(_mm256_mul_pd(kv[c], bj), _mm256_mul_pd(zv[c], kj));
-                _mm256_storeu_pd(p.add(o), _mm256_sub_pd(_mm256_loadu_pd(p.add(o)), t));
+                _mm256_storeu_pd(p.add(o), _mm256_sub_pd(_mm256_loadu_pd(s.add(o)), t));
             }
         }
     }
 }
 
-/// [`Kernels::joseph_upper`] in 4-wide AVX vectors: the columns in three groups of four, with
-/// one, two and three vectors per column (constant trip counts, unrolled).
+/// [`Kernels::joseph_upper`] in 4-wide AVX vectors from `src` to `dst` (as in
+/// [`joseph_avx2`]): the columns in three groups of four, with one, two and three vectors per
+/// column (constant trip counts, unrolled).
 ///
 /// # Safety
-/// The CPU must support AVX2.
+/// As [`joseph_avx2`].
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-unsafe fn joseph_upper_avx2(w: &mut [[f64; 12]; 12], kg: &[f64; 12], z: &[f64; 12], b: &[f64; 12]) {
+unsafe fn joseph_upper_avx2(src: *const [f64; 12], dst: *mut [f64; 12], kg: &[f64; 12], z: &[f64; 12], b: &[f64; 12]) {
     use std::arch::x86_64::_mm256_loadu_pd;
     // SAFETY: every offset o + 4 <= 12 lies in the 12-entry arrays; unaligned loads
     let (kv, zv) = unsafe {
@@ -204,23 +269,24 @@ unsafe fn joseph_upper_avx2(w: &mut [[f64; 12]; 12], kg: &[f64; 12], z: &[f64; 1
             [_mm256_loadu_pd(z.as_ptr()), _mm256_loadu_pd(z.as_ptr().add(4)), _mm256_loadu_pd(z.as_ptr().add(8))],
         )
     };
-    // SAFETY: the CPU supports AVX2 (this function's contract)
+    // SAFETY: the CPU supports AVX2 and the pointers are valid (this function's contract)
     unsafe {
-        joseph_group_avx2::<0>(w, &kv, &zv, kg, b);
-        joseph_group_avx2::<1>(w, &kv, &zv, kg, b);
-        joseph_group_avx2::<2>(w, &kv, &zv, kg, b);
+        joseph_group_avx2::<0>(src, dst, &kv, &zv, kg, b);
+        joseph_group_avx2::<1>(src, dst, &kv, &zv, kg, b);
+        joseph_group_avx2::<2>(src, dst, &kv, &zv, kg, b);
     }
 }
 
 /// Columns `4 G .. 4 G + 4` of [`joseph_upper_avx2`], rows `0 .. 4 (G + 1)`.
 ///
 /// # Safety
-/// The CPU must support AVX2.
+/// As [`joseph_avx2`].
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 #[inline]
 unsafe fn joseph_group_avx2<const G: usize>(
-    w: &mut [[f64; 12]; 12],
+    src: *const [f64; 12],
+    dst: *mut [f64; 12],
     kv: &[std::arch::x86_64::__m256d; 3],
     zv: &[std::arch::x86_64::__m256d; 3],
     kg: &[f64; 12],
@@ -231,11 +297,12 @@ unsafe fn joseph_group_avx2<const G: usize>(
     };
     for j in 4 * G..4 * G + 4 {
         let (bj, kj) = (_mm256_set1_pd(b[j]), _mm256_set1_pd(kg[j]));
-        let p = w[j].as_mut_ptr();
+        // SAFETY: j < 12 columns lie in both arrays (this function's contract)
+        let (s, p) = unsafe { (src.add(j).cast::<f64>(), dst.add(j).cast::<f64>()) };
         for c in 0..=G {
             let t = _mm256_add_pd(_mm256_mul_pd(kv[c], bj), _mm256_mul_pd(zv[c], kj));
             // SAFETY: 4 c + 4 <= 12 lies in the 12-entry column; unaligned load and store
-            unsafe { _mm256_storeu_pd(p.add(4 * c), _mm256_sub_pd(_mm256_loadu_pd(p.add(4 * c)), t)) };
+            unsafe { _mm256_storeu_pd(p.add(4 * c), _mm256_sub_pd(_mm256_loadu_pd(s.add(4 * c)), t)) };
         }
     }
 }
@@ -266,12 +333,27 @@ mod tests {
                     assert_eq!(upper[j][i].to_bits(), expected.to_bits(), "({i}, {j})");
                 }
             }
+            // out of place: the same entries from src, the rows below the upper groups kept
+            let (mut whole_into, mut upper_into) = ([[7.0; 12]; 12], [[7.0; 12]; 12]);
+            Scalar.joseph_into(&w, &mut whole_into, &kg, &z, &b);
+            Scalar.joseph_upper_into(&w, &mut upper_into, &kg, &z, &b);
+            assert_eq!(whole_into, whole);
+            for j in 0..12 {
+                for i in 0..12 {
+                    let expected = if i < 4 * (j / 4 + 1) { whole[j][i] } else { 7.0 };
+                    assert_eq!(upper_into[j][i].to_bits(), expected.to_bits(), "into ({i}, {j})");
+                }
+            }
             #[cfg(target_arch = "x86_64")]
             if let Some(k) = Avx2::detect() {
                 let (mut wa, mut ua) = (w, w);
                 k.joseph(&mut wa, &kg, &z, &b);
                 k.joseph_upper(&mut ua, &kg, &z, &b);
                 assert_eq!((wa, ua), (whole, upper));
+                let (mut wi, mut ui) = ([[7.0; 12]; 12], [[7.0; 12]; 12]);
+                k.joseph_into(&w, &mut wi, &kg, &z, &b);
+                k.joseph_upper_into(&w, &mut ui, &kg, &z, &b);
+                assert_eq!((wi, ui), (whole_into, upper_into));
             }
         }
     }

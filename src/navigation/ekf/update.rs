@@ -140,13 +140,17 @@ pub(crate) fn positive_definite_matrix(p: &Matrix12) -> bool {
     positive_definite(&p.data.0)
 }
 
-/// One update of `(x, p)` with `obs` linearized at `x`; `(verdict, nis)`.
+/// One update of `(x, p)` with `obs` linearized at `x`, the prior covariance read from `src`
+/// and the posterior written to `dst` (out of place: a refused update leaves `src` as it was
+/// with no copy to restore from; `dst` is then unspecified); `(verdict, nis)`, `x` changed only
+/// when the verdict is `Applied`.
 /// `check`: refuse an update whose covariance is not positive definite ([`positive_definite`]);
 /// without it only negative variances are refused.
 #[inline]
 pub(crate) fn update(
     x: &mut Vector12,
-    p: &mut Matrix12,
+    src: &Matrix12,
+    dst: &mut Matrix12,
     obs: &Observation,
     gate: Option<&Gate>,
     check: bool,
@@ -154,9 +158,26 @@ pub(crate) fn update(
     #[cfg(target_arch = "x86_64")]
     if let Some(k) = Avx2::detect() {
         // SAFETY: the CPU supports AVX2 (the token exists only after detection)
-        return unsafe { update_avx2(k, x, p, obs, gate, check) };
+        return unsafe { update_avx2(k, x, src, dst, obs, gate, check) };
     }
-    update_impl(Scalar, x, p, obs, gate, check)
+    update_impl(Scalar, x, src, dst, obs, gate, check)
+}
+
+/// [`update`] in place on `p` (restored from a copy when the update is refused).
+#[inline]
+pub(crate) fn update_in_place(
+    x: &mut Vector12,
+    p: &mut Matrix12,
+    obs: &Observation,
+    gate: Option<&Gate>,
+    check: bool,
+) -> (SlotStatus, f64) {
+    let prior = *p;
+    let (status, nis) = update(x, &prior, p, obs, gate, check);
+    if status != SlotStatus::Applied {
+        *p = prior;
+    }
+    (status, nis)
 }
 
 /// [`update_impl`] compiled for AVX2 (4-wide vectors; the same operations in the same order,
@@ -169,28 +190,30 @@ pub(crate) fn update(
 unsafe fn update_avx2(
     k: Avx2,
     x: &mut Vector12,
-    p: &mut Matrix12,
+    src: &Matrix12,
+    dst: &mut Matrix12,
     obs: &Observation,
     gate: Option<&Gate>,
     check: bool,
 ) -> (SlotStatus, f64) {
-    update_impl(k, x, p, obs, gate, check)
+    update_impl(k, x, src, dst, obs, gate, check)
 }
 
 #[inline(always)]
 fn update_impl<K: Kernels>(
     k: K,
     x: &mut Vector12,
-    p: &mut Matrix12,
+    src: &Matrix12,
+    dst: &mut Matrix12,
     obs: &Observation,
     gate: Option<&Gate>,
     check: bool,
 ) -> (SlotStatus, f64) {
     let l = obs.linearize(x);
     if l.dim == 1 {
-        update_block::<1, K>(k, x, p, &l, gate, check)
+        update_block::<1, K>(k, x, src, dst, &l, gate, check)
     } else {
-        update_block::<3, K>(k, x, p, &l, gate, check)
+        update_block::<3, K>(k, x, src, dst, &l, gate, check)
     }
 }
 
@@ -206,7 +229,8 @@ pub(crate) const ILL_CONDITIONED: f64 = 1e-8;
 fn update_block<const M: usize, K: Kernels>(
     k: K,
     x: &mut Vector12,
-    p: &mut Matrix12,
+    src: &Matrix12,
+    dst: &mut Matrix12,
     lin: &Linearized,
     gate: Option<&Gate>,
     check: bool,
@@ -217,11 +241,8 @@ fn update_block<const M: usize, K: Kernels>(
             hb[m][k] = lin.block[(m, k)];
         }
     }
-    // P is updated in place and restored from this copy when the update is refused
-    let backup = p.data.0;
-    let (status, nis, dx) = sequential::<M, K>(k, &mut p.data.0, lin, &hb, gate, check);
+    let (status, nis, dx) = sequential::<M, K>(k, &src.data.0, &mut dst.data.0, lin, &hb, gate, check);
     if status != SlotStatus::Applied {
-        p.data.0 = backup;
         return (status, nis);
     }
     for (xi, d) in x.iter_mut().zip(dx) {
@@ -230,14 +251,16 @@ fn update_block<const M: usize, K: Kernels>(
     (SlotStatus::Applied, nis)
 }
 
-/// The components of [`update_block`] one after the other on `w` (`P` column-major,
-/// `w[j][i] = P[i][j]`, updated whole in place, its upper triangle mirrored at the end):
-/// the verdict, the normalised innovation squared and the state correction. When the verdict
-/// is not `Applied`, `w` is left part-way and the caller restores it.
+/// The components of [`update_block`] one after the other, the first from the prior `src`
+/// into `w`, the others in place on `w` (`P` column-major, `w[j][i] = P[i][j]`, its upper
+/// triangle mirrored at the end): the verdict, the normalised innovation squared and the state
+/// correction. When the verdict is not `Applied`, `w` is left part-way (`src` is never
+/// written).
 #[inline(always)]
 #[allow(clippy::needless_range_loop)]
 fn sequential<const M: usize, K: Kernels>(
     kernels: K,
+    src: &[[f64; 12]; 12],
     w: &mut [[f64; 12]; 12],
     lin: &Linearized,
     hb: &[[f64; 6]; M],
@@ -257,7 +280,7 @@ fn sequential<const M: usize, K: Kernels>(
             if h == 0.0 {
                 continue;
             }
-            kernels.axpy(&mut b, h, &w[c + k]);
+            kernels.axpy(&mut b, h, if m == 0 { &src[c + k] } else { &w[c + k] });
         }
         let (mut hph, mut hdx) = (0.0, 0.0);
         for k in 0..6 {
@@ -281,11 +304,13 @@ fn sequential<const M: usize, K: Kernels>(
             z[i] = b[i] - kg[i] * s;
             dx[i] += kg[i] * y;
         }
-        if m + 1 < M {
-            kernels.joseph(w, &kg, &z, &b);
-        } else {
-            // the last component: its lower triangle is overwritten by the mirror below
-            kernels.joseph_upper(w, &kg, &z, &b);
+        // the first component reads the prior, the others what the previous one left in w;
+        // the last forms only the upper triangle, its lower being overwritten by the mirror below
+        match (m == 0, m + 1 < M) {
+            (true, true) => kernels.joseph_into(src, w, &kg, &z, &b),
+            (true, false) => kernels.joseph_upper_into(src, w, &kg, &z, &b),
+            (false, true) => kernels.joseph(w, &kg, &z, &b),
+            (false, false) => kernels.joseph_upper(w, &kg, &z, &b),
         }
     }
     if !nis.is_finite() {
