@@ -297,7 +297,7 @@ impl SampleClock {
             return None;
         }
         let tol = 1e-9 + 8.0 * f64::EPSILON * t.abs();
-        let kf = ((t + tol) * self.rate).floor();
+        let kf = floor_positive((t + tol) * self.rate);
         // beyond 2^53 samples the index is no longer exact
         if !(0.0..9.0e15).contains(&kf) {
             return None;
@@ -358,11 +358,19 @@ pub(crate) fn normal3(rng: &mut crate::base::random::SplitMix64) -> Vector3 {
     Vector3::new(r1 * c1, r1 * s1, r2 * c2)
 }
 
+/// `v.floor()`, exactly, without the library call for `0 < v < 2^52` (there the truncation
+/// `v as i64` is the floor and converts back exactly); the library's floor otherwise (zero,
+/// negative, large or not finite).
+#[inline(always)]
+pub(crate) fn floor_positive(v: f64) -> f64 {
+    if v > 0.0 && v < 4_503_599_627_370_496.0 { (v as i64) as f64 } else { v.floor() }
+}
+
 /// `a` wrapped into `(-pi, pi]`, rad.
 #[inline]
 pub(crate) fn wrap_pi(a: f64) -> f64 {
     let tau = std::f64::consts::TAU;
-    let w = a - tau * ((a + std::f64::consts::PI) / tau).floor();
+    let w = a - tau * floor_positive((a + std::f64::consts::PI) / tau);
     // floor puts a = pi at -pi; keep pi
     if w <= -std::f64::consts::PI { w + tau } else { w }
 }
@@ -483,6 +491,20 @@ mod tests {
         assert!(bad.build("dvl").unwrap_err().contains("dvl.mounting.position[1]"));
         let bad = Mounting { position: [0.0; 3], rpy: [0.0, 0.0, f64::INFINITY] };
         assert!(bad.build("usbl").unwrap_err().contains("usbl.mounting.rpy[2]"));
+    }
+
+    #[test]
+    fn floor_positive_is_the_floor_bit_for_bit() {
+        let mut rng = crate::base::random::SplitMix64::new(5);
+        let mut cases = vec![0.0, -0.0, 0.5, 1.0, -1.0, -0.5, 4_503_599_627_370_495.5, 4.5e15, 1e300, -1e300];
+        cases.extend([f64::NAN, f64::INFINITY, f64::NEG_INFINITY, f64::MIN_POSITIVE, 1.0 - f64::EPSILON / 2.0]);
+        for _ in 0..10_000 {
+            let e = rng.range(-20.0, 60.0);
+            cases.push(rng.range(-1.0, 1.0) * 2f64.powf(e));
+        }
+        for v in cases {
+            assert_eq!(floor_positive(v).to_bits(), v.floor().to_bits(), "{v}");
+        }
     }
 
     #[test]

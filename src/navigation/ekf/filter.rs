@@ -5,10 +5,10 @@ use nalgebra::Cholesky;
 
 use crate::base::math::{Vector3, Vector6, Vector12};
 use crate::model::BodyModel;
-use crate::model::kinematics::{euler_singular, wrap_to_pi};
+use crate::model::kinematics::euler_singular;
 use crate::navigation::ekf::Matrix12;
 use crate::navigation::ekf::history::{Entry, History, Slot, SlotStatus};
-use crate::navigation::ekf::observation::Observation;
+use crate::navigation::ekf::observation::{Observation, wrap_angle};
 use crate::navigation::ekf::process::{ProcessNoise, PropagationFailure, TransitionJacobian, propagate};
 use crate::navigation::ekf::update::{normalized_squared, update, update_in_place};
 
@@ -17,7 +17,7 @@ use crate::navigation::ekf::update::{normalized_squared, update, update_in_place
 pub fn estimation_error(x_hat: &Vector12, x: &Vector12) -> Vector12 {
     let mut e = x_hat - x;
     for i in 3..6 {
-        e[i] = wrap_to_pi(e[i]);
+        e[i] = wrap_angle(e[i]);
     }
     e
 }
@@ -441,7 +441,7 @@ impl Ekf {
     /// replay (see the type). Allocation-free.
     pub fn observe(&mut self, obs: &Observation) -> ObserveOutcome {
         let now = self.time();
-        let rel = ((obs.t_valid() - self.settings.t0) / self.settings.dt).round();
+        let rel = round_positive((obs.t_valid() - self.settings.t0) / self.settings.dt);
         let k_now = self.step as f64;
         if rel > k_now {
             self.counters.from_future += 1;
@@ -527,7 +527,7 @@ impl Ekf {
         self.stored.clear();
         let mut earliest: Option<u64> = None;
         for (index, obs) in batch.iter().enumerate() {
-            let rel = ((obs.t_valid() - self.settings.t0) / self.settings.dt).round();
+            let rel = round_positive((obs.t_valid() - self.settings.t0) / self.settings.dt);
             let k_now = self.step as f64;
             let on_time = rel == k_now;
             if on_time && earliest.is_none() {
@@ -655,11 +655,44 @@ impl Ekf {
     }
 }
 
+/// `v.round()` (half away from zero), exactly, without the library call for `0 < v < 2^52`
+/// (there `v as i64` truncates exactly and `v - t` is the exact fraction); the library's
+/// otherwise (zero, negative, large or not finite).
+#[inline(always)]
+fn round_positive(v: f64) -> f64 {
+    if v > 0.0 && v < 4_503_599_627_370_496.0 {
+        let t = (v as i64) as f64;
+        if v - t >= 0.5 { t + 1.0 } else { t }
+    } else {
+        v.round()
+    }
+}
+
 /// The filter's error for a failed propagation.
 fn predict_error(e: PropagationFailure) -> PredictError {
     match e {
         PropagationFailure::Diverged => PredictError::Diverged,
         PropagationFailure::NotPositiveDefinite => PredictError::NotPositiveDefinite,
         PropagationFailure::EulerSingular(theta) => PredictError::EulerSingular { theta },
+    }
+}
+
+#[cfg(test)]
+mod round_tests {
+    use super::round_positive;
+
+    #[test]
+    fn round_positive_is_the_library_round_bit_for_bit() {
+        let mut rng = crate::base::random::SplitMix64::new(13);
+        let mut cases = vec![0.0, -0.0, 0.5, 1.5, 2.5, -0.5, -0.3, 0.49999999999999994, 4_503_599_627_370_495.5];
+        cases.extend([4.5e15, 1e300, f64::NAN, f64::INFINITY, f64::NEG_INFINITY, f64::MIN_POSITIVE]);
+        for _ in 0..10_000 {
+            let e = rng.range(-20.0, 60.0);
+            cases.push(rng.range(-1.0, 1.0) * 2f64.powf(e));
+            cases.push(rng.range(0.0, 1e6).floor() + 0.5);
+        }
+        for v in cases {
+            assert_eq!(round_positive(v).to_bits(), v.round().to_bits(), "{v}");
+        }
     }
 }

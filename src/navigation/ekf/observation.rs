@@ -119,6 +119,30 @@ pub(crate) struct Linearized {
     pub variance: Vector3,
 }
 
+/// [`wrap_to_pi`] bit for bit, without the library's remainder for `|a| < 2 pi` (where
+/// `a rem_euclid 2 pi` is `a`, or `a + 2 pi` for a negative `a`, exactly as the remainder
+/// gives them).
+#[inline(always)]
+pub(crate) fn wrap_angle(a: f64) -> f64 {
+    let tau = std::f64::consts::TAU;
+    if a > -tau && a < tau {
+        let mut w = if a < 0.0 { a + tau } else { a };
+        if w > std::f64::consts::PI {
+            w -= tau;
+        }
+        w
+    } else {
+        wrap_to_pi(a)
+    }
+}
+
+/// [`euler_singular`] without its cosine for `|theta| <= 1` rad, where the cosine is at
+/// least `cos 1 = 0.54` and so far above the margin's sine (a test pins the margin).
+#[inline(always)]
+pub(crate) fn pitch_singular(theta: f64) -> bool {
+    !(theta.abs() <= 1.0) && euler_singular(theta)
+}
+
 fn check_vec(what: &str, field: &str, v: &Vector3, unit: &str) -> Result<(), String> {
     for (i, c) in v.iter().enumerate() {
         if !c.is_finite() {
@@ -156,11 +180,13 @@ impl Observation {
     /// point finite, every `std` positive and finite, every mount a rotation (to 1e-9), an attitude
     /// `theta` away from +-90 deg. The error names the field at fault.
     pub fn new(t_valid: f64, measurement: Measurement) -> Result<Self, String> {
-        Self::checked(t_valid, measurement, true)
+        Self::checked(t_valid, measurement, None)
     }
 
-    /// [`Self::new`], the point and mount checked only with `geometry`.
-    fn checked(t_valid: f64, measurement: Measurement, geometry: bool) -> Result<Self, String> {
+    /// [`Self::new`], the point and mount checked only without `identity` (which then gives
+    /// whether the mount, already checked, is the identity).
+    fn checked(t_valid: f64, measurement: Measurement, identity: Option<bool>) -> Result<Self, String> {
+        let geometry = identity.is_none();
         if !t_valid.is_finite() {
             return Err(format!("observation: t_valid must be finite, got {t_valid} s"));
         }
@@ -189,10 +215,10 @@ impl Observation {
                 }
                 check_vec(w, "value", value, "rad")?;
                 check_std(w, std, "rad")?;
-                if euler_singular(value[1]) {
+                if pitch_singular(value[1]) {
                     return Err(format!("{w}: value[1] (theta) must be away from +-90 deg, got {} rad", value[1]));
                 }
-                identity_mount = *mount == Matrix3::identity();
+                identity_mount = identity.unwrap_or_else(|| *mount == Matrix3::identity());
             }
             Measurement::AngularRate { mount, value, std } => {
                 let w = "angular-rate observation";
@@ -201,7 +227,7 @@ impl Observation {
                 }
                 check_vec(w, "value", value, "rad/s")?;
                 check_std(w, std, "rad/s")?;
-                identity_mount = *mount == Matrix3::identity();
+                identity_mount = identity.unwrap_or_else(|| *mount == Matrix3::identity());
             }
             Measurement::Velocity { point, mount, value, std } => {
                 let w = "velocity observation";
@@ -211,7 +237,7 @@ impl Observation {
                 }
                 check_vec(w, "value", value, "m/s")?;
                 check_std(w, std, "m/s")?;
-                identity_mount = *mount == Matrix3::identity();
+                identity_mount = identity.unwrap_or_else(|| *mount == Matrix3::identity());
             }
         }
         Ok(Self { t_valid, measurement, identity_mount })
@@ -276,7 +302,7 @@ impl Observation {
                 *s = std[0];
             }
         }
-        Self::checked(t_valid, m, false)
+        Self::checked(t_valid, m, Some(self.identity_mount))
     }
 
     /// The same observation with the measured value `value` (the units of
@@ -355,7 +381,7 @@ impl Observation {
                 (1, Vector3::new(std * std, 0.0, 0.0))
             }
             Measurement::Attitude { std, .. } => {
-                residual = residual.map(wrap_to_pi);
+                residual = residual.map(wrap_angle);
                 (3, std.component_mul(&std))
             }
             Measurement::Position { std, .. }
@@ -476,6 +502,25 @@ mod tests {
             Observation::velocity(t, p, mount(), Vector3::zeros(), s).unwrap(),
             Observation::velocity(t, p, Matrix3::identity(), Vector3::zeros(), s).unwrap(),
         ]
+    }
+
+    #[test]
+    fn the_fast_angle_helpers_are_the_library_ones() {
+        use crate::model::kinematics::EULER_SINGULARITY_MARGIN;
+        // the cosine of |theta| <= 1 is above the margin's sine: nothing singular there
+        assert!(1f64.cos() > 10.0 * EULER_SINGULARITY_MARGIN.sin());
+        let tau = std::f64::consts::TAU;
+        let mut cases = vec![0.0, -0.0, tau, -tau, std::f64::consts::PI, -std::f64::consts::PI, 1.0, -1.0, 1.5, -1.5];
+        cases.extend([FRAC_PI_2, -FRAC_PI_2, 1e300, -1e300, f64::NAN, f64::INFINITY, f64::NEG_INFINITY]);
+        cases.extend([tau - 1e-15, -tau + 1e-15, std::f64::consts::PI + 1e-15, 100.0, -100.0]);
+        let mut rng = crate::base::random::SplitMix64::new(9);
+        for _ in 0..20_000 {
+            cases.push(rng.range(-8.0, 8.0));
+        }
+        for a in cases {
+            assert_eq!(wrap_angle(a).to_bits(), wrap_to_pi(a).to_bits(), "wrap {a}");
+            assert_eq!(pitch_singular(a), euler_singular(a), "singular {a}");
+        }
     }
 
     #[test]

@@ -562,7 +562,7 @@ pub(crate) fn propagate(
     if !x1.iter().all(|v| v.is_finite()) {
         return Err(PropagationFailure::Diverged);
     }
-    if crate::model::kinematics::euler_singular(x1[4]) {
+    if crate::navigation::ekf::observation::pitch_singular(x1[4]) {
         return Err(PropagationFailure::EulerSingular(x1[4]));
     }
     match kind {

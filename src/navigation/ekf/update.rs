@@ -521,11 +521,12 @@ mod structured_tests {
             let ikh = DMatrix::identity(12, 12) - &k * &h;
             let p_ref = &ikh * &pd * ikh.transpose() + &k * &r * k.transpose();
             let nis_ref = (y.transpose() * s.try_inverse().unwrap() * &y)[(0, 0)];
-            let (mut x1, mut p1) = (x, p);
+            // out of place into a buffer of NaN: every entry must be written
+            let (mut x1, mut p1) = (x, Matrix12::from_element(f64::NAN));
             let (status, nis) = if dim == 1 {
-                update_block::<1, _>(Scalar, &mut x1, &mut p1, &lin, None, true)
+                update_block::<1, _>(Scalar, &mut x1, &p, &mut p1, &lin, None, true)
             } else {
-                update_block::<3, _>(Scalar, &mut x1, &mut p1, &lin, None, true)
+                update_block::<3, _>(Scalar, &mut x1, &p, &mut p1, &lin, None, true)
             };
             assert_eq!(status, SlotStatus::Applied);
             assert_eq!(p1, p1.transpose(), "P not exactly symmetric");
@@ -548,9 +549,9 @@ mod structured_tests {
                 let (x, p, lin) = random_case(&mut rng, [1, 3][case % 2], [0, 6][(case / 2) % 2]);
                 let (mut xa, mut pa, mut xb, mut pb) = (x, p, x, p);
                 let ra = if lin.dim == 1 {
-                    update_block::<1, _>(Scalar, &mut xa, &mut pa, &lin, None, true)
+                    update_block::<1, _>(Scalar, &mut xa, &p, &mut pa, &lin, None, true)
                 } else {
-                    update_block::<3, _>(Scalar, &mut xa, &mut pa, &lin, None, true)
+                    update_block::<3, _>(Scalar, &mut xa, &p, &mut pa, &lin, None, true)
                 };
                 // SAFETY: AVX2 detected above
                 let rb = unsafe { block_avx2(Avx2::detect().unwrap(), &mut xb, &mut pb, &lin) };
@@ -571,10 +572,11 @@ mod structured_tests {
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
     unsafe fn block_avx2(k: Avx2, x: &mut Vector12, p: &mut Matrix12, lin: &Linearized) -> (SlotStatus, f64) {
+        let src = *p;
         if lin.dim == 1 {
-            update_block::<1, _>(k, x, p, lin, None, true)
+            update_block::<1, _>(k, x, &src, p, lin, None, true)
         } else {
-            update_block::<3, _>(k, x, p, lin, None, true)
+            update_block::<3, _>(k, x, &src, p, lin, None, true)
         }
     }
 }
