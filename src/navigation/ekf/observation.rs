@@ -368,8 +368,9 @@ impl Observation {
         self.linearize(x).residual
     }
 
-    /// Residual, Jacobian block and variances at `x`.
-    #[inline]
+    /// Residual, Jacobian block and variances at `x` (inlined into the update, which so forms
+    /// the result in place instead of copying it out of a return value).
+    #[inline(always)]
     pub(crate) fn linearize(&self, x: &Vector12) -> Linearized {
         let (hx, block, col) = self.eval(x, true);
         let z = self.value();
@@ -392,7 +393,7 @@ impl Observation {
     }
 
     /// `h(x)`, and (if `with_jacobian`) the non-zero block of `H` with its column offset.
-    #[inline]
+    #[inline(always)]
     fn eval(&self, x: &Vector12, with_jacobian: bool) -> (Vector3, Matrix3x6, usize) {
         let mut block = Matrix3x6::zeros();
         match &self.measurement {
