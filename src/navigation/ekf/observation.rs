@@ -140,7 +140,7 @@ pub(crate) fn wrap_angle(a: f64) -> f64 {
 /// least `cos 1 = 0.54` and so far above the margin's sine (a test pins the margin).
 #[inline(always)]
 pub(crate) fn pitch_singular(theta: f64) -> bool {
-    !(theta.abs() <= 1.0) && euler_singular(theta)
+    (theta.abs() > 1.0 || theta.is_nan()) && euler_singular(theta)
 }
 
 fn check_vec(what: &str, field: &str, v: &Vector3, unit: &str) -> Result<(), String> {
