@@ -5,19 +5,19 @@ use nalgebra::Cholesky;
 
 use crate::base::math::{Vector3, Vector6, Vector12};
 use crate::model::BodyModel;
-use crate::model::kinematics::{euler_singular, wrap_to_pi};
+use crate::model::kinematics::euler_singular;
 use crate::navigation::ekf::Matrix12;
 use crate::navigation::ekf::history::{Entry, History, Slot, SlotStatus};
-use crate::navigation::ekf::observation::Observation;
+use crate::navigation::ekf::observation::{Observation, wrap_angle};
 use crate::navigation::ekf::process::{ProcessNoise, PropagationFailure, TransitionJacobian, propagate};
-use crate::navigation::ekf::update::{normalized_squared, update};
+use crate::navigation::ekf::update::{normalized_squared, update, update_in_place};
 
 /// The estimation error `x_hat - x` of a 12-state estimate, the three Euler-angle errors wrapped
 /// to `(-pi, pi]` (the one definition used by the filter's NEES, the run's metrics and the tests).
 pub fn estimation_error(x_hat: &Vector12, x: &Vector12) -> Vector12 {
     let mut e = x_hat - x;
     for i in 3..6 {
-        e[i] = wrap_to_pi(e[i]);
+        e[i] = wrap_angle(e[i]);
     }
     e
 }
@@ -244,15 +244,23 @@ pub struct Ekf {
     settings: EkfSettings,
     step: u64,
     x: Vector12,
-    p: Matrix12,
+    /// The covariance, `p[cur]`, and the buffer the next prediction or update forms its result
+    /// in, `p[1 - cur]` (accepted by flipping `cur`: no copy in, out or back).
+    p: [Matrix12; 2],
+    /// Which of `p` holds the covariance (0 or 1).
+    cur: usize,
     history: History,
     counters: EkfCounters,
     /// Step, slot and batch index of every observation [`Ekf::observe_batch`] stored for its
     /// replay.
     stored: Vec<(u64, usize, usize)>,
-    /// Where a prediction forms its covariance before it is accepted (no copy out of a return
-    /// value).
-    p_next: Matrix12,
+}
+
+/// The covariance `p[cur]` to read and the other buffer to write.
+#[inline]
+fn split(p: &mut [Matrix12; 2], cur: usize) -> (&Matrix12, &mut Matrix12) {
+    let [a, b] = p;
+    if cur == 0 { (a, b) } else { (b, a) }
 }
 
 /// Largest history the filter will allocate, bytes.
@@ -332,12 +340,12 @@ impl Ekf {
             settings,
             step: 0,
             x: x0,
-            p: p0,
+            p: [p0; 2],
+            cur: 0,
             history,
             counters: EkfCounters::default(),
             // a batch may carry late observations of several steps besides the current ones
             stored: Vec::with_capacity(4 * obs_per_step),
-            p_next: p0,
         })
     }
 
@@ -348,7 +356,7 @@ impl Ekf {
 
     /// The current covariance `P` (symmetric).
     pub fn covariance(&self) -> &Matrix12 {
-        &self.p
+        &self.p[self.cur]
     }
 
     /// Time of the current step, s: `t0 + k dt`.
@@ -392,7 +400,8 @@ impl Ekf {
     /// definite.
     pub fn nees(&self, truth: &Vector12) -> Result<f64, String> {
         let e = -estimation_error(&self.x, truth);
-        normalized_squared(&self.p, &e).ok_or_else(|| "nees: the covariance is not positive definite".to_string())
+        normalized_squared(&self.p[self.cur], &e)
+            .ok_or_else(|| "nees: the covariance is not positive definite".to_string())
     }
 
     /// Advance one step `dt` with the generalized force `tau` (N, N m, body axes, about `O`)
@@ -406,23 +415,24 @@ impl Ekf {
             return Err(PredictError::NonFiniteInput { field: "current_ned" });
         }
         let s = &self.settings;
+        let (p, p_next) = split(&mut self.p, self.cur);
         self.x = propagate(
             &self.model,
             &self.noise,
             s.jacobian,
             s.dt,
             &self.x,
-            &self.p,
+            p,
             tau,
             current_ned,
             s.check_definite,
-            &mut self.p_next,
+            p_next,
         )
         .map_err(predict_error)?;
-        self.p = self.p_next;
+        self.cur ^= 1;
         self.history.set_input(self.step, tau, current_ned);
         self.step += 1;
-        self.history.begin(self.step, &self.x, &self.p);
+        self.history.begin(self.step, &self.x, &self.p[self.cur]);
         self.counters.predictions += 1;
         Ok(())
     }
@@ -431,7 +441,7 @@ impl Ekf {
     /// replay (see the type). Allocation-free.
     pub fn observe(&mut self, obs: &Observation) -> ObserveOutcome {
         let now = self.time();
-        let rel = ((obs.t_valid() - self.settings.t0) / self.settings.dt).round();
+        let rel = round_positive((obs.t_valid() - self.settings.t0) / self.settings.dt);
         let k_now = self.step as f64;
         if rel > k_now {
             self.counters.from_future += 1;
@@ -449,14 +459,18 @@ impl Ekf {
             return ObserveOutcome::StepFull;
         };
         let status = if back == 0 {
+            let (p, p_next) = split(&mut self.p, self.cur);
             let (status, nis) =
-                update(&mut self.x, &mut self.p, obs, self.settings.gate.as_ref(), self.settings.check_definite);
+                update(&mut self.x, p, p_next, obs, self.settings.gate.as_ref(), self.settings.check_definite);
+            if status == SlotStatus::Applied {
+                self.cur ^= 1;
+            }
             self.history.set_verdict(j, slot, status, nis);
             (status, nis)
         } else {
             self.counters.replays += 1;
             self.counters.replayed_steps += back;
-            let (x, p, changed) = (self.x, self.p, self.counters.verdicts_changed);
+            let (x, p, changed) = (self.x, self.p[self.cur], self.counters.verdicts_changed);
             if let Err(e) = self.replay_from(j) {
                 self.counters.replays_failed += 1;
                 self.history.pop(j);
@@ -467,7 +481,7 @@ impl Ekf {
                     self.counters.replays_failed += 1;
                 }
                 self.x = x;
-                self.p = p;
+                self.p[self.cur] = p;
                 self.counters.verdicts_changed = changed;
                 return ObserveOutcome::ReplayFailed(e);
             }
@@ -513,7 +527,7 @@ impl Ekf {
         self.stored.clear();
         let mut earliest: Option<u64> = None;
         for (index, obs) in batch.iter().enumerate() {
-            let rel = ((obs.t_valid() - self.settings.t0) / self.settings.dt).round();
+            let rel = round_positive((obs.t_valid() - self.settings.t0) / self.settings.dt);
             let k_now = self.step as f64;
             let on_time = rel == k_now;
             if on_time && earliest.is_none() {
@@ -550,7 +564,7 @@ impl Ekf {
             self.counters.replayed_steps += back;
             out.steps_replayed += back;
         }
-        let (x, p, changed) = (self.x, self.p, self.counters.verdicts_changed);
+        let (x, p, changed) = (self.x, self.p[self.cur], self.counters.verdicts_changed);
         if self.replay_from(j).is_err() {
             // take the stored ones out again, restore, and observe them one by one: exactly what
             // observe in order gives (the failing ones refused, the others applied)
@@ -562,7 +576,7 @@ impl Ekf {
                 self.counters.replays_failed += 1;
             }
             self.x = x;
-            self.p = p;
+            self.p[self.cur] = p;
             self.counters.verdicts_changed = changed;
             for k in 0..self.stored.len() {
                 let obs = batch[self.stored[k].2];
@@ -607,7 +621,7 @@ impl Ekf {
             self.apply_stored(i + 1, &mut x, &mut p);
         }
         self.x = x;
-        self.p = p;
+        self.p[self.cur] = p;
         Ok(())
     }
 
@@ -616,7 +630,7 @@ impl Ekf {
         let (gate, check) = (self.settings.gate, self.settings.check_definite);
         for k in 0..self.history.entry(step).count {
             let s = *self.history.slot(step, k);
-            let (status, nis) = update(x, p, &s.obs, gate.as_ref(), check);
+            let (status, nis) = update_in_place(x, p, &s.obs, gate.as_ref(), check);
             if status != s.status && s.status != SlotStatus::Pending {
                 self.counters.verdicts_changed += 1;
             }
@@ -641,11 +655,44 @@ impl Ekf {
     }
 }
 
+/// `v.round()` (half away from zero), exactly, without the library call for `0 < v < 2^52`
+/// (there `v as i64` truncates exactly and `v - t` is the exact fraction); the library's
+/// otherwise (zero, negative, large or not finite).
+#[inline(always)]
+fn round_positive(v: f64) -> f64 {
+    if v > 0.0 && v < 4_503_599_627_370_496.0 {
+        let t = (v as i64) as f64;
+        if v - t >= 0.5 { t + 1.0 } else { t }
+    } else {
+        v.round()
+    }
+}
+
 /// The filter's error for a failed propagation.
 fn predict_error(e: PropagationFailure) -> PredictError {
     match e {
         PropagationFailure::Diverged => PredictError::Diverged,
         PropagationFailure::NotPositiveDefinite => PredictError::NotPositiveDefinite,
         PropagationFailure::EulerSingular(theta) => PredictError::EulerSingular { theta },
+    }
+}
+
+#[cfg(test)]
+mod round_tests {
+    use super::round_positive;
+
+    #[test]
+    fn round_positive_is_the_library_round_bit_for_bit() {
+        let mut rng = crate::base::random::SplitMix64::new(13);
+        let mut cases = vec![0.0, -0.0, 0.5, 1.5, 2.5, -0.5, -0.3, 0.49999999999999994, 4_503_599_627_370_495.5];
+        cases.extend([4.5e15, 1e300, f64::NAN, f64::INFINITY, f64::NEG_INFINITY, f64::MIN_POSITIVE]);
+        for _ in 0..10_000 {
+            let e = rng.range(-20.0, 60.0);
+            cases.push(rng.range(-1.0, 1.0) * 2f64.powf(e));
+            cases.push(rng.range(0.0, 1e6).floor() + 0.5);
+        }
+        for v in cases {
+            assert_eq!(round_positive(v).to_bits(), v.round().to_bits(), "{v}");
+        }
     }
 }
