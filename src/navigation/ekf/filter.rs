@@ -648,7 +648,9 @@ impl Ekf {
         current: &Vector3,
     ) -> Result<(Vector12, Matrix12), PredictError> {
         let s = &self.settings;
-        let mut p1 = *p;
+        // NaN until written: an entry the propagation left unwritten would fail the checks
+        // downstream instead of passing on a stale value
+        let mut p1 = Matrix12::from_element(f64::NAN);
         let x1 = propagate(&self.model, &self.noise, s.jacobian, s.dt, x, p, tau, current, s.check_definite, &mut p1)
             .map_err(predict_error)?;
         Ok((x1, p1))

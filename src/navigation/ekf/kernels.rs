@@ -107,6 +107,7 @@ impl Kernels for Scalar {
 
     #[inline(always)]
     fn sub_scaled(self, col: &mut [f64; 12], l: f64, src: &[f64; 12], from: usize) {
+        debug_assert!(from % 4 == 0 && from <= 8, "sub_scaled from row {from}: must be 0, 4 or 8");
         for i in from..12 {
             col[i] -= src[i] * l;
         }
@@ -173,6 +174,8 @@ impl Kernels for Avx2 {
 
     #[inline(always)]
     fn sub_scaled(self, col: &mut [f64; 12], l: f64, src: &[f64; 12], from: usize) {
+        // whole 4-row groups only: another start would skip rows the scalar build updates
+        debug_assert!(from % 4 == 0 && from <= 8, "sub_scaled from row {from}: must be 0, 4 or 8");
         // SAFETY: as in axpy
         unsafe { sub_scaled_avx2(col, l, src, from) }
     }
@@ -307,6 +310,13 @@ unsafe fn joseph_group_avx2<const G: usize>(
     }
 }
 
+/// Whether two slices hold the same bits entry by entry (unlike `==`, it tells `-0.0` from
+/// `+0.0` and compares NaNs): the AVX2-against-scalar tests' comparison.
+#[cfg(test)]
+pub(crate) fn same_bits(a: &[f64], b: &[f64]) -> bool {
+    a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -349,11 +359,15 @@ mod tests {
                 let (mut wa, mut ua) = (w, w);
                 k.joseph(&mut wa, &kg, &z, &b);
                 k.joseph_upper(&mut ua, &kg, &z, &b);
-                assert_eq!((wa, ua), (whole, upper));
+                assert!(same_bits(wa.as_flattened(), whole.as_flattened()), "AVX2 joseph");
+                assert!(same_bits(ua.as_flattened(), upper.as_flattened()), "AVX2 joseph_upper");
                 let (mut wi, mut ui) = ([[7.0; 12]; 12], [[7.0; 12]; 12]);
                 k.joseph_into(&w, &mut wi, &kg, &z, &b);
                 k.joseph_upper_into(&w, &mut ui, &kg, &z, &b);
-                assert_eq!((wi, ui), (whole_into, upper_into));
+                assert!(same_bits(wi.as_flattened(), whole_into.as_flattened()), "AVX2 joseph_into");
+                assert!(same_bits(ui.as_flattened(), upper_into.as_flattened()), "AVX2 joseph_upper_into");
+            } else {
+                eprintln!("the AVX2 kernels were not compared: this CPU has no AVX2");
             }
         }
     }

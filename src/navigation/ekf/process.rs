@@ -621,8 +621,10 @@ mod tests {
                 let (mut v, mut w) = (Matrix12::zeros(), Matrix12::zeros());
                 unsafe { propagate_covariance_avx2(Avx2::detect().unwrap(), &a, free, h, &p, &q, &mut v) };
                 propagate_covariance_impl(Scalar, &a, free, h, &p, &q, &mut w);
-                assert_eq!(v, w);
+                assert!(crate::navigation::ekf::kernels::same_bits(v.as_slice(), w.as_slice()), "free {free}");
             }
+        } else {
+            eprintln!("the AVX2 covariance propagation was not compared: this CPU has no AVX2");
         }
         // and the dense one is F P F^T + Q
         let ah = a * h;

@@ -555,7 +555,12 @@ mod structured_tests {
                 };
                 // SAFETY: AVX2 detected above
                 let rb = unsafe { block_avx2(Avx2::detect().unwrap(), &mut xb, &mut pb, &lin) };
-                assert_eq!((ra.0, ra.1.to_bits(), xa, pa), (rb.0, rb.1.to_bits(), xb, pb), "case {case}");
+                assert_eq!((ra.0, ra.1.to_bits()), (rb.0, rb.1.to_bits()), "case {case}");
+                assert!(
+                    crate::navigation::ekf::kernels::same_bits(xa.as_slice(), xb.as_slice())
+                        && crate::navigation::ekf::kernels::same_bits(pa.as_slice(), pb.as_slice()),
+                    "case {case}"
+                );
                 // SAFETY: as above
                 let k = Avx2::detect().unwrap();
                 assert_eq!(positive_definite_impl(Scalar, &pa.data.0), unsafe {
@@ -566,6 +571,8 @@ mod structured_tests {
                 let nees = unsafe { normalized_squared_avx2(k, &pa.data.0, &e) };
                 assert_eq!(normalized_squared_impl(Scalar, &pa.data.0, &e).map(f64::to_bits), nees.map(f64::to_bits));
             }
+        } else {
+            eprintln!("the AVX2 update was not compared: this CPU has no AVX2");
         }
     }
 
