@@ -19,9 +19,15 @@ pub struct MemberState {
 
 /// zyx Euler angles `(phi, theta, psi)` of a rotation matrix (body -> NED), rad.
 pub fn euler_from_rotation(r: &Matrix3) -> (f64, f64, f64) {
-    let theta = -r[(2, 0)].clamp(-1.0, 1.0).asin();
-    let phi = r[(2, 1)].atan2(r[(2, 2)]);
-    let psi = r[(1, 0)].atan2(r[(0, 0)]);
+    euler_from_entries(r[(2, 0)], r[(2, 1)], r[(2, 2)], r[(1, 0)], r[(0, 0)])
+}
+
+/// [`euler_from_rotation`] from the five entries it reads, `(r20, r21, r22, r10, r00)`.
+#[inline]
+fn euler_from_entries(r20: f64, r21: f64, r22: f64, r10: f64, r00: f64) -> (f64, f64, f64) {
+    let theta = -r20.clamp(-1.0, 1.0).asin();
+    let phi = r21.atan2(r22);
+    let psi = r10.atan2(r00);
     (phi, theta, psi)
 }
 
@@ -36,8 +42,11 @@ pub fn member_state(offset: &Pose, eta: &Vector6, nu: &Vector6, nu_dot: &Vector6
 pub fn member_state_at(offset: &Pose, eta: &Vector6, r: &Matrix3, nu: &Vector6, nu_dot: &Vector6) -> MemberState {
     let ri = offset.position;
     let p = Vector3::new(eta[0], eta[1], eta[2]) + r * ri;
-    let rm = r * offset.rotation;
-    let (phi, theta, psi) = euler_from_rotation(&rm);
+    // the five entries of `r * offset.rotation` the Euler angles read, each summed in the order
+    // nalgebra's product sums it (`r_i0 o_0j + r_i1 o_1j + r_i2 o_2j`): bit for bit the same angles
+    let o = &offset.rotation;
+    let rm = |i: usize, j: usize| r[(i, 0)] * o[(0, j)] + r[(i, 1)] * o[(1, j)] + r[(i, 2)] * o[(2, j)];
+    let (phi, theta, psi) = euler_from_entries(rm(2, 0), rm(2, 1), rm(2, 2), rm(1, 0), rm(0, 0));
     let v = Vector3::new(nu[0], nu[1], nu[2]);
     let w = Vector3::new(nu[3], nu[4], nu[5]);
     let vd = Vector3::new(nu_dot[0], nu_dot[1], nu_dot[2]);

@@ -2,7 +2,7 @@
 //! and the per-vehicle / per-connection detail computed from them for recorders that ask.
 
 use crate::base::error::Error;
-use crate::base::math::{Vector6, Vector12, rotation6};
+use crate::base::math::{Matrix3, Vector6, Vector12};
 use crate::environment::{Environment, Water};
 use crate::fleet::Fleet;
 use crate::model::connection::{PartDynamics, connection_load, joint_load, wrench_about};
@@ -44,6 +44,9 @@ pub(crate) struct DetailBuffers {
     /// how many were (all of them, or they are not used).
     drags: Vec<Vector6>,
     drags_set: usize,
+    /// Whether each part's wrench enters a connection's load (a vehicle or an arm); the others'
+    /// (the payload's) are not evaluated.
+    loaded: Vec<bool>,
 }
 
 impl DetailBuffers {
@@ -66,7 +69,16 @@ impl DetailBuffers {
                 }
                 QuadraticDrag::Matrix => false,
             };
+        let mut loaded = vec![false; part_dynamics.len()];
+        for c in &fleet.connections {
+            for i in [fleet.vehicles[c.vehicle].part, c.arm_part] {
+                if let Some(l) = loaded.get_mut(i) {
+                    *l = true;
+                }
+            }
+        }
         Ok(Self {
+            loaded,
             shares_drag,
             drags: vec![Vector6::zeros(); part_dynamics.len()],
             drags_set: 0,
@@ -133,13 +145,15 @@ impl DetailBuffers {
                 nu: s.nu,
                 acceleration: s.acceleration,
                 // own thrust wrench: about the vehicle origin, in its axes
-                thrust_wrench: rotation6(&v.pose.rotation).transpose() * wrench_about(wt, &v.pose.position),
+                thrust_wrench: rotate_back(&v.pose.rotation, &wrench_about(wt, &v.pose.position)),
             };
         }
         if fleet.connections.is_empty() {
             return;
         }
-        for ((w, p), drag) in self.part_wrench.iter_mut().zip(&self.part_dynamics).zip(&self.drags) {
+        for (((w, p), drag), _) in
+            self.part_wrench.iter_mut().zip(&self.part_dynamics).zip(&self.drags).zip(&self.loaded).filter(|(_, l)| **l)
+        {
             *w = match &steady {
                 Some(vc) if drags_given => p.wrench_with_drag_at(eta, nu, nu_dot, vc, att, drag),
                 Some(vc) => p.wrench_at(eta, nu, nu_dot, vc, att),
@@ -150,6 +164,53 @@ impl DetailBuffers {
             let (v, thrust) = (&fleet.vehicles[c.vehicle], &self.vehicle_thrust_o[c.vehicle]);
             *load = connection_load(&self.part_wrench, v.part, c.arm_part, thrust, &c.root);
             *joint = joint_load(&self.part_wrench, v.part, thrust, &c.joint);
+        }
+    }
+}
+
+/// `rotation6(r)^T w`: the wrench `w` (force, moment) from the axes `r` maps to back into them,
+/// bit for bit nalgebra's 6x6 product (its zero blocks' signed-zero terms summed in: they can
+/// only decide the sign of a zero).
+#[inline]
+fn rotate_back(r: &Matrix3, w: &Vector6) -> Vector6 {
+    // row i of the transpose: sum over j of r_ji w_j, left to right as nalgebra sums it; the force
+    // rows end with the three terms `0 w_3..5`, the moment rows start with `0 w_0..2` (sums of
+    // signed zeros, which associate exactly)
+    let dot = |i: usize, a: f64, b: f64, c: f64| r[(0, i)] * a + r[(1, i)] * b + r[(2, i)] * c;
+    let zf = 0.0 * w[3] + 0.0 * w[4] + 0.0 * w[5];
+    let zm = 0.0 * w[0] + 0.0 * w[1] + 0.0 * w[2];
+    let moment = |i: usize| ((zm + r[(0, i)] * w[3]) + r[(1, i)] * w[4]) + r[(2, i)] * w[5];
+    Vector6::new(
+        dot(0, w[0], w[1], w[2]) + zf,
+        dot(1, w[0], w[1], w[2]) + zf,
+        dot(2, w[0], w[1], w[2]) + zf,
+        moment(0),
+        moment(1),
+        moment(2),
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::base::math::rotation6;
+    use crate::model::kinematics::rotation_from_rpy_deg;
+
+    #[test]
+    fn rotate_back_is_bit_for_bit_the_6x6_product_signed_zeros_included() {
+        let z = [0.0, -0.0, 1.5, -2.25, 1e-300, -3.0e5];
+        for rpy in [[0.0, 0.0, 0.0], [0.0, 0.0, 180.0], [10.0, -20.0, 135.0], [90.0, 0.0, -90.0]] {
+            let r = rotation_from_rpy_deg(rpy);
+            for k in 0..6usize.pow(4) {
+                // every combination of four of the values over the six components (cycled)
+                let mut w = Vector6::zeros();
+                for (i, wi) in w.iter_mut().enumerate() {
+                    *wi = z[(k / 6usize.pow((i % 4) as u32) + i) % 6];
+                }
+                let a = rotate_back(&r, &w);
+                let b = rotation6(&r).transpose() * w;
+                assert_eq!(a.map(f64::to_bits), b.map(f64::to_bits), "rpy {rpy:?} w {w}");
+            }
         }
     }
 }
