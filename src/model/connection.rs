@@ -19,7 +19,7 @@
 use crate::base::math::{Vector3, Vector6};
 use crate::environment::Water;
 use crate::model::composition::part_hydrodynamics_at_o;
-use crate::model::dynamics::{BodyModel, ModelError, QuadraticDrag};
+use crate::model::dynamics::{BodyModel, ModelError, QuadraticDrag, RelativeVelocity};
 use crate::model::kinematics::Attitude;
 use crate::model::part::Part;
 use crate::model::part_drag::PartDrag;
@@ -95,7 +95,9 @@ impl PartDynamics {
     /// [`Self::wrench_at`] with the part's quadratic drag at the body's velocity relative to the
     /// water given (`drag`: its [`Self::drag`]'s `PartDrag::force` there, as the combined body's
     /// derivative at this state evaluated it): bit for bit the same, without evaluating it again.
+    /// `rel` is `RelativeVelocity::at(att, nu, current_ned)`, the same for every part.
     #[inline]
+    #[allow(clippy::too_many_arguments)]
     pub fn wrench_with_drag_at(
         &self,
         eta: &Vector6,
@@ -103,9 +105,10 @@ impl PartDynamics {
         nu_dot: &Vector6,
         current_ned: &Vector3,
         att: &Attitude,
+        rel: &RelativeVelocity,
         drag: &Vector6,
     ) -> Vector6 {
-        self.model.wrench_with_drag_at(eta, nu, nu_dot, current_ned, att, drag)
+        self.model.wrench_with_drag_at(eta, nu, nu_dot, current_ned, att, rel, drag)
     }
 
     /// The part's quadratic drag (the one [`PartDrag`] of its model).
@@ -176,7 +179,8 @@ mod tests {
             let vc = r.transpose() * current;
             let nu_r = Vector6::new(nu[0] - vc.x, nu[1] - vc.y, nu[2] - vc.z, nu[3], nu[4], nu[5]);
             let drag = p.drag().unwrap().force(&nu_r);
-            let a = p.wrench_with_drag_at(&eta, &nu, &nu_dot, &current, &att, &drag);
+            let rel = RelativeVelocity::at(&att, &nu, &current);
+            let a = p.wrench_with_drag_at(&eta, &nu, &nu_dot, &current, &att, &rel, &drag);
             let b = p.wrench_at(&eta, &nu, &nu_dot, &current, &att);
             assert_eq!(a.map(f64::to_bits), b.map(f64::to_bits), "current {current}");
         }

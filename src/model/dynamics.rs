@@ -394,23 +394,26 @@ impl BodyModel {
     /// [`Self::passive_forces`], term for term).
     #[inline]
     fn deep_passive_at(&self, nu: &Vector6, current_ned: &Vector3, att: &Attitude) -> Vector6 {
-        self.deep_passive_with(nu, current_ned, att, |nu_r| self.damping_of(nu_r))
+        let rel = || RelativeVelocity::at(att, nu, current_ned);
+        self.deep_passive_with(nu, current_ned, att, rel, |nu_r| self.damping_of(nu_r))
     }
 
-    /// [`Self::deep_passive_at`] with the damping `D(nu_r) nu_r` given by `damping`.
+    /// [`Self::deep_passive_at`] with the damping `D(nu_r) nu_r` given by `damping` and the
+    /// relative velocity by `rel` (called only in a non-zero current).
     #[inline]
     fn deep_passive_with(
         &self,
         nu: &Vector6,
         current_ned: &Vector3,
         att: &Attitude,
+        rel: impl FnOnce() -> RelativeVelocity,
         damping: impl Fn(&Vector6) -> Vector6,
     ) -> Vector6 {
         let g = restoring_force_sc(self.weight, self.buoyancy, &self.r_g, &self.r_b, att.phi, att.theta);
         if current_ned.iter().all(|c| *c == 0.0) {
             return self.coriolis_force(nu) + damping(nu) + g;
         }
-        let (nu_r, omega_x_vc) = relative_velocity(&att.rotation, nu, current_ned);
+        let RelativeVelocity { nu_r, omega_x_vc } = rel();
         coriolis_force(&self.m_rb, nu)
             + coriolis_force(&self.hydro.added_mass, &nu_r)
             + damping(&nu_r)
@@ -423,8 +426,11 @@ impl BodyModel {
     /// that drag at the body's velocity relative to the water given (`drag`, its
     /// `PartDrag::force`, evaluated elsewhere at this state): bit for bit the same, without
     /// evaluating the drag again when the body is deep (otherwise, or for any other drag, the
-    /// body's own evaluation is taken and `drag` is not used).
+    /// body's own evaluation is taken and `drag` is not used). `rel` is the body's velocity
+    /// relative to the water there, `RelativeVelocity::at(att, nu, current_ned)` (the same for
+    /// every part of a body: its callers evaluate it once).
     #[inline]
+    #[allow(clippy::too_many_arguments)]
     pub fn wrench_with_drag_at(
         &self,
         eta: &Vector6,
@@ -432,6 +438,7 @@ impl BodyModel {
         nu_dot: &Vector6,
         current_ned: &Vector3,
         att: &Attitude,
+        rel: &RelativeVelocity,
         drag: &Vector6,
     ) -> Vector6 {
         let one_part = matches!(&self.quadratic, QuadraticDrag::Parts(p) if p.len() == 1);
@@ -441,7 +448,7 @@ impl BodyModel {
             return m * nu_dot + passive;
         }
         let linear = &self.hydro.linear_damping;
-        self.m_total * nu_dot + self.deep_passive_with(nu, current_ned, att, |nu_r| linear * nu_r + drag)
+        self.m_total * nu_dot + self.deep_passive_with(nu, current_ned, att, || *rel, |nu_r| linear * nu_r + drag)
     }
 
     /// `nu_dot = M^-1 (tau - C(nu) nu - D(nu) nu - g(eta))`, with an optional constant NED current.
@@ -733,6 +740,25 @@ impl BodyModel {
     /// Kinetic energy `0.5 nu^T M nu`, J (rigid body plus fluid).
     pub fn kinetic_energy(&self, nu: &Vector6) -> f64 {
         0.5 * nu.dot(&(self.m_total * nu))
+    }
+}
+
+/// A body's velocity relative to a constant NED current at one state (m/s, rad/s, body axes).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RelativeVelocity {
+    /// `nu_r = nu - [R^T v_c; 0]`.
+    pub nu_r: Vector6,
+    /// `[omega x R^T v_c; 0]`, m/s^2, the term from `d/dt (R^T v_c)`.
+    pub omega_x_vc: Vector6,
+}
+
+impl RelativeVelocity {
+    /// The relative velocity of a body with velocity `nu` at a pose of attitude `att` in the
+    /// current `current_ned` (NED, m/s): bit for bit what the model's passive forces use.
+    #[inline]
+    pub fn at(att: &Attitude, nu: &Vector6, current_ned: &Vector3) -> Self {
+        let (nu_r, omega_x_vc) = relative_velocity(&att.rotation, nu, current_ned);
+        Self { nu_r, omega_x_vc }
     }
 }
 

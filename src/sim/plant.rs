@@ -6,7 +6,7 @@ use crate::base::math::{Matrix3, Vector6, Vector12};
 use crate::environment::{Environment, Water};
 use crate::fleet::Fleet;
 use crate::model::connection::{PartDynamics, connection_load, joint_load, wrench_about};
-use crate::model::dynamics::{BodyModel, QuadraticDrag};
+use crate::model::dynamics::{BodyModel, QuadraticDrag, RelativeVelocity};
 use crate::model::kinematics::Attitude;
 use crate::model::member_state::member_state_at;
 use crate::model::part::Part;
@@ -151,13 +151,15 @@ impl DetailBuffers {
         if fleet.connections.is_empty() {
             return;
         }
+        // the body's velocity relative to the water, the same for every part
+        let rel = steady.as_ref().map(|vc| RelativeVelocity::at(att, nu, vc));
         for (((w, p), drag), _) in
             self.part_wrench.iter_mut().zip(&self.part_dynamics).zip(&self.drags).zip(&self.loaded).filter(|(_, l)| **l)
         {
-            *w = match &steady {
-                Some(vc) if drags_given => p.wrench_with_drag_at(eta, nu, nu_dot, vc, att, drag),
-                Some(vc) => p.wrench_at(eta, nu, nu_dot, vc, att),
-                None => p.wrench_in(eta, nu, nu_dot, &plant.environment, t),
+            *w = match (&steady, &rel) {
+                (Some(vc), Some(rel)) if drags_given => p.wrench_with_drag_at(eta, nu, nu_dot, vc, att, rel, drag),
+                (Some(vc), _) => p.wrench_at(eta, nu, nu_dot, vc, att),
+                (None, _) => p.wrench_in(eta, nu, nu_dot, &plant.environment, t),
             };
         }
         for ((load, joint), c) in self.loads.iter_mut().zip(self.joint_loads.iter_mut()).zip(&fleet.connections) {
