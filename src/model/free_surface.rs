@@ -19,7 +19,7 @@ use nalgebra::Cholesky;
 use crate::base::math::{Matrix3, Matrix6, Vector3, Vector6};
 use crate::model::kinematics::rzyx;
 use crate::model::part::Part;
-use crate::model::submerged::{Hull, SurfacePlane, submerged, top_depth};
+use crate::model::submerged::{Hull, SurfacePlane, submerged, top_depth, top_depth_level};
 
 /// Most parts a body with a free surface may have (their fractions live on the stack).
 pub const MAX_PARTS: usize = 64;
@@ -171,10 +171,25 @@ impl FreeSurface {
     fn clearance_under(&self, eta: &Vector6, r: &Matrix3, surface: impl Fn(usize) -> SurfacePlane) -> (f64, usize) {
         let o = Vector3::new(eta[0], eta[1], eta[2]);
         let mut clearance = (f64::INFINITY, 0);
+        // under a level surface only the third rows of the placement enter the top depth
+        let finite = eta.iter().all(|x| x.is_finite());
+        let dot2 = |a: &Vector3| r[(2, 0)] * a.x + r[(2, 1)] * a.y + r[(2, 2)] * a.z;
         for (k, p) in self.parts.iter().enumerate() {
-            let rot = r * p.rotation;
-            let pos = o + r * p.position;
-            let top = top_depth(&p.hull, &rot, &pos, &surface(k));
+            let plane = surface(k);
+            let level = finite.then(|| {
+                let pr = &p.rotation;
+                let r2 = Vector3::new(
+                    dot2(&pr.column(0).into_owned()),
+                    dot2(&pr.column(1).into_owned()),
+                    dot2(&pr.column(2).into_owned()),
+                );
+                top_depth_level(&p.hull, &r2, o.z + dot2(&p.position), &plane)
+            });
+            let top = level.flatten().unwrap_or_else(|| {
+                let rot = r * p.rotation;
+                let pos = o + r * p.position;
+                top_depth(&p.hull, &rot, &pos, &plane)
+            });
             if top < clearance.0 {
                 clearance = (top, p.name_index);
             }

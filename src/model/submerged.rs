@@ -404,6 +404,36 @@ pub fn top_depth(hull: &Hull, rotation: &Matrix3, position: &Vector3, surface: &
     Frame::new(hull, rotation, position, surface).top_depth
 }
 
+/// [`top_depth`] under a level plane (normal exactly down: [`SurfacePlane::level`],
+/// [`SurfacePlane::calm`]) from the hull rotation's third (NED z) row `r2` and the NED z of the
+/// hull frame's origin `position_z` (m), each entry as nalgebra's products sum it: bit for bit
+/// [`top_depth`] at a finite placement whose hull centre is not exactly at `z = 0` (the rotation's
+/// other rows and the centre's x, y enter it only through zero-weighted terms, which can change
+/// nothing but the sign of a zero sum, and the plane's normal in part axes only through `abs`
+/// and squares). `None` for any other plane or a centre at `z = 0` (then take [`top_depth`]).
+#[inline]
+pub fn top_depth_level(hull: &Hull, r2: &Vector3, position_z: f64, surface: &SurfacePlane) -> Option<f64> {
+    if surface.normal != Vector3::new(0.0, 0.0, 1.0) {
+        return None;
+    }
+    let c = &hull.center;
+    let center_z = (r2.x * c.x + r2.y * c.y + r2.z * c.z) + position_z;
+    if center_z == 0.0 {
+        return None;
+    }
+    let s = center_z - surface.offset;
+    let exact_extent = match hull.shape {
+        HullShape::Sphere { radius } => radius,
+        HullShape::Box { dims } => 0.5 * (r2.x.abs() * dims[0] + r2.y.abs() * dims[1] + r2.z.abs() * dims[2]),
+        HullShape::Cylinder { radius, length } => {
+            let axial = 0.5 * length * r2.x.abs();
+            let radial = (1.0 - r2.x * r2.x).max(0.0).sqrt();
+            axial + radius * radial
+        }
+    };
+    Some(s - exact_extent)
+}
+
 /// A hull placed relative to a plane: what the fast path and the clipping share.
 struct Frame<'a> {
     hull: &'a Hull,
@@ -1310,6 +1340,38 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// The level-surface top depth from the rotation's third row is bit for bit [`top_depth`],
+    /// axis-aligned placements (exact zeros in the rotation) included.
+    #[test]
+    fn top_depth_level_is_bit_for_bit_top_depth() {
+        let mut rng = Rng(11);
+        let shapes = [
+            HullShape::Sphere { radius: 0.3 },
+            HullShape::Box { dims: [0.9, 0.5, 0.3] },
+            HullShape::Cylinder { radius: 0.2, length: 1.1 },
+        ];
+        let aligned = [Matrix3::identity(), rz(std::f64::consts::PI), ry(0.5) * rz(std::f64::consts::FRAC_PI_2)];
+        for shape in shapes {
+            for center in [Vector3::zeros(), Vector3::new(0.1, -0.05, 0.02)] {
+                let h = Hull::new(shape, center).unwrap();
+                for surface in [SurfacePlane::calm(), SurfacePlane::level(0.3), SurfacePlane::level(-1.5)] {
+                    for i in 0..200 {
+                        let r = if i < aligned.len() { aligned[i] } else { rng.rotation() };
+                        let p = Vector3::new(rng.range(-5.0, 5.0), rng.range(-5.0, 5.0), rng.range(-3.0, 3.0));
+                        let r2 = Vector3::new(r[(2, 0)], r[(2, 1)], r[(2, 2)]);
+                        let level = top_depth_level(&h, &r2, p.z, &surface).expect("level, centre off z = 0");
+                        let full = top_depth(&h, &r, &p, &surface);
+                        assert_eq!(level.to_bits(), full.to_bits(), "{shape:?} {r} {p}");
+                    }
+                }
+            }
+        }
+        let wave = SurfacePlane::through(&Vector3::zeros(), &Vector3::new(0.1, -0.2, -1.0)).unwrap();
+        let h = Hull::new(HullShape::Sphere { radius: 0.3 }, Vector3::zeros()).unwrap();
+        assert!(top_depth_level(&h, &Vector3::z(), 1.0, &wave).is_none());
+        assert!(top_depth_level(&h, &Vector3::z(), 0.0, &SurfacePlane::calm()).is_none());
     }
 
     /// The fast path and the clipping path agree, to the bit, for fully submerged (and fully
