@@ -394,28 +394,31 @@ impl BodyModel {
     /// [`Self::passive_forces`], term for term).
     #[inline]
     fn deep_passive_at(&self, nu: &Vector6, current_ned: &Vector3, att: &Attitude) -> Vector6 {
-        self.deep_passive_with(nu, current_ned, att, |nu_r| self.damping_of(nu_r))
+        let rel = || RelativeVelocity::at(att, nu, current_ned);
+        self.deep_passive_with(nu, current_ned, att, rel, |nu_r| self.damping_of(nu_r))
     }
 
-    /// [`Self::deep_passive_at`] with the damping `D(nu_r) nu_r` given by `damping`.
+    /// [`Self::deep_passive_at`] with the damping `D(nu_r) nu_r` given by `damping` and the
+    /// relative velocity by `rel` (called only in a non-zero current).
     #[inline]
     fn deep_passive_with(
         &self,
         nu: &Vector6,
         current_ned: &Vector3,
         att: &Attitude,
+        rel: impl FnOnce() -> RelativeVelocity,
         damping: impl Fn(&Vector6) -> Vector6,
     ) -> Vector6 {
         let g = restoring_force_sc(self.weight, self.buoyancy, &self.r_g, &self.r_b, att.phi, att.theta);
         if current_ned.iter().all(|c| *c == 0.0) {
             return self.coriolis_force(nu) + damping(nu) + g;
         }
-        let (nu_r, omega_x_vc) = relative_velocity(&att.rotation, nu, current_ned);
+        let RelativeVelocity { nu_r, omega_x_vc } = rel();
         coriolis_force(&self.m_rb, nu)
             + coriolis_force(&self.hydro.added_mass, &nu_r)
             + damping(&nu_r)
             + g
-            + self.hydro.added_mass * omega_x_vc
+            + times_force_part(&self.hydro.added_mass, &omega_x_vc)
     }
 
     /// `M(eta) nu_dot + C nu + D nu + g` as [`Self::mass_and_passive_at`] gives them, for a body
@@ -423,8 +426,11 @@ impl BodyModel {
     /// that drag at the body's velocity relative to the water given (`drag`, its
     /// `PartDrag::force`, evaluated elsewhere at this state): bit for bit the same, without
     /// evaluating the drag again when the body is deep (otherwise, or for any other drag, the
-    /// body's own evaluation is taken and `drag` is not used).
+    /// body's own evaluation is taken and `drag` is not used). `rel` is the body's velocity
+    /// relative to the water there, `RelativeVelocity::at(att, nu, current_ned)` (the same for
+    /// every part of a body: its callers evaluate it once).
     #[inline]
+    #[allow(clippy::too_many_arguments)]
     pub fn wrench_with_drag_at(
         &self,
         eta: &Vector6,
@@ -432,6 +438,7 @@ impl BodyModel {
         nu_dot: &Vector6,
         current_ned: &Vector3,
         att: &Attitude,
+        rel: &RelativeVelocity,
         drag: &Vector6,
     ) -> Vector6 {
         let one_part = matches!(&self.quadratic, QuadraticDrag::Parts(p) if p.len() == 1);
@@ -441,7 +448,7 @@ impl BodyModel {
             return m * nu_dot + passive;
         }
         let linear = &self.hydro.linear_damping;
-        self.m_total * nu_dot + self.deep_passive_with(nu, current_ned, att, |nu_r| linear * nu_r + drag)
+        self.m_total * nu_dot + self.deep_passive_with(nu, current_ned, att, || *rel, |nu_r| linear * nu_r + drag)
     }
 
     /// `nu_dot = M^-1 (tau - C(nu) nu - D(nu) nu - g(eta))`, with an optional constant NED current.
@@ -527,7 +534,7 @@ impl BodyModel {
                 + coriolis_force(&self.hydro.added_mass, &nu_r)
                 + self.damping_with(&nu_r, sink)
                 + g
-                + self.hydro.added_mass * omega_x_vc
+                + times_force_part(&self.hydro.added_mass, &omega_x_vc)
         };
         let nd = self.m_inv * (tau - passive);
         Vector12::from_column_slice(&[xd, yd, zd, phid, thd, psid, nd[0], nd[1], nd[2], nd[3], nd[4], nd[5]])
@@ -736,6 +743,37 @@ impl BodyModel {
     }
 }
 
+/// `m * v` for a `v` whose last three entries are `+0` (the `omega_x_vc` of
+/// [`relative_velocity`]), bit for bit nalgebra's product: a row's last three terms `m_ij * 0`
+/// are signed zeros, which leave a non-zero sum as it is, so they are added only to a zero sum.
+#[inline]
+fn times_force_part(m: &Matrix6, v: &Vector6) -> Vector6 {
+    debug_assert!(v[3].to_bits() == 0 && v[4].to_bits() == 0 && v[5].to_bits() == 0);
+    Vector6::from_fn(|i, _| {
+        let s = m[(i, 0)] * v[0] + m[(i, 1)] * v[1] + m[(i, 2)] * v[2];
+        if s != 0.0 { s } else { s + m[(i, 3)] * v[3] + m[(i, 4)] * v[4] + m[(i, 5)] * v[5] }
+    })
+}
+
+/// A body's velocity relative to a constant NED current at one state (m/s, rad/s, body axes).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RelativeVelocity {
+    /// `nu_r = nu - [R^T v_c; 0]`.
+    pub nu_r: Vector6,
+    /// `[omega x R^T v_c; 0]`, m/s^2, the term from `d/dt (R^T v_c)`.
+    pub omega_x_vc: Vector6,
+}
+
+impl RelativeVelocity {
+    /// The relative velocity of a body with velocity `nu` at a pose of attitude `att` in the
+    /// current `current_ned` (NED, m/s): bit for bit what the model's passive forces use.
+    #[inline]
+    pub fn at(att: &Attitude, nu: &Vector6, current_ned: &Vector3) -> Self {
+        let (nu_r, omega_x_vc) = relative_velocity(&att.rotation, nu, current_ned);
+        Self { nu_r, omega_x_vc }
+    }
+}
+
 /// `nu_r = nu - [R^T v_c; 0]` and the term `[omega x v_c,body; 0]` from `d/dt (R^T v_c)`, with
 /// `r` the body -> NED rotation.
 #[inline]
@@ -747,4 +785,25 @@ fn relative_velocity(r: &Matrix3, nu: &Vector6, current_ned: &Vector3) -> (Vecto
         Vector6::new(nu[0] - vc.x, nu[1] - vc.y, nu[2] - vc.z, nu[3], nu[4], nu[5]),
         Vector6::new(wx.x, wx.y, wx.z, 0.0, 0.0, 0.0),
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn times_force_part_is_bit_for_bit_the_product() {
+        // signed zeros and non-zero entries in every row, against two velocities with zero sums
+        let vals = [0.0, -0.0, 2.5, -1.25e-3];
+        let mut m = Matrix6::zeros();
+        for k in 0..4usize.pow(6) {
+            for (i, x) in m.iter_mut().enumerate() {
+                *x = vals[(k / 4usize.pow((i % 6) as u32) + i / 6) % 4];
+            }
+            for v in [Vector6::new(0.3, -0.0, 0.0, 0.0, 0.0, 0.0), Vector6::new(-0.0, -0.0, -0.0, 0.0, 0.0, 0.0)] {
+                let a = times_force_part(&m, &v);
+                assert_eq!(a.map(f64::to_bits), (m * v).map(f64::to_bits), "{m} {v}");
+            }
+        }
+    }
 }
