@@ -251,3 +251,88 @@ fn shared_attitude_terms_give_every_part_wrench_and_member_state_bit_for_bit() {
         }
     }
 }
+
+/// Records, every `every`-th step, the state, the applied force and the engine's connection and
+/// joint loads.
+struct LoadProbe {
+    every: usize,
+    samples: Vec<LoadSample>,
+}
+
+/// One step as the engine recorded it.
+struct LoadSample {
+    t: f64,
+    x: Vector12,
+    tau: Vector6,
+    thrust: Vec<f64>,
+    loads: Vec<Vector6>,
+    joints: Vec<Vector6>,
+}
+
+impl hauv::record::Recorder for LoadProbe {
+    fn wants_detail(&self) -> bool {
+        true
+    }
+    fn record(&mut self, r: &hauv::record::StepRecord<'_>) -> Result<(), hauv::base::error::Error> {
+        if r.step % self.every == 0 {
+            let d = r.detail.expect("the probe asked for the detail");
+            self.samples.push(LoadSample {
+                t: r.t,
+                x: *r.state,
+                tau: *r.tau,
+                thrust: r.thrust.to_vec(),
+                loads: d.connection_loads.to_vec(),
+                joints: d.joint_loads.to_vec(),
+            });
+        }
+        Ok(())
+    }
+}
+
+/// The engine's connection loads reuse each part's drag from the plant's first RK4 stage (and
+/// share one attitude and relative velocity) when that is exact. Recomputed here part by part
+/// with the public per-part dynamics, which evaluate every part's own drag, the loads must agree
+/// bit for bit: at the mission datum (every part deep, the shared path) and flown literally at
+/// the surface (parts partly out of the water, each part's own path), in a steady current.
+#[test]
+fn connection_loads_from_the_shared_first_stage_equal_each_parts_own_evaluation() {
+    use hauv::app::run::{clock, closed_loop_driver, plant};
+    use hauv::model::connection::joint_load;
+    use hauv::model::kinematics::Attitude;
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    for file in ["paper-trajectory.toml", "paper-trajectory-literal-surface.toml"] {
+        let mut s = hauv::scenario::load(&root.join("scenarios").join(file)).unwrap();
+        s.environment = Environment::constant(Vector3::new(0.12, -0.05, 0.0));
+        let p = plant(&s, None).unwrap();
+        let fleet = s.fleet().unwrap();
+        let cfg = s.closed_loop().unwrap();
+        let mut d = closed_loop_driver(&s, cfg, fleet, &p, [0.0; 4], true).unwrap();
+        let mut probe = LoadProbe { every: 97, samples: Vec::new() };
+        hauv::sim::simulate(&p, Some(fleet), clock(&s), &s.initial, &mut d, &mut probe).unwrap();
+        assert!(probe.samples.len() > 20, "{file}: {} samples", probe.samples.len());
+        let parts: Vec<PartDynamics> =
+            p.parts.iter().map(|q| PartDynamics::from_part(q, p.free_surface).unwrap()).collect();
+        let vc = Vector3::new(0.12, -0.05, 0.0);
+        let m = fleet.propulsion.matrix();
+        for LoadSample { t, x, tau, thrust, loads, joints } in &probe.samples {
+            let eta = x.fixed_rows::<6>(0).into_owned();
+            let nu = x.fixed_rows::<6>(6).into_owned();
+            let nu_dot = p.model.state_derivative_in(x, tau, &p.environment, *t).fixed_rows::<6>(6).into_owned();
+            let att = Attitude::of(&eta);
+            let wrenches: Vec<Vector6> = parts.iter().map(|q| q.wrench_at(&eta, &nu, &nu_dot, &vc, &att)).collect();
+            for (i, c) in fleet.connections.iter().enumerate() {
+                let v = &fleet.vehicles[c.vehicle];
+                let mut wt = Vector6::zeros();
+                for j in v.thrusters.clone() {
+                    for r in 0..6 {
+                        wt[r] += m[(r, j)] * thrust[j];
+                    }
+                }
+                let load = connection_load(&wrenches, v.part, c.arm_part, &wt, &c.root);
+                let joint = joint_load(&wrenches, v.part, &wt, &c.joint);
+                assert_eq!(load.map(f64::to_bits), loads[i].map(f64::to_bits), "{file} t {t}: {} root", c.name);
+                assert_eq!(joint.map(f64::to_bits), joints[i].map(f64::to_bits), "{file} t {t}: {} joint", c.name);
+            }
+        }
+    }
+}
