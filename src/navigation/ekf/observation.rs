@@ -368,9 +368,11 @@ impl Observation {
         self.linearize(x).residual
     }
 
-    /// Residual, Jacobian block and variances at `x` (inlined into the update, which so forms
-    /// the result in place instead of copying it out of a return value).
-    #[inline(always)]
+    /// Residual, Jacobian block and variances at `x`. A plain inline hint: forced into the AVX2
+    /// update (`#[inline(always)]`, 0.8k instructions per step less), it made LLVM emit a VEX
+    /// `vmovq` register form that valgrind 3.19 cannot decode, which stopped the instruction
+    /// counts of `scripts/step-cost.sh`.
+    #[inline]
     pub(crate) fn linearize(&self, x: &Vector12) -> Linearized {
         let (hx, block, col) = self.eval(x, true);
         let z = self.value();
@@ -393,7 +395,7 @@ impl Observation {
     }
 
     /// `h(x)`, and (if `with_jacobian`) the non-zero block of `H` with its column offset.
-    #[inline(always)]
+    #[inline]
     fn eval(&self, x: &Vector12, with_jacobian: bool) -> (Vector3, Matrix3x6, usize) {
         let mut block = Matrix3x6::zeros();
         match &self.measurement {
