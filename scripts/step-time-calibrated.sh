@@ -57,7 +57,7 @@ awk -v ref="$REF_MS" -v commit="$REF_COMMIT" -v load="$load" -v rounds="$rounds"
   { if (!($1 in best) || $3 < best[$1]) best[$1] = $3 }
   END {
     f = best["reference"] / ref
-    print "| closed-loop step, `paper-trajectory-realistic` (criterion `benches/closed_loop.rs`, 3000 steps) | instructions per step | time per step now | at the Performance table'"'"'s speed | target |"
+    print "| closed-loop step (criterion `benches/closed_loop.rs`, 3000 steps; the EKF rows fly `paper-trajectory-realistic`) | instructions per step | time per step now | at the Performance table'"'"'s speed | target |"
     print "|---|---|---|---|---|"
     n = split("paper ekf_ideal_link ekf_tether ekf_acoustic", b, " ")
     split("paper ideal tether acoustic", m, " ")
@@ -76,10 +76,10 @@ import pathlib, re, sys
 block = pathlib.Path(sys.argv[1]).read_text().rstrip("\n")
 readme = pathlib.Path("README.md")
 text = readme.read_text()
-pattern = re.compile(r"(<!-- BEGIN generated: ekf-step-time -->\n).*?(\n<!-- END generated: ekf-step-time -->)", re.S)
+pattern = re.compile(r"(<!-- BEGIN generated: ekf-step-time -->\n).*?(<!-- END generated: ekf-step-time -->)", re.S)
 if not pattern.search(text):
     sys.exit("README.md has no ekf-step-time block")
-readme.write_text(pattern.sub(lambda m: m.group(1) + block + m.group(2), text))
+readme.write_text(pattern.sub(lambda m: m.group(1) + block + "\n" + m.group(2), text))
 print("README.md: ekf-step-time block written")
 EOF
 fi
