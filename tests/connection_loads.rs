@@ -256,6 +256,7 @@ fn shared_attitude_terms_give_every_part_wrench_and_member_state_bit_for_bit() {
 /// joint loads.
 struct LoadProbe {
     every: usize,
+    need: hauv::record::DetailNeed,
     samples: Vec<LoadSample>,
 }
 
@@ -267,11 +268,13 @@ struct LoadSample {
     thrust: Vec<f64>,
     loads: Vec<Vector6>,
     joints: Vec<Vector6>,
+    /// How many vehicle records the detail held.
+    vehicle_records: usize,
 }
 
 impl hauv::record::Recorder for LoadProbe {
-    fn wants_detail(&self) -> bool {
-        true
+    fn detail_need(&self) -> hauv::record::DetailNeed {
+        self.need
     }
     fn record(&mut self, r: &hauv::record::StepRecord<'_>) -> Result<(), hauv::base::error::Error> {
         if r.step % self.every == 0 {
@@ -283,6 +286,7 @@ impl hauv::record::Recorder for LoadProbe {
                 thrust: r.thrust.to_vec(),
                 loads: d.connection_loads.to_vec(),
                 joints: d.joint_loads.to_vec(),
+                vehicle_records: d.vehicles.len(),
             });
         }
         Ok(())
@@ -307,14 +311,14 @@ fn connection_loads_from_the_shared_first_stage_equal_each_parts_own_evaluation(
         let fleet = s.fleet().unwrap();
         let cfg = s.closed_loop().unwrap();
         let mut d = closed_loop_driver(&s, cfg, fleet, &p, [0.0; 4], true).unwrap();
-        let mut probe = LoadProbe { every: 97, samples: Vec::new() };
+        let mut probe = LoadProbe { every: 97, need: hauv::record::DetailNeed::Full, samples: Vec::new() };
         hauv::sim::simulate(&p, Some(fleet), clock(&s), &s.initial, &mut d, &mut probe).unwrap();
         assert!(probe.samples.len() > 20, "{file}: {} samples", probe.samples.len());
         let parts: Vec<PartDynamics> =
             p.parts.iter().map(|q| PartDynamics::from_part(q, p.free_surface).unwrap()).collect();
         let vc = Vector3::new(0.12, -0.05, 0.0);
         let m = fleet.propulsion.matrix();
-        for LoadSample { t, x, tau, thrust, loads, joints } in &probe.samples {
+        for LoadSample { t, x, tau, thrust, loads, joints, .. } in &probe.samples {
             let eta = x.fixed_rows::<6>(0).into_owned();
             let nu = x.fixed_rows::<6>(6).into_owned();
             let nu_dot = p.model.state_derivative_in(x, tau, &p.environment, *t).fixed_rows::<6>(6).into_owned();
@@ -334,5 +338,36 @@ fn connection_loads_from_the_shared_first_stage_equal_each_parts_own_evaluation(
                 assert_eq!(joint.map(f64::to_bits), joints[i].map(f64::to_bits), "{file} t {t}: {} joint", c.name);
             }
         }
+    }
+}
+
+/// A recorder that asks for the connection loads only gets them bit for bit as one that asks
+/// for every vehicle's record too (the engine then skips the records, not the loads), on an
+/// asymmetric current where a load that depended on a skipped record would move.
+#[test]
+fn connection_loads_alone_equal_the_loads_of_the_full_detail() {
+    use hauv::app::run::{clock, closed_loop_driver, plant};
+    use hauv::record::DetailNeed;
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut s = hauv::scenario::load(&root.join("scenarios").join("paper-trajectory.toml")).unwrap();
+    s.environment = Environment::constant(Vector3::new(0.12, -0.05, 0.0));
+    let p = plant(&s, None).unwrap();
+    let fleet = s.fleet().unwrap();
+    let probe = |need| {
+        let mut d = closed_loop_driver(&s, s.closed_loop().unwrap(), fleet, &p, [0.0; 4], true).unwrap();
+        let mut probe = LoadProbe { every: 53, need, samples: Vec::new() };
+        hauv::sim::simulate(&p, Some(fleet), clock(&s), &s.initial, &mut d, &mut probe).unwrap();
+        probe.samples
+    };
+    let (full, loads_only) = (probe(DetailNeed::Full), probe(DetailNeed::ConnectionLoads));
+    assert!(full.len() > 20 && full.len() == loads_only.len());
+    let bits = |w: &[Vector6]| w.iter().flat_map(|v| v.iter().map(|c| c.to_bits())).collect::<Vec<u64>>();
+    for (a, b) in full.iter().zip(&loads_only) {
+        assert_eq!(a.vehicle_records, fleet.vehicles.len(), "t = {}", a.t);
+        assert_eq!(b.vehicle_records, 0, "t = {}: records computed although only the loads were asked for", b.t);
+        assert_eq!(a.x.map(f64::to_bits), b.x.map(f64::to_bits), "t = {}", a.t);
+        assert_eq!(bits(&a.loads), bits(&b.loads), "t = {}", a.t);
+        assert_eq!(bits(&a.joints), bits(&b.joints), "t = {}", a.t);
+        assert!(a.loads.iter().any(|w| w.norm() > 1.0), "t = {}: no load to compare", a.t);
     }
 }

@@ -16,9 +16,9 @@
 
 use hauv::base::error::Error;
 use hauv::output::ColumnLayout;
-use hauv::output::columns::wants_detail;
+use hauv::output::columns::detail_need;
 use hauv::output::timeseries::{TimeSeries, fill_checked, recorded_rows, sample_stride};
-use hauv::record::{Recorder, StepRecord};
+use hauv::record::{DetailNeed, Recorder, StepRecord};
 
 /// Rows gathered before they move into the columns: 64 rows of ~200 columns are 100 kB, within
 /// the L2 cache.
@@ -123,8 +123,8 @@ impl ColumnStore {
 }
 
 impl Recorder for ColumnStore {
-    fn wants_detail(&self) -> bool {
-        wants_detail(&self.layout)
+    fn detail_need(&self) -> DetailNeed {
+        detail_need(&self.layout)
     }
 
     fn record(&mut self, r: &StepRecord<'_>) -> Result<(), Error> {

@@ -22,7 +22,7 @@ use serde::Serialize;
 use crate::base::dof::Axis;
 use crate::base::error::Error;
 use crate::fleet::{Connection, Rating};
-use crate::record::{Recorder, StepRecord};
+use crate::record::{DetailNeed, Recorder, StepRecord};
 
 /// One directional motion of one axis.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -476,8 +476,9 @@ impl RunMetrics {
 }
 
 impl Recorder for RunMetrics {
-    fn wants_detail(&self) -> bool {
-        !self.spec.connections.is_empty()
+    fn detail_need(&self) -> DetailNeed {
+        // the requirements judge the connection loads; no metric reads the vehicles' records
+        if self.spec.connections.is_empty() { DetailNeed::Nothing } else { DetailNeed::ConnectionLoads }
     }
 
     fn record(&mut self, r: &StepRecord<'_>) -> Result<(), Error> {

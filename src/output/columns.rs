@@ -14,7 +14,7 @@
 use crate::base::dof::{Axis, ETA_NAMES, NU_NAMES, TAU_NAMES};
 use crate::base::error::Error;
 use crate::navigation::NavigationMode;
-use crate::record::StepRecord;
+use crate::record::{DetailNeed, StepRecord};
 use crate::scenario::{Control, Scenario};
 
 pub use crate::record::{CONNECTION_FIELDS, VEHICLE_FIELDS};
@@ -379,7 +379,13 @@ impl ColumnLayout {
     }
 }
 
-/// Whether a recorder of `layout` needs the per-vehicle and per-connection detail.
-pub fn wants_detail(layout: &ColumnLayout) -> bool {
-    !layout.vehicles.is_empty() || !layout.connections.is_empty()
+/// How much of the per-vehicle and per-connection detail a recorder of `layout` needs.
+pub fn detail_need(layout: &ColumnLayout) -> DetailNeed {
+    if !layout.vehicles.is_empty() {
+        DetailNeed::Full
+    } else if !layout.connections.is_empty() {
+        DetailNeed::ConnectionLoads
+    } else {
+        DetailNeed::Nothing
+    }
 }

@@ -10,8 +10,8 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use crate::base::error::Error;
-use crate::output::columns::{ColumnLayout, wants_detail};
-use crate::record::{Recorder, StepRecord};
+use crate::output::columns::{ColumnLayout, detail_need};
+use crate::record::{DetailNeed, Recorder, StepRecord};
 
 /// Rows of `f64` in the columns of a [`ColumnLayout`].
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -202,8 +202,8 @@ impl<W: std::io::Write> CsvStream<W> {
 }
 
 impl<W: std::io::Write> Recorder for CsvStream<W> {
-    fn wants_detail(&self) -> bool {
-        wants_detail(&self.layout)
+    fn detail_need(&self) -> DetailNeed {
+        detail_need(&self.layout)
     }
 
     fn record(&mut self, r: &StepRecord<'_>) -> Result<(), Error> {
@@ -230,8 +230,8 @@ impl<W: std::io::Write> Recorder for CsvStream<W> {
 }
 
 impl Recorder for TimeSeries {
-    fn wants_detail(&self) -> bool {
-        wants_detail(&self.layout)
+    fn detail_need(&self) -> DetailNeed {
+        detail_need(&self.layout)
     }
 
     fn record(&mut self, r: &StepRecord<'_>) -> Result<(), Error> {

@@ -2,8 +2,8 @@
 //! the analysis (which measures them) and the output (which writes them).
 //!
 //! One [`StepRecord`] per integration step, borrowed from the engine's buffers (no allocation per
-//! step). A [`Recorder`] receives them; it says whether it needs the per-vehicle and
-//! per-connection detail, so runs that only need peaks skip that work.
+//! step). A [`Recorder`] receives them; it says how much of the per-vehicle and
+//! per-connection detail it needs ([`DetailNeed`]), so runs that only need peaks skip that work.
 //!
 //! Layer: above `fleet`, below `sim` and `analysis`.
 
@@ -53,7 +53,8 @@ pub struct VehicleRecord {
 /// The per-vehicle and per-connection detail of one step (computed only for recorders that ask).
 #[derive(Debug, Clone, Copy)]
 pub struct Detail<'a> {
-    /// One per vehicle, in fleet order.
+    /// One per vehicle, in fleet order, when the recorder's [`DetailNeed`] is `Full`; empty
+    /// when it asked for the connection loads only.
     pub vehicles: &'a [VehicleRecord],
     /// Load through each connection's payload-side root (N, N m, body axes), in fleet order.
     pub connection_loads: &'a [Vector6],
@@ -79,7 +80,7 @@ pub struct StepRecord<'a> {
     pub saturated: &'a [bool],
     /// The controller's view (closed-loop runs).
     pub control: Option<&'a ControlRecord>,
-    /// Vehicle states and connection loads, when [`Recorder::wants_detail`] and the body has a
+    /// Vehicle states and connection loads, when [`Recorder::detail_need`] asks and the body has a
     /// fleet.
     pub detail: Option<Detail<'a>>,
     /// At a free surface: how deep the highest point of any part is (m, negative when it sticks
@@ -155,11 +156,25 @@ pub struct RunEvent {
     pub kind: EventKind,
 }
 
+/// How much of the per-step detail ([`StepRecord::detail`]) a recorder needs; the engine
+/// computes no more than that. Ordered: each level includes the ones before it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Default)]
+pub enum DetailNeed {
+    /// No detail (`StepRecord::detail` is `None`).
+    #[default]
+    Nothing,
+    /// Each connection's loads at both ends of its arm; [`Detail::vehicles`] is empty (the
+    /// vehicles' Euler angles, velocities and thrust wrenches are not computed).
+    ConnectionLoads,
+    /// The connection loads and every vehicle's record.
+    Full,
+}
+
 /// A consumer of step records.
 pub trait Recorder {
-    /// `true` when the recorder needs [`StepRecord::detail`] (vehicle states, connection loads).
-    fn wants_detail(&self) -> bool {
-        false
+    /// How much of [`StepRecord::detail`] (vehicle states, connection loads) the recorder needs.
+    fn detail_need(&self) -> DetailNeed {
+        DetailNeed::Nothing
     }
     /// Receive one step. An error stops the run.
     fn record(&mut self, r: &StepRecord<'_>) -> Result<(), Error>;
@@ -178,8 +193,8 @@ impl Recorder for NoRecorder {
 }
 
 impl<R: Recorder + ?Sized> Recorder for &mut R {
-    fn wants_detail(&self) -> bool {
-        (**self).wants_detail()
+    fn detail_need(&self) -> DetailNeed {
+        (**self).detail_need()
     }
     fn record(&mut self, r: &StepRecord<'_>) -> Result<(), Error> {
         (**self).record(r)
@@ -191,8 +206,8 @@ impl<R: Recorder + ?Sized> Recorder for &mut R {
 
 /// Two recorders fed the same records.
 impl<A: Recorder, B: Recorder> Recorder for (A, B) {
-    fn wants_detail(&self) -> bool {
-        self.0.wants_detail() || self.1.wants_detail()
+    fn detail_need(&self) -> DetailNeed {
+        self.0.detail_need().max(self.1.detail_need())
     }
     fn record(&mut self, r: &StepRecord<'_>) -> Result<(), Error> {
         self.0.record(r)?;

@@ -10,7 +10,7 @@ use crate::environment::{Environment, Water};
 use crate::fleet::Fleet;
 use crate::model::kinematics::Attitude;
 use crate::navigation::Measurement;
-use crate::record::{ControlRecord, Detail, NavigationRecord, Recorder, RunEvent, StepRecord, WaterAtO};
+use crate::record::{ControlRecord, Detail, DetailNeed, NavigationRecord, Recorder, RunEvent, StepRecord, WaterAtO};
 use crate::sim::plant::{DetailBuffers, Plant};
 use crate::sim::step::{DivergenceBounds, step_body_from};
 
@@ -113,9 +113,9 @@ pub fn simulate(
     recorder: &mut impl Recorder,
 ) -> Result<Vector12, Error> {
     let mut act = Actuation::new(driver.thrusters());
-    let mut detail = match fleet {
-        Some(f) if recorder.wants_detail() => Some(DetailBuffers::new(plant, f)?),
-        _ => None,
+    let mut detail = match (fleet, recorder.detail_need()) {
+        (Some(_), DetailNeed::Nothing) | (None, _) => None,
+        (Some(f), need) => Some(DetailBuffers::new(plant, f, need == DetailNeed::Full)?),
     };
     let bounds = DivergenceBounds::default();
     // the pose's sines, cosines and rotation, computed once per step for everything that uses

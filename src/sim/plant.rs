@@ -34,6 +34,7 @@ pub(crate) struct DetailBuffers {
     part_wrench: Vec<Vector6>,
     /// Each vehicle's thrust wrench about `O`, body axes.
     vehicle_thrust_o: Vec<Vector6>,
+    /// Each vehicle's record (empty when the recorder asked for the connection loads only).
     pub(crate) vehicles: Vec<VehicleRecord>,
     pub(crate) loads: Vec<Vector6>,
     pub(crate) joint_loads: Vec<Vector6>,
@@ -50,8 +51,9 @@ pub(crate) struct DetailBuffers {
 }
 
 impl DetailBuffers {
-    /// Buffers for `fleet` on `plant` (part dynamics only when there are connections).
-    pub(crate) fn new(plant: &Plant, fleet: &Fleet) -> Result<Self, Error> {
+    /// Buffers for `fleet` on `plant` (part dynamics only when there are connections), with the
+    /// vehicles' records when `vehicle_records` (else only the connection loads are computed).
+    pub(crate) fn new(plant: &Plant, fleet: &Fleet, vehicle_records: bool) -> Result<Self, Error> {
         let part_dynamics: Vec<PartDynamics> = if fleet.connections.is_empty() {
             Vec::new()
         } else {
@@ -85,7 +87,7 @@ impl DetailBuffers {
             part_wrench: vec![Vector6::zeros(); part_dynamics.len()],
             part_dynamics,
             vehicle_thrust_o: vec![Vector6::zeros(); fleet.vehicles.len()],
-            vehicles: vec![VehicleRecord::default(); fleet.vehicles.len()],
+            vehicles: vec![VehicleRecord::default(); if vehicle_records { fleet.vehicles.len() } else { 0 }],
             loads: vec![Vector6::zeros(); fleet.connections.len()],
             joint_loads: vec![Vector6::zeros(); fleet.connections.len()],
         })
@@ -131,14 +133,16 @@ impl DetailBuffers {
         let steady = plant.environment.steady_uniform();
         let drags_given = std::mem::replace(&mut self.drags_set, 0) == self.part_dynamics.len();
         let m = fleet.propulsion.matrix();
-        for ((v, wt), rec) in fleet.vehicles.iter().zip(self.vehicle_thrust_o.iter_mut()).zip(self.vehicles.iter_mut())
-        {
+        for (v, wt) in fleet.vehicles.iter().zip(self.vehicle_thrust_o.iter_mut()) {
             *wt = Vector6::zeros();
             for j in v.thrusters.clone() {
                 for r in 0..6 {
                     wt[r] += m[(r, j)] * f[j];
                 }
             }
+        }
+        // (no records when the recorder asked for the connection loads only: `vehicles` is empty)
+        for ((v, wt), rec) in fleet.vehicles.iter().zip(&self.vehicle_thrust_o).zip(self.vehicles.iter_mut()) {
             let s = member_state_at(&v.pose, eta, &att.rotation, nu, nu_dot);
             *rec = VehicleRecord {
                 eta: s.eta,

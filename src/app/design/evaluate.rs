@@ -430,7 +430,7 @@ pub fn arm_peaks(s: &Scenario, failed: Option<usize>, step: f64) -> Result<Vec<A
     let (Some(fleet), Some(mission)) = (s.fleet(), s.mission.as_ref()) else { return Ok(Vec::new()) };
     let p = &fleet.propulsion;
     let plant = crate::app::plant(s, None)?;
-    let mut buffers = crate::sim::plant::DetailBuffers::new(&plant, fleet)?;
+    let mut buffers = crate::sim::plant::DetailBuffers::new(&plant, fleet, false)?;
     let failures = failed.map(|j| vec![ThrusterFailure { thruster: j, time: 0.0 }]).unwrap_or_default();
     let cfg = AllocationSettings { method: AllocationMethod::Constrained, failures, ..s.allocation.clone() };
     let mut alloc =
