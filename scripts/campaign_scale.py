@@ -3,11 +3,14 @@
 README's "Campaigns" section.
 
   cargo build --release && cargo bench --bench campaign   # the criterion rows (optional)
-  python3 scripts/campaign_scale.py [--large 10000] [--instructions] [--write]
+  python3 scripts/campaign_scale.py [--large 10000] [--instructions] [--calibrate] [--write]
 
 Runs campaigns/paper-robustness.toml (1000 paper-mission runs) on 1 and 2 threads and a
 larger campaign of the same file (`--large` runs, 2 threads), each under /usr/bin/time for its
 peak memory, and reads the criterion estimates of benches/campaign.rs if they exist. With
+--calibrate, times the Performance table's reference row before and after the campaigns
+(scripts/reference-speed.sh; set REF_TARGET_DIR to reuse its build) and adds each rate at the
+table's machine speed, which the issue's target (>= 250 runs/s per core) is judged at. With
 --write, replaces the block between `<!-- BEGIN generated: campaign-scale -->` and
 `<!-- END generated: campaign-scale -->` in README.md.
 """
@@ -38,6 +41,15 @@ def run(campaign, threads, out):
     return timing, stats, rss_kb
 
 
+def reference_factor():
+    """How much slower the machine runs now than when the Performance table was measured."""
+    p = subprocess.run([str(ROOT / "scripts" / "reference-speed.sh")], capture_output=True, text=True)
+    m = re.search(r"factor ([0-9.]+) reference_ms ([0-9.]+)", p.stdout)
+    if p.returncode != 0 or not m:
+        sys.exit(f"scripts/reference-speed.sh failed: {p.stderr}{p.stdout}")
+    return float(m.group(1)), float(m.group(2))
+
+
 def criterion(name):
     p = ROOT / "target" / "criterion" / "campaign" / name / "new" / "estimates.json"
     if not p.exists():
@@ -51,8 +63,11 @@ def main():
     ap.add_argument("--write", action="store_true")
     ap.add_argument("--instructions", action="store_true",
                     help="also count the instructions of one run with scripts/campaign-cost.sh (needs valgrind)")
+    ap.add_argument("--calibrate", action="store_true",
+                    help="also give each rate at the Performance table's machine speed (scripts/reference-speed.sh)")
     a = ap.parse_args()
     rows = []
+    factors = [reference_factor()] if a.calibrate else []
     with tempfile.TemporaryDirectory() as t:
         t = pathlib.Path(t)
         results = {}
@@ -65,28 +80,45 @@ def main():
             results["large"] = run(large_file, 2, t / "large")
         finally:
             large_file.unlink()
+    if a.calibrate:
+        factors.append(reference_factor())
+    # the machine factor: the mean of the reference timed before and after the campaigns
+    f = sum(x for x, _ in factors) / len(factors) if factors else None
     load = os.getloadavg()[0]
     for key, label in ((1, "1000 runs, 1 thread"), (2, "1000 runs, 2 threads"), ("large", f"{a.large} runs, 2 threads")):
         timing, stats, rss = results[key]
         per_core = timing["runs_per_second"] / timing["threads"]
-        rows.append(f"| `paper-robustness`, {label} | {timing['elapsed_s']:.1f} s | {timing['runs_per_second']:.0f} runs/s "
-                    f"({per_core:.0f} per thread) | {rss / 1024:.0f} MB |")
+        row = (f"| `paper-robustness`, {label} | {timing['elapsed_s']:.1f} s | {timing['runs_per_second']:.0f} runs/s "
+               f"({per_core:.0f} per thread) | {rss / 1024:.0f} MB |")
+        if f is not None:
+            row += f" **{per_core * f:.0f}** |"
+        rows.append(row)
     _, s1000, _ = results[2]
     ci = s1000["all_requirements"]
     top = s1000["sensitivity"][0] if s1000["sensitivity"] else None
     lines = [
-        "| campaign | wall | rate | peak memory (RSS) |",
-        "|---|---|---|---|",
+        "| campaign | wall | rate | peak memory (RSS) |" + (" runs/s per thread at the table's speed |" if f else ""),
+        "|---|---|---|---|" + ("---|" if f else ""),
         *rows,
     ]
+    if f is not None:
+        (f0, r0), (f1, r1) = factors
+        per_core = results[1][0]["runs_per_second"] * f
+        lines.append("")
+        lines.append(f"Machine speed (`scripts/reference-speed.sh`): the Performance table's reference row (the paper mission, "
+                     f"3.95 ms when the table was measured) ran {r0:.2f} ms before and {r1:.2f} ms after these campaigns: "
+                     f"this machine ran {f0:.2f}x and {f1:.2f}x slower, {f:.2f}x on average, and each rate times {f:.2f} "
+                     f"is that rate at the table's speed. The target, >= 250 runs/s per core, is "
+                     f"{'**met**' if per_core >= 250 else '**not met**'} ({per_core:.0f} runs/s on one thread).")
     bench = [(n, criterion(f"paper_robustness_{n}")) for n in ("run", "simulate", "scenario", "draws")]
     if all(v is not None for _, v in bench):
         b = dict(bench)
         lines.append("")
+        at_table = f" ({1000 * f / b['run']:.0f} at the table's speed, if the bench ran at this session's machine speed)" if f else ""
         lines.append(f"Criterion (`benches/campaign.rs`): one `paper-robustness` run {b['run']:.1f} ms "
                      f"(the 4000-step simulation with the streaming metrics and connection loads {b['simulate']:.1f} ms, "
                      f"the scenario built from the file with the draws {b['scenario']:.2f} ms, the draws {b['draws'] * 1000:.0f} us): "
-                     f"{1000 / b['run']:.0f} runs/s per core.")
+                     f"{1000 / b['run']:.0f} runs/s per core{at_table}.")
     if a.instructions:
         p = subprocess.run([str(ROOT / "scripts" / "campaign-cost.sh"), "1"], capture_output=True, text=True)
         if p.returncode != 0:
