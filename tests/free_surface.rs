@@ -103,3 +103,49 @@ fn at_depth_zero_the_paper_body_loses_the_buoyancy_an_independent_derivation_giv
     assert!(at(1.0).all_submerged);
     assert!((surface.fractions[0] - 0.3125).abs() < 1e-9, "vehicle hull fraction {}", surface.fractions[0]);
 }
+
+/// Records the thrust of the first step.
+struct FirstThrust(Vec<f64>);
+
+impl hauv::record::Recorder for FirstThrust {
+    fn record(&mut self, r: &hauv::record::StepRecord<'_>) -> Result<(), hauv::base::error::Error> {
+        if r.step == 0 {
+            self.0 = r.thrust.to_vec();
+        }
+        Ok(())
+    }
+}
+
+#[test]
+fn a_steeply_pitched_body_below_the_surface_still_loses_the_thrusters_it_lifts_out() {
+    // O at 0.5 m, pitched 80 deg: a thruster far forward rises above the surface although O is
+    // deeper than any thruster's vertical offset; each thruster's depth is recomputed here
+    use hauv::app::run::{clock, closed_loop_driver, plant};
+    use hauv::model::kinematics::rotation_from_rpy_deg;
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios");
+    let mut s = hauv::scenario::load(&dir.join("paper-trajectory.toml")).unwrap();
+    let (z, pitch): (f64, f64) = (0.5, 80.0);
+    s.initial[2] = z;
+    s.initial[4] = pitch.to_radians();
+    s.duration = 10.0 * s.dt;
+    let p = plant(&s, None).unwrap();
+    let fleet = s.fleet().unwrap();
+    let r = rotation_from_rpy_deg([0.0, pitch, 0.0]);
+    let depth: Vec<f64> = fleet.propulsion.thrusters().iter().map(|th| z + (r * th.position).z).collect();
+    let reach = fleet.propulsion.thrusters().iter().map(|th| th.position.z.abs()).fold(0.0, f64::max);
+    assert!(z > reach && depth.iter().any(|d| *d <= 0.0) && depth.iter().any(|d| *d > 0.1), "{depth:?}");
+    let mut d = closed_loop_driver(&s, s.closed_loop().unwrap(), fleet, &p, [0.0; 4], true).unwrap();
+    let mut rec = FirstThrust(Vec::new());
+    simulate(&p, Some(fleet), clock(&s), &s.initial, &mut d, &mut rec).unwrap();
+    assert_eq!(rec.0.len(), depth.len());
+    for (j, (f, d)) in rec.0.iter().zip(&depth).enumerate() {
+        if *d <= 0.0 {
+            assert_eq!(*f, 0.0, "thruster {j} at depth {d} m gave {f} N");
+        }
+    }
+    assert!(
+        rec.0.iter().zip(&depth).any(|(f, d)| *d > 0.0 && f.abs() > 0.1),
+        "no submerged thruster worked: {:?}",
+        rec.0
+    );
+}
