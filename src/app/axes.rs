@@ -29,9 +29,13 @@ pub enum Tracked<'a> {
 /// else the smallest band of the moving translational axes (or `tolerance` of 1 m without any)
 /// and [`DEFAULT_HEADING_HOLD_RAD`].
 pub fn tracked_axes(tracked: Tracked<'_>, tolerance: f64, hold_m: Option<f64>, hold_rad: Option<f64>) -> [AxisSpec; 4] {
+    let mut mission_segments = match tracked {
+        Tracked::Mission(m, dt, until) => segments(m, dt, until).map(Some),
+        Tracked::Setpoint { .. } => Default::default(),
+    };
     let mut axes = Axis::ALL.map(|axis| {
         let segments = match tracked {
-            Tracked::Mission(m, dt, until) => segments(m, axis, dt, until),
+            Tracked::Mission(..) => mission_segments[axis.index()].take().unwrap_or_default(),
             Tracked::Setpoint { target, eta0 } => {
                 let from = eta0[axis.eta_index()];
                 // the heading step is the wrapped difference (the controller's error is wrapped)
@@ -67,45 +71,113 @@ pub fn reference_axes(s: &Scenario, cfg: &ClosedLoopConfig) -> [AxisSpec; 4] {
     tracked_axes(tracked, cfg.tolerance, cfg.hold_tolerance_m, cfg.hold_tolerance_rad)
 }
 
-/// The directional segments of `axis` over the part of the mission that is flown (to its end or
-/// `until`, the end of the run), sampled every `dt`, in two passes over the sampler (no buffer:
-/// memory does not grow with the mission).
-fn segments(m: &Mission, axis: Axis, dt: f64, until: f64) -> Vec<Segment> {
+/// The directional segments of each axis (x, y, z, psi, in [`Axis::index`] order) over the part
+/// of the mission that is flown (to its end or `until`, the end of the run), sampled every `dt`,
+/// in two passes over the sampler that serve every axis (no buffer: memory does not grow with
+/// the mission).
+fn segments(m: &Mission, dt: f64, until: f64) -> [Vec<Segment>; 4] {
     let t0 = m.start_time();
     let t1 = m.end_time().min(until).max(t0);
     let n = ((t1 - t0) / dt).round().max(1.0) as usize;
     let at = |k: usize| (t0 + k as f64 * dt).min(t1);
     let mut sampler = m.sampler();
-    let scale = (0..=n).map(|k| sampler.sample(at(k)).pos[axis.index()].abs()).fold(0.0, f64::max).max(1e-12);
+    let mut scale = [0.0f64; 4];
+    for k in 0..=n {
+        let p = sampler.position(at(k));
+        for (s, v) in scale.iter_mut().zip(p) {
+            *s = s.max(v.abs());
+        }
+    }
     // a change below 1e-9 of the axis's largest value is round-off, not motion
-    let eps = 1e-9 * scale;
-    let mut out: Vec<Segment> = Vec::new();
-    let mut cur: Option<(f64, f64, f64)> = None; // (t_start, value_start, direction)
+    let eps = scale.map(|s| 1e-9 * s.max(1e-12));
+    let mut out: [Vec<Segment>; 4] = Default::default();
+    let mut cur: [Option<(f64, f64, f64)>; 4] = [None; 4]; // (t_start, value_start, direction)
     let mut sampler = m.sampler();
-    let mut prev = (at(0), sampler.sample(at(0)).pos[axis.index()]);
+    let (mut t_prev, mut prev) = (at(0), sampler.position(at(0)));
     for k in 1..=n {
         let t = at(k);
-        let next = (t, sampler.sample(t).pos[axis.index()]);
-        let d = next.1 - prev.1;
-        let dir = if d > eps {
-            1.0
-        } else if d < -eps {
-            -1.0
-        } else {
-            0.0
-        };
-        match cur {
-            Some((ts, vs, cd)) if dir != cd => {
-                out.push(Segment { t0: ts, t1: prev.0, from: vs, to: prev.1 });
-                cur = if dir != 0.0 { Some((prev.0, prev.1, dir)) } else { None };
+        let next = sampler.position(t);
+        for a in 0..4 {
+            let d = next[a] - prev[a];
+            let dir = if d > eps[a] {
+                1.0
+            } else if d < -eps[a] {
+                -1.0
+            } else {
+                0.0
+            };
+            match cur[a] {
+                Some((ts, vs, cd)) if dir != cd => {
+                    out[a].push(Segment { t0: ts, t1: t_prev, from: vs, to: prev[a] });
+                    cur[a] = if dir != 0.0 { Some((t_prev, prev[a], dir)) } else { None };
+                }
+                None if dir != 0.0 => cur[a] = Some((t_prev, prev[a], dir)),
+                _ => {}
             }
-            None if dir != 0.0 => cur = Some((prev.0, prev.1, dir)),
-            _ => {}
         }
-        prev = next;
+        (t_prev, prev) = (t, next);
     }
-    if let Some((ts, vs, _)) = cur {
-        out.push(Segment { t0: ts, t1: prev.0, from: vs, to: prev.1 });
+    for ((o, c), p) in out.iter_mut().zip(cur).zip(prev) {
+        if let Some((ts, vs, _)) = c {
+            o.push(Segment { t0: ts, t1: t_prev, from: vs, to: p });
+        }
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The straightforward form: one axis at a time, two passes of full samples each.
+    fn one_axis_segments(m: &Mission, axis: Axis, dt: f64, until: f64) -> Vec<Segment> {
+        let t0 = m.start_time();
+        let t1 = m.end_time().min(until).max(t0);
+        let n = ((t1 - t0) / dt).round().max(1.0) as usize;
+        let at = |k: usize| (t0 + k as f64 * dt).min(t1);
+        let pos = |k: usize| m.sample(at(k)).pos[axis.index()];
+        let eps = 1e-9 * (0..=n).map(|k| pos(k).abs()).fold(0.0, f64::max).max(1e-12);
+        let mut out = Vec::new();
+        let mut cur: Option<(f64, f64, f64)> = None;
+        let mut prev = (at(0), pos(0));
+        for k in 1..=n {
+            let next = (at(k), pos(k));
+            let d = next.1 - prev.1;
+            let dir = if d > eps { 1.0 } else if d < -eps { -1.0 } else { 0.0 };
+            match cur {
+                Some((ts, vs, cd)) if dir != cd => {
+                    out.push(Segment { t0: ts, t1: prev.0, from: vs, to: prev.1 });
+                    cur = if dir != 0.0 { Some((prev.0, prev.1, dir)) } else { None };
+                }
+                None if dir != 0.0 => cur = Some((prev.0, prev.1, dir)),
+                _ => {}
+            }
+            prev = next;
+        }
+        if let Some((ts, vs, _)) = cur {
+            out.push(Segment { t0: ts, t1: prev.0, from: vs, to: prev.1 });
+        }
+        out
+    }
+
+    #[test]
+    fn every_axis_at_once_gives_each_axis_segments_bit_for_bit() {
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios");
+        let bits = |s: &[Segment]| s.iter().map(|g| [g.t0, g.t1, g.from, g.to].map(f64::to_bits)).collect::<Vec<_>>();
+        let mut moving = [0usize; 4];
+        for file in ["paper-trajectory.toml", "improved-trajectory.toml", "three-vehicles-box.toml", "failure-trajectory.toml"] {
+            let s = crate::scenario::load(&dir.join(file)).unwrap();
+            let m = s.mission.as_ref().unwrap_or_else(|| panic!("{file} has a mission"));
+            // the whole mission, and a run that ends in the middle of a motion
+            for until in [s.duration, 0.5 * (m.start_time() + m.end_time())] {
+                let all = segments(m, s.dt, until);
+                for axis in Axis::ALL {
+                    let one = one_axis_segments(m, axis, s.dt, until);
+                    assert_eq!(bits(&all[axis.index()]), bits(&one), "{file}, {axis}, until {until} s");
+                    moving[axis.index()] += one.len();
+                }
+            }
+        }
+        assert!(moving.iter().filter(|n| **n > 0).count() >= 2, "too few moving axes to compare: {moving:?}");
+    }
 }

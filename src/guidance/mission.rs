@@ -336,4 +336,14 @@ impl MissionSampler<'_> {
         }
         out
     }
+
+    /// The desired position `[x, y, z, psi]` at `t` (s), clamped like [`Self::sample`]: bit for
+    /// bit its `pos`, without the velocity and acceleration.
+    #[inline]
+    pub fn position(&mut self, t: f64) -> [f64; 4] {
+        let t = if t.is_nan() { self.start } else { t.clamp(self.start, self.end) };
+        let mut d = [[0.0; 1]; 4];
+        self.inner.eval_n_into(t, &mut d);
+        d.map(|[p]| p)
+    }
 }
