@@ -90,10 +90,30 @@ pub fn tzyx_inverse_sc((sp, cp): (f64, f64), (st, ct): (f64, f64)) -> Matrix3 {
     Matrix3::new(1.0, 0.0, -st, 0.0, cp, ct * sp, 0.0, -sp, ct * cp)
 }
 
+/// Up to this `|theta|` (rad) the cosine is at least `cos 1 = 0.54` (glibc's `cos` is within an
+/// ulp of it), far from zero and from the margin's sine: [`euler_singular`] and
+/// [`cos_sign_change`] answer there without evaluating it (a test pins both against the cosine).
+const COS_CLEARLY_POSITIVE: f64 = 1.0;
+
 /// `true` when `theta` is within [`EULER_SINGULARITY_MARGIN`] of +-90 deg (or not finite).
 #[inline]
 pub fn euler_singular(theta: f64) -> bool {
+    // a NaN fails the comparison and takes the full test
+    if theta.abs() <= COS_CLEARLY_POSITIVE {
+        return false;
+    }
     !theta.is_finite() || theta.cos().abs() < EULER_SINGULARITY_MARGIN.sin()
+}
+
+/// `a.cos() * b.cos() <= 0.0`, the same answer without the cosines when both angles are within
+/// 1 rad of zero (both cosines then at least 0.54, their product positive): whether a pitch
+/// changed from `a` to `b` (rad) crosses +-90 deg.
+#[inline]
+pub fn cos_sign_change(a: f64, b: f64) -> bool {
+    if a.abs() <= COS_CLEARLY_POSITIVE && b.abs() <= COS_CLEARLY_POSITIVE {
+        return false;
+    }
+    a.cos() * b.cos() <= 0.0
 }
 
 /// `J(eta) = blockdiag(R_zyx, T_zyx)` (Fossen 2021, eq. 2.53).
@@ -175,6 +195,28 @@ mod tests {
         assert!(euler_singular(-std::f64::consts::FRAC_PI_2 + 1e-5));
         assert!(!euler_singular(1.5));
         assert!(euler_singular(f64::NAN));
+    }
+
+    #[test]
+    fn the_cosine_free_answers_are_the_cosines() {
+        use std::f64::consts::{FRAC_PI_2, PI};
+        let near = |x: f64| [x, f64::from_bits(x.to_bits() + 1), f64::from_bits(x.to_bits() - 1)];
+        let mut angles = vec![0.0, -0.0, f64::NAN, f64::INFINITY, f64::NEG_INFINITY, PI, 3.0 * FRAC_PI_2];
+        for x in [COS_CLEARLY_POSITIVE, 0.3, FRAC_PI_2, FRAC_PI_2 - 1e-3, FRAC_PI_2 + 1e-3, 1.2] {
+            angles.extend(near(x));
+            angles.extend(near(x).map(|a| -a));
+        }
+        // a fine sweep over the clearly positive band and beyond
+        angles.extend((0..=4000).map(|k| -2.0 + k as f64 * 1e-3));
+        for &a in &angles {
+            let full = !a.is_finite() || a.cos().abs() < EULER_SINGULARITY_MARGIN.sin();
+            assert_eq!(euler_singular(a), full, "singular {a}");
+        }
+        for &a in angles.iter().step_by(7) {
+            for &b in &angles {
+                assert_eq!(cos_sign_change(a, b), a.cos() * b.cos() <= 0.0, "crossing {a} -> {b}");
+            }
+        }
     }
 
     #[test]

@@ -4,7 +4,7 @@ use crate::base::error::{SimError, SimErrorKind};
 use crate::base::math::{Vector6, Vector12};
 use crate::environment::Environment;
 use crate::model::dynamics::BodyModel;
-use crate::model::kinematics::euler_singular;
+use crate::model::kinematics::{cos_sign_change, euler_singular};
 use crate::sim::integrator::rk4_step_from;
 
 /// Limits beyond which a run is declared diverged.
@@ -68,7 +68,7 @@ pub fn step_body_from(
     }
     // a fast pitch can step over the margin band around +-90 deg in one step: a change of sign
     // of cos(theta) between the two ends of the step is a crossing too
-    if euler_singular(next[4]) || x[4].cos() * next[4].cos() <= 0.0 {
+    if euler_singular(next[4]) || cos_sign_change(x[4], next[4]) {
         return Err(SimError { kind: SimErrorKind::EulerSingularity, time: t_next, state: next });
     }
     Ok(next)
