@@ -30,7 +30,7 @@ pub enum Tracked<'a> {
 /// and [`DEFAULT_HEADING_HOLD_RAD`].
 pub fn tracked_axes(tracked: Tracked<'_>, tolerance: f64, hold_m: Option<f64>, hold_rad: Option<f64>) -> [AxisSpec; 4] {
     let mut mission_segments = match tracked {
-        Tracked::Mission(m, dt, until) => segments(m, dt, until).map(Some),
+        Tracked::Mission(m, dt, until) => remembered_segments(m, dt, until).map(Some),
         Tracked::Setpoint { .. } => Default::default(),
     };
     let mut axes = Axis::ALL.map(|axis| {
@@ -69,6 +69,32 @@ pub fn reference_axes(s: &Scenario, cfg: &ClosedLoopConfig) -> [AxisSpec; 4] {
         _ => Tracked::Setpoint { target: cfg.setpoint, eta0: &eta0 },
     };
     tracked_axes(tracked, cfg.tolerance, cfg.hold_tolerance_m, cfg.hold_tolerance_rad)
+}
+
+/// The inputs and result of the last [`segments`] call on this thread.
+type LastSegments = Option<(Mission, u64, u64, [Vec<Segment>; 4])>;
+
+thread_local! {
+    /// A campaign's runs mostly fly one mission: each worker thread keeps the last one's segments.
+    static LAST_SEGMENTS: std::cell::RefCell<LastSegments> = const { std::cell::RefCell::new(None) };
+}
+
+/// [`segments`], remembered for the last `(m, dt, until)` asked on this thread: a pure function
+/// of them, so an equal mission (`PartialEq`: every knot and coefficient; NaN never equal) and
+/// bit-equal `dt` and `until` give the same segments.
+fn remembered_segments(m: &Mission, dt: f64, until: f64) -> [Vec<Segment>; 4] {
+    LAST_SEGMENTS.with_borrow_mut(|last| {
+        if let Some((lm, ldt, luntil, segs)) = last.as_ref()
+            && lm == m
+            && *ldt == dt.to_bits()
+            && *luntil == until.to_bits()
+        {
+            return segs.clone();
+        }
+        let segs = segments(m, dt, until);
+        *last = Some((m.clone(), dt.to_bits(), until.to_bits(), segs.clone()));
+        segs
+    })
 }
 
 /// The directional segments of each axis (x, y, z, psi, in [`Axis::index`] order) over the part
@@ -143,7 +169,13 @@ mod tests {
         for k in 1..=n {
             let next = (at(k), pos(k));
             let d = next.1 - prev.1;
-            let dir = if d > eps { 1.0 } else if d < -eps { -1.0 } else { 0.0 };
+            let dir = if d > eps {
+                1.0
+            } else if d < -eps {
+                -1.0
+            } else {
+                0.0
+            };
             match cur {
                 Some((ts, vs, cd)) if dir != cd => {
                     out.push(Segment { t0: ts, t1: prev.0, from: vs, to: prev.1 });
@@ -165,7 +197,9 @@ mod tests {
         let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios");
         let bits = |s: &[Segment]| s.iter().map(|g| [g.t0, g.t1, g.from, g.to].map(f64::to_bits)).collect::<Vec<_>>();
         let mut moving = [0usize; 4];
-        for file in ["paper-trajectory.toml", "improved-trajectory.toml", "three-vehicles-box.toml", "failure-trajectory.toml"] {
+        for file in
+            ["paper-trajectory.toml", "improved-trajectory.toml", "three-vehicles-box.toml", "failure-trajectory.toml"]
+        {
             let s = crate::scenario::load(&dir.join(file)).unwrap();
             let m = s.mission.as_ref().unwrap_or_else(|| panic!("{file} has a mission"));
             // the whole mission, and a run that ends in the middle of a motion
@@ -179,5 +213,29 @@ mod tests {
             }
         }
         assert!(moving.iter().filter(|n| **n > 0).count() >= 2, "too few moving axes to compare: {moving:?}");
+    }
+
+    #[test]
+    fn remembered_segments_follow_the_mission_dt_and_end_asked() {
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios");
+        let a = crate::scenario::load(&dir.join("paper-trajectory.toml")).unwrap();
+        let b = crate::scenario::load(&dir.join("paper-trajectory-literal-surface.toml")).unwrap();
+        let (ma, mb) = (a.mission.as_ref().unwrap(), b.mission.as_ref().unwrap());
+        assert_ne!(
+            segments(ma, a.dt, a.duration),
+            segments(mb, b.dt, b.duration),
+            "two different missions to tell apart"
+        );
+        let half = 0.5 * (ma.start_time() + ma.end_time());
+        // each call in turn: a repeat (remembered), a new end, a new step, a new mission
+        for (m, dt, until) in [
+            (ma, a.dt, a.duration),
+            (ma, a.dt, a.duration),
+            (ma, a.dt, half),
+            (ma, 2.5 * a.dt, half),
+            (mb, 2.5 * a.dt, half),
+        ] {
+            assert_eq!(remembered_segments(m, dt, until), segments(m, dt, until), "dt {dt}, until {until}");
+        }
     }
 }
