@@ -123,12 +123,13 @@ def main():
         p = subprocess.run([str(ROOT / "scripts" / "campaign-cost.sh"), "1"], capture_output=True, text=True)
         if p.returncode != 0:
             sys.exit(f"scripts/campaign-cost.sh failed: {p.stderr}")
-        m = re.search(r"(\d+) instructions per run, (\d+) per step", p.stdout)
+        m = re.search(r"(\d+) instructions per run, (\d+) per step.*with its set-up (\d+) instructions", p.stdout)
         if not m:
             sys.exit(f"scripts/campaign-cost.sh printed no instruction count: {p.stdout}")
         lines.append("")
         lines.append(f"Instructions (callgrind, `scripts/campaign-cost.sh`, which the machine's load does not change): "
-                     f"{int(m.group(1)) / 1e6:.1f} M per run, {int(m.group(2)) / 1000:.1f}k per step.")
+                     f"the simulation {int(m.group(1)) / 1e6:.1f} M per run, {int(m.group(2)) / 1000:.1f}k per step; "
+                     f"the whole run with its set-up (draws, scenario, plant, driver, row) {int(m.group(3)) / 1e6:.1f} M.")
     lines.append("")
     verdict = (f"The 1000 runs: {s1000['passed']}/{s1000['runs']} meet every requirement, P = {ci['estimate']:.4f}, "
                f"95% interval [{ci['lower']:.4f}, {ci['upper']:.4f}]")
