@@ -11,10 +11,13 @@
 # divided by `f` is that time at the Performance table's speed. Each time is the best of the
 # rounds' criterion estimates (a shared machine only ever slows a run down).
 # Usage: scripts/step-time-calibrated.sh [--write] [ROUNDS]   (default 3 rounds; builds
-# REF_COMMIT once, ~10 min, unless REF_TARGET_DIR holds that build; needs valgrind). --write
+# REF_COMMIT, ~10 min, in a temporary directory; with REF_TARGET_DIR the build is kept there,
+# with its worktree at $REF_TARGET_DIR-src, as scripts/reference-speed.sh keeps it; needs valgrind). --write
 # replaces the block between `<!-- BEGIN generated: ekf-step-time -->` and
 # `<!-- END generated: ekf-step-time -->` in README.md.
 set -euo pipefail
+# absolute, from the caller's directory: cargo reads CARGO_TARGET_DIR relative to the one it builds in
+[ -z "${REF_TARGET_DIR:-}" ] || REF_TARGET_DIR=$(realpath -m "$REF_TARGET_DIR")
 cd "$(dirname "$0")/.."
 write=0
 if [ "${1:-}" = "--write" ]; then
@@ -26,14 +29,30 @@ rounds=${1:-3}
 REF_COMMIT=cfe77d9
 REF_MS=3.95
 tmp=$(mktemp -d)
-cleanup() {
-  git worktree remove --force "$tmp/ref" 2> /dev/null || true
-  rm -rf "$tmp"
-}
-trap cleanup EXIT
-git worktree add --quiet --detach "$tmp/ref" "$REF_COMMIT"
-ref_target=${REF_TARGET_DIR:-$tmp/ref-target}
-(cd "$tmp/ref" && CARGO_TARGET_DIR="$ref_target" cargo bench --quiet --bench closed_loop --no-run > /dev/null 2>&1)
+trap 'rm -rf "$tmp"' EXIT
+if [ -n "${REF_TARGET_DIR:-}" ]; then
+  # a kept build: its sources stay beside it (cargo rebuilds a crate whose path changed), the
+  # same place scripts/reference-speed.sh keeps them
+  ref_src="$REF_TARGET_DIR-src"
+  ref_target=$REF_TARGET_DIR
+  git worktree prune
+  if [ ! -d "$ref_src" ]; then
+    git worktree add --quiet --detach "$ref_src" "$REF_COMMIT"
+  elif [ "$(git -C "$ref_src" rev-parse --short=7 HEAD)" != "$REF_COMMIT" ]; then
+    echo "$(basename "$0"): $ref_src is not at $REF_COMMIT; remove it (git worktree remove) or choose another REF_TARGET_DIR" >&2
+    exit 2
+  fi
+else
+  ref_src="$tmp/ref"
+  ref_target="$tmp/ref-target"
+  git worktree add --quiet --detach "$ref_src" "$REF_COMMIT"
+  trap 'git worktree remove --force "$ref_src" 2> /dev/null || true; rm -rf "$tmp"' EXIT
+fi
+if ! (cd "$ref_src" && CARGO_TARGET_DIR="$ref_target" cargo bench --quiet --bench closed_loop --no-run > "$tmp/ref-build.log" 2>&1); then
+  echo "$(basename "$0"): building the reference $REF_COMMIT failed:" >&2
+  tail -n 20 "$tmp/ref-build.log" >&2
+  exit 2
+fi
 cargo bench --quiet --bench closed_loop --no-run > /dev/null 2>&1
 bench_bin() { find "$1/release/deps" -maxdepth 1 -type f -executable -name 'closed_loop-*' -printf '%T@ %p\n' | sort -n | tail -n 1 | cut -d' ' -f2; }
 ref_bin=$(bench_bin "$ref_target")
@@ -47,7 +66,7 @@ estimate() {
 args=(--bench --noplot --warm-up-time 1 --measurement-time 3)
 load=$(cut -d' ' -f1 /proc/loadavg)
 for r in $(seq 1 "$rounds"); do
-  echo "reference $r $(cd "$tmp/ref" && estimate "$ref_bin" "${args[@]}" 'mission_3000_steps_paper$')"
+  echo "reference $r $(cd "$ref_src" && estimate "$ref_bin" "${args[@]}" 'mission_3000_steps_paper$')"
   for b in paper ekf_ideal_link ekf_tether ekf_acoustic; do
     echo "$b $r $(estimate "$cur_bin" "${args[@]}" "mission_3000_steps_${b}\$")"
   done
