@@ -81,7 +81,9 @@ thread_local! {
 
 /// [`segments`], remembered for the last `(m, dt, until)` asked on this thread: a pure function
 /// of them, so an equal mission (`PartialEq`: every knot and coefficient; NaN never equal) and
-/// bit-equal `dt` and `until` give the same segments.
+/// bit-equal `dt` and `until` give the same segments. (`PartialEq` takes `-0.0 == 0.0`: two
+/// missions that differ only in the sign of a zero knot or coefficient share an entry, and their
+/// segments can differ only in the sign of a zero time or value.)
 fn remembered_segments(m: &Mission, dt: f64, until: f64) -> [Vec<Segment>; 4] {
     LAST_SEGMENTS.with_borrow_mut(|last| {
         if let Some((lm, ldt, luntil, segs)) = last.as_ref()
@@ -227,15 +229,21 @@ mod tests {
             "two different missions to tell apart"
         );
         let half = 0.5 * (ma.start_time() + ma.end_time());
-        // each call in turn: a repeat (remembered), a new end, a new step, a new mission
-        for (m, dt, until) in [
+        // each call in turn: a repeat (remembered), a new end, a new step, a new mission; each
+        // change of key changes the segments, so a memo that ignored it would fail here
+        let calls = [
             (ma, a.dt, a.duration),
             (ma, a.dt, a.duration),
             (ma, a.dt, half),
             (ma, 2.5 * a.dt, half),
             (mb, 2.5 * a.dt, half),
-        ] {
-            assert_eq!(remembered_segments(m, dt, until), segments(m, dt, until), "dt {dt}, until {until}");
+        ];
+        let fresh: Vec<_> = calls.iter().map(|(m, dt, until)| segments(m, *dt, *until)).collect();
+        for k in 2..calls.len() {
+            assert_ne!(fresh[k], fresh[k - 1], "call {k} changes the segments");
+        }
+        for ((m, dt, until), f) in calls.iter().zip(&fresh) {
+            assert_eq!(remembered_segments(m, *dt, *until), *f, "dt {dt}, until {until}");
         }
     }
 }
