@@ -13,34 +13,8 @@ set -euo pipefail
 [ -z "${REF_TARGET_DIR:-}" ] || REF_TARGET_DIR=$(realpath -m "$REF_TARGET_DIR")
 cd "$(dirname "$0")/.."
 rounds=${1:-3}
-REF_COMMIT=cfe77d9
-REF_MS=3.95
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-if [ -n "${REF_TARGET_DIR:-}" ]; then
-  # a kept build: its sources stay beside it (cargo rebuilds a crate whose path changed)
-  ref_src="$REF_TARGET_DIR-src"
-  ref_target=$REF_TARGET_DIR
-  git worktree prune
-  if [ ! -d "$ref_src" ]; then
-    git worktree add --quiet --detach "$ref_src" "$REF_COMMIT"
-  elif [ "$(git -C "$ref_src" rev-parse --short=7 HEAD)" != "$REF_COMMIT" ]; then
-    echo "$(basename "$0"): $ref_src is not at $REF_COMMIT; remove it (git worktree remove) or choose another REF_TARGET_DIR" >&2
-    exit 2
-  fi
-else
-  ref_src="$tmp/ref"
-  ref_target="$tmp/ref-target"
-  git worktree add --quiet --detach "$ref_src" "$REF_COMMIT"
-  trap 'git worktree remove --force "$ref_src" 2> /dev/null || true; rm -rf "$tmp"' EXIT
-fi
-if ! (cd "$ref_src" && CARGO_TARGET_DIR="$ref_target" cargo bench --quiet --bench closed_loop --no-run > "$tmp/ref-build.log" 2>&1); then
-  echo "$(basename "$0"): building the reference $REF_COMMIT failed:" >&2
-  tail -n 20 "$tmp/ref-build.log" >&2
-  exit 2
-fi
-ref_bin=$(find "$ref_target/release/deps" -maxdepth 1 -type f -executable -name 'closed_loop-*' -printf '%T@ %p\n' | sort -n | tail -n 1 | cut -d' ' -f2)
-[ -n "$ref_bin" ] || { echo "reference-speed: no closed_loop bench built from $REF_COMMIT" >&2; exit 2; }
+# the reference build: REF_COMMIT, REF_MS, tmp, ref_src, ref_bin
+source scripts/reference-build.sh
 best=""
 for _ in $(seq 1 "$rounds"); do
   ms=$(cd "$ref_src" && "$ref_bin" --bench --noplot --warm-up-time 1 --measurement-time 3 'mission_3000_steps_paper$' 2>&1 |

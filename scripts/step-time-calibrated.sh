@@ -25,37 +25,10 @@ if [ "${1:-}" = "--write" ]; then
   shift
 fi
 rounds=${1:-3}
-# the commit whose README measured the paper mission at 3.8-4.1 ms (the midpoint is the reference)
-REF_COMMIT=cfe77d9
-REF_MS=3.95
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-if [ -n "${REF_TARGET_DIR:-}" ]; then
-  # a kept build: its sources stay beside it (cargo rebuilds a crate whose path changed), the
-  # same place scripts/reference-speed.sh keeps them
-  ref_src="$REF_TARGET_DIR-src"
-  ref_target=$REF_TARGET_DIR
-  git worktree prune
-  if [ ! -d "$ref_src" ]; then
-    git worktree add --quiet --detach "$ref_src" "$REF_COMMIT"
-  elif [ "$(git -C "$ref_src" rev-parse --short=7 HEAD)" != "$REF_COMMIT" ]; then
-    echo "$(basename "$0"): $ref_src is not at $REF_COMMIT; remove it (git worktree remove) or choose another REF_TARGET_DIR" >&2
-    exit 2
-  fi
-else
-  ref_src="$tmp/ref"
-  ref_target="$tmp/ref-target"
-  git worktree add --quiet --detach "$ref_src" "$REF_COMMIT"
-  trap 'git worktree remove --force "$ref_src" 2> /dev/null || true; rm -rf "$tmp"' EXIT
-fi
-if ! (cd "$ref_src" && CARGO_TARGET_DIR="$ref_target" cargo bench --quiet --bench closed_loop --no-run > "$tmp/ref-build.log" 2>&1); then
-  echo "$(basename "$0"): building the reference $REF_COMMIT failed:" >&2
-  tail -n 20 "$tmp/ref-build.log" >&2
-  exit 2
-fi
+# the reference build: REF_COMMIT, REF_MS, tmp, ref_src, ref_bin
+source scripts/reference-build.sh
 cargo bench --quiet --bench closed_loop --no-run > /dev/null 2>&1
 bench_bin() { find "$1/release/deps" -maxdepth 1 -type f -executable -name 'closed_loop-*' -printf '%T@ %p\n' | sort -n | tail -n 1 | cut -d' ' -f2; }
-ref_bin=$(bench_bin "$ref_target")
 cur_bin=$(bench_bin target)
 # instructions per step (callgrind; one quick timing round, unused)
 scripts/step-cost.sh 1 > "$tmp/instr"
