@@ -15,10 +15,10 @@
 
 use serde::Deserialize;
 
-use crate::base::math::{Vector3, Vector6};
+use crate::base::math::{Matrix3, Vector3, Vector6};
 use crate::control::pid::{Pid, PidGains};
 use crate::model::dynamics::BodyModel;
-use crate::model::kinematics::{Attitude, jacobian_at, tzyx_inverse_sc, wrap_to_pi};
+use crate::model::kinematics::{Attitude, tzyx_inverse_sc, tzyx_sc, wrap_to_pi};
 
 /// Gains of the controller, per DOF. Roll and pitch are optional (the paper relies on static
 /// stability).
@@ -83,6 +83,32 @@ pub struct Desired {
 /// leave the body with none, so a disturbance would leave a standing tilt.
 pub fn restoring_feedforward(g: &Vector6) -> Vector6 {
     Vector6::new(g[0], g[1], g[2], 0.0, 0.0, g[5])
+}
+
+/// `J v` for `J = blockdiag(r, t)`, bit for bit the dense `Matrix6` product `J * v`: nalgebra
+/// sums row `i` over the columns in order from the first product,
+/// `((J_i0 v_0 + J_i1 v_1) + ...) + J_i5 v_5`, the zero block's products `0 v_j` included (they decide the sign of a zero sum).
+/// Their sum is taken once per block: adding signed zeros (or a NaN) in any grouping gives the
+/// same result, so `x + ((0 v_3 + 0 v_4) + 0 v_5)` is `((x + 0 v_3) + 0 v_4) + 0 v_5`; the
+/// leading zeros of the lower rows stay in front.
+#[inline]
+fn jacobian_mul(r: &Matrix3, t: &Matrix3, v: &Vector6) -> Vector6 {
+    let upper_zeros = 0.0 * v[3] + 0.0 * v[4] + 0.0 * v[5];
+    let lower_zeros = 0.0 * v[0] + 0.0 * v[1] + 0.0 * v[2];
+    let lin = |i: usize| (r[(i, 0)] * v[0] + r[(i, 1)] * v[1] + r[(i, 2)] * v[2]) + upper_zeros;
+    let ang = |i: usize| lower_zeros + t[(i, 0)] * v[3] + t[(i, 1)] * v[4] + t[(i, 2)] * v[5];
+    Vector6::new(lin(0), lin(1), lin(2), ang(0), ang(1), ang(2))
+}
+
+/// `J^T v` for `J = blockdiag(r, t)`, bit for bit the dense `J.transpose() * v` (see
+/// [`jacobian_mul`]).
+#[inline]
+fn jacobian_tr_mul(r: &Matrix3, t: &Matrix3, v: &Vector6) -> Vector6 {
+    let upper_zeros = 0.0 * v[3] + 0.0 * v[4] + 0.0 * v[5];
+    let lower_zeros = 0.0 * v[0] + 0.0 * v[1] + 0.0 * v[2];
+    let lin = |i: usize| (r[(0, i)] * v[0] + r[(1, i)] * v[1] + r[(2, i)] * v[2]) + upper_zeros;
+    let ang = |i: usize| lower_zeros + t[(0, i)] * v[3] + t[(1, i)] * v[4] + t[(2, i)] * v[5];
+    Vector6::new(lin(0), lin(1), lin(2), ang(0), ang(1), ang(2))
 }
 
 /// One controller output.
@@ -171,8 +197,28 @@ impl Controller {
     ) -> ControlOutput {
         let mut e = desired.eta - eta;
         e[5] = wrap_to_pi(e[5]);
-        let j = jacobian_at(att);
-        let eta_dot = j * nu;
+        self.update_with_error(desired, &e, eta, att, nu, dt, saturated)
+    }
+
+    /// [`Self::update_at`] with its error `e = desired.eta - eta` (psi wrapped with
+    /// [`wrap_to_pi`]) given, for a caller that has computed it already: bit for bit the same
+    /// output when `e` is that error.
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn update_with_error(
+        &mut self,
+        desired: &Desired,
+        e: &Vector6,
+        eta: &Vector6,
+        att: &Attitude,
+        nu: &Vector6,
+        dt: f64,
+        saturated: &[i8; 6],
+    ) -> ControlOutput {
+        let e = *e;
+        // J = blockdiag(R, T) (`jacobian_at(att)`), applied block by block as the dense 6 x 6
+        // product sums it
+        let t = tzyx_sc(att.phi, att.theta);
+        let eta_dot = jacobian_mul(&att.rotation, &t, nu);
         let mut tau_e = Vector6::zeros();
         for i in 0..6 {
             if let Some(pid) = self.pids[i].as_mut() {
@@ -183,7 +229,7 @@ impl Controller {
                 tau_e[i] = pid.update(e[i], rate, dt, saturated[i]);
             }
         }
-        let mut tau_b = j.transpose() * tau_e;
+        let mut tau_b = jacobian_tr_mul(&att.rotation, &t, &tau_e);
         if self.feedforward.restoring {
             tau_b += restoring_feedforward(&self.nominal.restoring(eta));
         }
@@ -238,11 +284,13 @@ impl Controller {
     /// [`Self::saturation_signs`] with the pose's attitude terms given (`Attitude::of(eta)`).
     pub fn saturation_signs_at(att: &Attitude, unachieved: &Vector6, threshold: f64) -> [i8; 6] {
         // tau_b = J^T tau_e  =>  tau_e = J^-T tau_b; translation: R tau_b; rotation: T^-T tau_b.
-        let lin = att.rotation * Vector3::new(unachieved[0], unachieved[1], unachieved[2]);
+        // (the 3 x 3 products written out, summed as nalgebra's `R * u` and `T^-T * u` sum them)
+        let (r, u) = (&att.rotation, unachieved);
+        let lin = |i: usize| r[(i, 0)] * u[0] + r[(i, 1)] * u[1] + r[(i, 2)] * u[2];
         // T^-T = (T^-1)^T, in closed form
-        let ang =
-            tzyx_inverse_sc(att.phi, att.theta).transpose() * Vector3::new(unachieved[3], unachieved[4], unachieved[5]);
-        let v = [lin.x, lin.y, lin.z, ang.x, ang.y, ang.z];
+        let ti = tzyx_inverse_sc(att.phi, att.theta);
+        let ang = |i: usize| ti[(0, i)] * u[3] + ti[(1, i)] * u[4] + ti[(2, i)] * u[5];
+        let v = [lin(0), lin(1), lin(2), ang(0), ang(1), ang(2)];
         std::array::from_fn(|i| {
             if v[i] > threshold {
                 1
@@ -328,5 +376,66 @@ mod tests {
         // unachieved +sway in body axes while heading east = unachieved -north... (R * [0,1,0] = [-1,0,0])
         let s = Controller::saturation_signs(&eta, &Vector6::new(0.0, 5.0, 0.0, 0.0, 0.0, 0.0), 1.0);
         assert_eq!(s, [-1, 0, 0, 0, 0, 0]);
+    }
+
+    /// Poses and vectors that probe the signs of zero sums: zeros of both signs, NaN, extremes.
+    fn probes() -> Vec<(Vector6, Vector6)> {
+        let mut x = 0x2545f4914f6cdd1d_u64;
+        let mut next = move || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            (x >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        let special = [0.0, -0.0, 1.0, -1.0, 1e300, f64::NAN, f64::INFINITY];
+        let mut out = Vec::new();
+        for k in 0..2000 {
+            let eta = Vector6::from_fn(|i, _| match (k + i) % 9 {
+                0 => 0.0,
+                1 => -0.0,
+                _ => 3.0 * next(),
+            });
+            let v =
+                Vector6::from_fn(|i, _| if (k * 7 + i) % 3 == 0 { special[(k + i) % special.len()] } else { next() });
+            out.push((eta, v));
+        }
+        out
+    }
+
+    fn same(a: &Vector6, b: &Vector6) -> bool {
+        a.iter().zip(b.iter()).all(|(x, y)| x.to_bits() == y.to_bits() || (x.is_nan() && y.is_nan()))
+    }
+
+    #[test]
+    fn block_products_are_the_dense_jacobian_products_bit_for_bit() {
+        for (eta, v) in probes() {
+            let att = Attitude::of(&eta);
+            let j = crate::model::kinematics::jacobian_at(&att);
+            let t = tzyx_sc(att.phi, att.theta);
+            assert!(same(&jacobian_mul(&att.rotation, &t, &v), &(j * v)), "J v at {eta:?}, {v:?}");
+            assert!(same(&jacobian_tr_mul(&att.rotation, &t, &v), &(j.transpose() * v)), "J^T v at {eta:?}, {v:?}");
+        }
+    }
+
+    #[test]
+    fn saturation_signs_are_those_of_the_nalgebra_products() {
+        for (eta, u) in probes() {
+            let att = Attitude::of(&eta);
+            let lin = att.rotation * Vector3::new(u[0], u[1], u[2]);
+            let ang = tzyx_inverse_sc(att.phi, att.theta).transpose() * Vector3::new(u[3], u[4], u[5]);
+            let v = [lin.x, lin.y, lin.z, ang.x, ang.y, ang.z];
+            for threshold in [0.0, 0.5, -0.5] {
+                let expected: [i8; 6] = std::array::from_fn(|i| {
+                    if v[i] > threshold {
+                        1
+                    } else if v[i] < -threshold {
+                        -1
+                    } else {
+                        0
+                    }
+                });
+                assert_eq!(Controller::saturation_signs_at(&att, &u, threshold), expected, "{eta:?} {u:?}");
+            }
+        }
     }
 }

@@ -75,6 +75,7 @@ impl Pid {
     /// is known exactly (`v_d - v` from the trajectory); `None` differentiates `e` numerically
     /// through the first-order filter. `saturated` is `+1` / `-1` when the allocated force on
     /// this channel was cut in the positive / negative direction last step, else `0`.
+    #[inline]
     pub fn update(&mut self, e: f64, error_rate: Option<f64>, dt: f64, saturated: i8) -> f64 {
         let g = &self.gains;
         let rate = match error_rate {

@@ -305,6 +305,95 @@ fn taylor_n<const N: usize>(c: &[f64; NCOEF], s: f64, inv_h: f64) -> [f64; N] {
     out
 }
 
+/// Two polynomials of as many pieces, piece by piece in the two lanes of SSE2 vectors, for
+/// [`Self::eval_pva`]: per piece the start `t_i`, the length `h = t_{i+1} - t_i` and `1.0 / h`,
+/// each computed once exactly as [`PiecewisePoly::eval_piece_n`] computes it per call, and the
+/// coefficients of both lanes side by side.
+#[cfg(target_arch = "x86_64")]
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct PvaPair {
+    pieces: Vec<PairPiece>,
+}
+
+/// One piece of a [`PvaPair`], `[lane]`.
+#[cfg(target_arch = "x86_64")]
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct PairPiece {
+    t0: [f64; 2],
+    h: [f64; 2],
+    inv_h: [f64; 2],
+    c: [[f64; 2]; NCOEF],
+}
+
+#[cfg(target_arch = "x86_64")]
+impl PvaPair {
+    /// `a` in lane 0, `b` in lane 1; `None` unless they have the same number of pieces.
+    pub(crate) fn new(a: &PiecewisePoly, b: &PiecewisePoly) -> Option<Self> {
+        if a.pieces() != b.pieces() {
+            return None;
+        }
+        let lane = |p: &PiecewisePoly, i: usize| {
+            let t0 = p.times[i];
+            let h = p.times[i + 1] - t0;
+            (t0, h, 1.0 / h)
+        };
+        let pieces = (0..a.pieces())
+            .map(|i| {
+                let ((ta, ha, ia), (tb, hb, ib)) = (lane(a, i), lane(b, i));
+                PairPiece {
+                    t0: [ta, tb],
+                    h: [ha, hb],
+                    inv_h: [ia, ib],
+                    c: std::array::from_fn(|j| [a.coeffs[i][j], b.coeffs[i][j]]),
+                }
+            })
+            .collect();
+        Some(Self { pieces })
+    }
+
+    /// [`PiecewisePoly::eval_piece_n`]`::<3>(i, t)` (position, velocity, acceleration) of both
+    /// polynomials: the same division for `s`, the same passes of synthetic division and the
+    /// same scaling as [`taylor_n`], so each lane is bit for bit the one-polynomial result.
+    /// Panics for a piece `i` out of range (as `eval_piece_n` does).
+    #[inline]
+    pub(crate) fn eval_pva(&self, i: usize, t: f64) -> [[f64; 3]; 2] {
+        /// # Safety
+        /// The CPU must support SSE2 (every x86_64 CPU does).
+        #[target_feature(enable = "sse2")]
+        #[inline]
+        unsafe fn sse2(p: &PairPiece, t: f64) -> [[f64; 3]; 2] {
+            use std::arch::x86_64::{
+                _mm_add_pd, _mm_div_pd, _mm_loadu_pd, _mm_mul_pd, _mm_set1_pd, _mm_storeu_pd, _mm_sub_pd,
+            };
+            // SAFETY (all loads): each array holds two f64; unaligned
+            let ld = |a: &[f64; 2]| unsafe { _mm_loadu_pd(a.as_ptr()) };
+            let s = _mm_div_pd(_mm_sub_pd(_mm_set1_pd(t), ld(&p.t0)), ld(&p.h));
+            let inv_h = ld(&p.inv_h);
+            let mut c: [_; NCOEF] = std::array::from_fn(|j| ld(&p.c[j]));
+            for k in 0..3 {
+                for j in (k + 1..NCOEF).rev() {
+                    c[j - 1] = _mm_add_pd(c[j - 1], _mm_mul_pd(s, c[j]));
+                }
+            }
+            // b[k] * k! * inv_h^k with the scale taken as `taylor_n` takes it: 1, 1 * inv_h (=
+            // inv_h), inv_h * inv_h; the factors 1 (0!, 1!, the first scale) are exact, left out
+            let out = [
+                c[0],
+                _mm_mul_pd(c[1], inv_h),
+                _mm_mul_pd(_mm_mul_pd(c[2], _mm_set1_pd(fact(2))), _mm_mul_pd(inv_h, inv_h)),
+            ];
+            let mut lanes = [[0.0; 2]; 3];
+            for (l, v) in lanes.iter_mut().zip(out) {
+                // SAFETY: `l` holds two f64; unaligned store
+                unsafe { _mm_storeu_pd(l.as_mut_ptr(), v) };
+            }
+            [[lanes[0][0], lanes[1][0], lanes[2][0]], [lanes[0][1], lanes[1][1], lanes[2][1]]]
+        }
+        // SAFETY: SSE2 is part of every x86_64 CPU (the baseline of the target)
+        unsafe { sse2(&self.pieces[i], t) }
+    }
+}
+
 /// A cursor for sequential sampling: remembers the last piece so that increasing (or slowly
 /// varying) query times cost O(1) each instead of a search from the start. Falls back to binary
 /// search for jumps.
@@ -343,6 +432,28 @@ mod tests {
             let pva = p.eval_piece_pva(0, t);
             for k in 0..3 {
                 assert!((all[k] - pva[k]).abs() <= 1e-13 * all[k].abs().max(1.0));
+            }
+        }
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn paired_pva_is_bit_for_bit_the_one_axis_evaluation() {
+        let a = PiecewisePoly::from_parts(
+            vec![0.0, 2.5, 4.0],
+            vec![[0.3, -1.0, 2.0, 0.5, -0.25, 1.5, -0.7, 0.2], [-3.0, 0.0, -0.0, 1e-3, 7.0, -2.0, 0.0, 1e5]],
+        );
+        let b = PiecewisePoly::from_parts(
+            vec![0.0, 2.0, 4.5],
+            vec![[1.0, 2.0, -3.0, 4.0, -5.0, 6.0, -7.0, 8.0], [0.0; NCOEF]],
+        );
+        for k in 0..=500 {
+            let t = -0.5 + k as f64 * 0.011;
+            for i in 0..2 {
+                let [p, q] = PvaPair::new(&a, &b).unwrap().eval_pva(i, t);
+                let (pa, pb) = (a.eval_piece_n::<3>(i, t), b.eval_piece_n::<3>(i, t));
+                assert_eq!(p.map(f64::to_bits), pa.map(f64::to_bits), "t {t}, piece {i}");
+                assert_eq!(q.map(f64::to_bits), pb.map(f64::to_bits), "t {t}, piece {i}");
             }
         }
     }

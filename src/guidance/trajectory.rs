@@ -11,6 +11,10 @@ use super::spline::{self, MAX_DERIV, PiecewisePoly};
 pub struct Trajectory {
     axes: Vec<PiecewisePoly>,
     stops: Vec<usize>,
+    /// Axes `2p` and `2p + 1` as SIMD pairs for [`Sampler::eval_pva_into`] (empty when two
+    /// axes of a pair differ in their number of pieces).
+    #[cfg(target_arch = "x86_64")]
+    pva_pairs: Vec<spline::PvaPair>,
 }
 
 impl Trajectory {
@@ -58,7 +62,7 @@ impl Trajectory {
         let mut stops: Vec<usize> = stops.to_vec();
         stops.sort_unstable();
         stops.dedup();
-        Ok(Self { axes, stops })
+        Ok(Self::of_axes(axes, stops))
     }
 
     /// Like [`Self::new`] with the values given column by column: `columns[axis][i]` at
@@ -96,7 +100,18 @@ impl Trajectory {
         let mut stops = stops;
         stops.sort_unstable();
         stops.dedup();
-        Ok(Self { axes, stops })
+        Ok(Self::of_axes(axes, stops))
+    }
+
+    fn of_axes(axes: Vec<PiecewisePoly>, stops: Vec<usize>) -> Self {
+        #[cfg(target_arch = "x86_64")]
+        let pva_pairs = axes.chunks_exact(2).map(|a| spline::PvaPair::new(&a[0], &a[1])).collect::<Option<_>>();
+        Self {
+            axes,
+            stops,
+            #[cfg(target_arch = "x86_64")]
+            pva_pairs: pva_pairs.unwrap_or_default(),
+        }
     }
 
     /// Number of axes.
@@ -195,6 +210,21 @@ impl Sampler<'_> {
     /// Position, velocity and acceleration of every axis at `t` (s) into `out` (one `[p, v, a]`
     /// per axis): the controller's per-step query.
     pub fn eval_pva_into(&mut self, t: f64, out: &mut [[f64; 3]]) {
+        // bit for bit `eval_n_into::<3>`: the axes two at a time where the CPU has the SIMD
+        // pairs, the last of an odd count alone
+        #[cfg(target_arch = "x86_64")]
+        if !self.traj.pva_pairs.is_empty() {
+            let i = self.seek(t);
+            for (o, pair) in out.chunks_exact_mut(2).zip(&self.traj.pva_pairs) {
+                let [p, q] = pair.eval_pva(i, t);
+                (o[0], o[1]) = (p, q);
+            }
+            let done = 2 * (out.len().min(self.traj.axes.len()) / 2);
+            if let (Some(o), Some(ax)) = (out.get_mut(done), self.traj.axes.get(done)) {
+                *o = ax.eval_piece_n::<3>(i, t);
+            }
+            return;
+        }
         self.eval_n_into::<3>(t, out);
     }
 
@@ -205,6 +235,37 @@ impl Sampler<'_> {
         let i = self.seek(t);
         for (o, ax) in out.iter_mut().zip(&self.traj.axes) {
             *o = ax.eval_piece_n::<N>(i, t);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn pva_of_every_axis_is_bit_for_bit_the_three_order_evaluation() {
+        let times = [0.0, 2.0, 3.5, 7.0];
+        for dims in 1..=5 {
+            let values: Vec<Vec<f64>> = (0..times.len())
+                .map(|r| (0..dims).map(|a| ((r * 7 + a * 3) % 5) as f64 - 1.5 * a as f64).collect())
+                .collect();
+            let traj = Trajectory::new(&times, &values, &[]).unwrap();
+            let (mut s, mut r) = (traj.sampler(), traj.sampler());
+            for k in 0..=800 {
+                let t = -0.3 + k as f64 * 0.0095;
+                let mut pva = vec![[f64::NAN; 3]; dims];
+                let mut reference = vec![[f64::NAN; 3]; dims];
+                s.eval_pva_into(t, &mut pva);
+                r.eval_n_into::<3>(t, &mut reference);
+                for a in 0..dims {
+                    assert_eq!(
+                        pva[a].map(f64::to_bits),
+                        reference[a].map(f64::to_bits),
+                        "{dims} axes, axis {a}, t {t}"
+                    );
+                }
+            }
         }
     }
 }

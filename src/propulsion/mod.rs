@@ -24,6 +24,10 @@ pub mod allocation_matrix;
 pub mod attainable;
 pub mod box_qp;
 pub mod error;
+#[cfg(test)]
+mod kernel_tests;
+#[cfg(target_arch = "x86_64")]
+mod motor_pairs;
 pub mod settings;
 pub mod thrust_model;
 pub mod thruster;
@@ -39,6 +43,8 @@ pub use settings::{
     AllocationMethod, AllocationSettings, CommandKind, DEFAULT_REGULARIZATION, FORCE_LIMIT_RELATIVE,
     SATURATION_SHAFT_FRACTION, ThrustMap, ThrusterCommand, ThrusterFailure, is_saturated,
 };
+pub(crate) use settings::{SaturationLimits, SaturationSet};
+use thrust_model::ThrustKernel;
 pub use thrust_model::{KtCurve, ThrustModel};
 pub use thruster::Thruster;
 
@@ -149,14 +155,23 @@ impl Propulsion {
 
     /// Generalized force `tau = T_a f` (N, N m, body axes about `O`) of thrusts `f` (N, column
     /// order). Allocation-free.
+    #[inline]
     pub fn wrench(&self, f: &[f64]) -> Vector6 {
-        let mut tau = Vector6::zeros();
-        for (i, fi) in f.iter().enumerate().take(self.len()) {
-            for k in 0..6 {
-                tau[k] += self.matrix[(k, i)] * fi;
+        // column i of the column-major 6 x N `T_a` is `[6 i, 6 i + 6)` of its storage; each row
+        // summed over the columns in order from 0.0 (in SIMD pairs of rows where the CPU has them)
+        #[cfg(target_arch = "x86_64")]
+        let tau = motor_pairs::wrench(self.matrix.as_slice(), f);
+        #[cfg(not(target_arch = "x86_64"))]
+        let tau = {
+            let mut tau = [0.0; 6];
+            for (column, fi) in self.matrix.as_slice().chunks_exact(6).zip(f) {
+                for k in 0..6 {
+                    tau[k] += column[k] * fi;
+                }
             }
-        }
-        tau
+            tau
+        };
+        Vector6::from(tau)
     }
 
     /// An allocator for this layout ([`Allocator::new`]).
@@ -166,8 +181,28 @@ impl Propulsion {
 
     /// Motor states (all shaft speeds 0) for the thrusters of this layout.
     pub fn thrust_state(&self) -> ThrusterState {
+        let kernels: Vec<MotorKernel> = self.thrusters.iter().map(MotorKernel::new).collect();
+        #[cfg(target_arch = "x86_64")]
+        let pairs = motor_pairs::MotorPairs::new(
+            &kernels
+                .iter()
+                .map(|k| motor_pairs::Lane {
+                    position: &k.position,
+                    direction: &k.direction,
+                    wake_fraction: k.wake_fraction,
+                    thrust: &k.thrust,
+                })
+                .collect::<Vec<_>>(),
+        );
+        #[cfg(target_arch = "x86_64")]
+        let bollard_pairs = motor_pairs::BollardPairs::new(&kernels.iter().map(|k| &k.thrust).collect::<Vec<_>>());
         ThrusterState {
             thrusters: self.thrusters.clone(),
+            kernels,
+            #[cfg(target_arch = "x86_64")]
+            pairs,
+            #[cfg(target_arch = "x86_64")]
+            bollard_pairs,
             n: vec![0.0; self.len()],
             alpha: vec![1.0; self.len()],
             alpha_dt: f64::NAN,
@@ -176,10 +211,45 @@ impl Propulsion {
     }
 }
 
+/// What the per-step loops of [`ThrusterState`] read of one thruster, packed: its placement and
+/// wake fraction (for [`thrust_model::advance_speed`]) and its [`ThrustKernel`].
+#[derive(Debug, Clone, Copy)]
+struct MotorKernel {
+    position: Vector3,
+    direction: Vector3,
+    wake_fraction: f64,
+    thrust: ThrustKernel,
+}
+
+impl MotorKernel {
+    fn new(t: &Thruster) -> Self {
+        Self {
+            position: t.position,
+            direction: t.direction,
+            wake_fraction: t.model.wake_fraction,
+            thrust: ThrustKernel::new(&t.model),
+        }
+    }
+
+    /// [`Thruster::advance_speed`], bit for bit.
+    #[inline(always)]
+    fn advance_speed(&self, nu: &Vector6, current_body: &Vector3) -> f64 {
+        thrust_model::advance_speed(nu, current_body, &self.position, &self.direction, self.wake_fraction)
+    }
+}
+
 /// Shaft speeds of all thrusters with first-order motor lag `tau_m n_dot = n_cmd - n`.
 #[derive(Debug, Clone)]
 pub struct ThrusterState {
     thrusters: Vec<Thruster>,
+    /// One per thruster, from `thrusters` (which never change).
+    kernels: Vec<MotorKernel>,
+    /// The kernels in SIMD pairs (`None` when a `K_T` curve is not a short polynomial).
+    #[cfg(target_arch = "x86_64")]
+    pairs: Option<motor_pairs::MotorPairs>,
+    /// The kernels' bollard maps in SIMD pairs (`None` when a constant is NaN).
+    #[cfg(target_arch = "x86_64")]
+    bollard_pairs: Option<motor_pairs::BollardPairs>,
     n: Vec<f64>,
     alpha: Vec<f64>,
     alpha_dt: f64,
@@ -198,6 +268,10 @@ impl ThrusterState {
                 self.n[i] = 0.0;
             }
         }
+        #[cfg(target_arch = "x86_64")]
+        if let Some(p) = &mut self.pairs {
+            p.set_failed(&self.failed);
+        }
     }
 
     /// Current shaft speeds, rev/s.
@@ -214,18 +288,6 @@ impl ThrusterState {
         }
     }
 
-    /// Advance thruster `i` over one step towards shaft-speed command `n_cmd` (rev/s, clipped to
-    /// `+-n_max`; 0 when failed) with the exact lag discretisation, and return its thrust (N) at
-    /// advance speed `va` (m/s).
-    #[inline]
-    fn advance(&mut self, i: usize, n_cmd: f64, va: f64) -> f64 {
-        let th = &self.thrusters[i];
-        let nmax = th.model.max_shaft_speed;
-        let cmd = if self.failed[i] { 0.0 } else { n_cmd.clamp(-nmax, nmax) };
-        self.n[i] += self.alpha[i] * (cmd - self.n[i]);
-        th.model.thrust(self.n[i], va)
-    }
-
     /// Advance over `dt` (s) towards the shaft-speed commands `n_cmd` (rev/s, clipped to
     /// `+-n_max`) with the exact discretisation `n += (1 - exp(-dt/tau_m)) (n_cmd - n)`, and write
     /// the actual thrusts (N) at the end of the step for body velocity `nu` and current
@@ -240,9 +302,39 @@ impl ThrusterState {
         f_out: &mut [f64],
     ) {
         self.update_alpha(dt);
-        for i in 0..self.thrusters.len() {
-            let va = self.thrusters[i].advance_speed(nu, current_body);
-            f_out[i] = self.advance(i, n_cmd[i], va);
+        let len = self.kernels.len();
+        let (n_cmd, f_out) = (&n_cmd[..len], &mut f_out[..len]);
+        // the thrusters two at a time where the CPU has the SIMD pairs, the rest one by one
+        #[cfg(target_arch = "x86_64")]
+        let done = self.pairs.as_ref().map_or(0, |p| p.step(&mut self.n, &self.alpha, n_cmd, nu, current_body, f_out));
+        #[cfg(not(target_arch = "x86_64"))]
+        let done = 0;
+        if done == len {
+            return;
+        }
+        let motors = self.kernels[done..].iter().zip(&self.thrusters[done..]).zip(self.n[done..].iter_mut());
+        let lags = self.alpha[done..].iter().zip(&self.failed[done..]);
+        for ((((k, th), n), (alpha, failed)), (cmd, f)) in
+            motors.zip(lags).zip(n_cmd[done..].iter().zip(f_out[done..].iter_mut()))
+        {
+            let va = k.advance_speed(nu, current_body);
+            *f = advance(k, th, n, *alpha, *failed, *cmd, va);
+        }
+    }
+
+    /// Bollard shaft-speed commands (rev/s) for the thrust commands `f_cmd` (N): per thruster
+    /// [`ThrustModel::shaft_speed_for_thrust`]`(f_cmd[i], 0.0)` bit for bit, with its constants
+    /// computed once. The commands [`Self::step_shaft_speed`] takes under
+    /// [`ThrustMap::Bollard`]. Allocation-free.
+    pub(crate) fn bollard_shaft_speeds(&self, f_cmd: &[f64], n_cmd: &mut [f64]) {
+        let len = self.kernels.len();
+        let (f_cmd, n_cmd) = (&f_cmd[..len], &mut n_cmd[..len]);
+        #[cfg(target_arch = "x86_64")]
+        let done = self.bollard_pairs.as_ref().map_or(0, |p| p.map(f_cmd, n_cmd));
+        #[cfg(not(target_arch = "x86_64"))]
+        let done = 0;
+        for ((n, f), k) in n_cmd[done..].iter_mut().zip(&f_cmd[done..]).zip(&self.kernels[done..]) {
+            *n = k.thrust.bollard_shaft_speed(*f);
         }
     }
 
@@ -251,11 +343,31 @@ impl ThrusterState {
     /// [`Self::step_shaft_speed`]. Allocation-free.
     pub fn step(&mut self, f_cmd: &[f64], nu: &Vector6, current_body: &Vector3, dt: f64, f_out: &mut [f64]) {
         self.update_alpha(dt);
-        for i in 0..self.thrusters.len() {
-            let th = &self.thrusters[i];
-            let va = th.advance_speed(nu, current_body);
-            let n_cmd = th.model.shaft_speed_for_thrust(f_cmd[i], va);
-            f_out[i] = self.advance(i, n_cmd, va);
+        let len = self.kernels.len();
+        let motors = self.kernels.iter().zip(&self.thrusters).zip(self.n.iter_mut());
+        let lags = self.alpha.iter().zip(&self.failed);
+        for ((((k, th), n), (alpha, failed)), (f_cmd, f)) in
+            motors.zip(lags).zip(f_cmd[..len].iter().zip(f_out[..len].iter_mut()))
+        {
+            let va = k.advance_speed(nu, current_body);
+            // `th.model.shaft_speed_for_thrust(f_cmd, va)`, on the kernel's constants if it can
+            let n_cmd = if k.thrust.is_polynomial() {
+                k.thrust.shaft_speed_for_thrust(*f_cmd, va)
+            } else {
+                th.model.shaft_speed_for_thrust(*f_cmd, va)
+            };
+            *f = advance(k, th, n, *alpha, *failed, n_cmd, va);
         }
     }
+}
+
+/// Advance one thruster's shaft speed `n` over a step towards the command `n_cmd` (rev/s,
+/// clipped to `+-n_max`; 0 when failed) with the exact lag discretisation (factor `alpha`), and
+/// return its thrust (N) at advance speed `va` (m/s).
+#[inline(always)]
+fn advance(k: &MotorKernel, th: &Thruster, n: &mut f64, alpha: f64, failed: bool, n_cmd: f64, va: f64) -> f64 {
+    let nmax = k.thrust.max_shaft_speed;
+    let cmd = if failed { 0.0 } else { n_cmd.clamp(-nmax, nmax) };
+    *n += alpha * (cmd - *n);
+    if k.thrust.is_polynomial() { k.thrust.thrust(*n, va) } else { th.model.thrust(*n, va) }
 }

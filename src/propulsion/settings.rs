@@ -20,10 +20,38 @@ pub const FORCE_LIMIT_RELATIVE: f64 = 1e-9;
 /// thruster is not counted (the caller passes `failed`).
 #[inline]
 pub fn is_saturated(failed: bool, max_shaft_speed: f64, shaft_speed: f64, f_cmd: f64, f_min: f64, f_max: f64) -> bool {
-    let n_sat = shaft_speed.abs() >= SATURATION_SHAFT_FRACTION * max_shaft_speed;
-    let f_sat = f_cmd != 0.0
-        && (f_cmd >= f_max * (1.0 - FORCE_LIMIT_RELATIVE) || f_cmd <= f_min * (1.0 - FORCE_LIMIT_RELATIVE));
-    !failed && (n_sat || f_sat)
+    SaturationLimits::new(max_shaft_speed, f_min, f_max).is_saturated(failed, shaft_speed, f_cmd)
+}
+
+/// The thresholds [`is_saturated`] compares one thruster against, computed once (for a loop that
+/// tests the same thruster every step): the test is [`is_saturated`]'s, bit for bit.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct SaturationLimits {
+    shaft_speed: f64,
+    f_max: f64,
+    f_min: f64,
+}
+
+impl SaturationLimits {
+    /// The thresholds of a thruster with shaft-speed limit `max_shaft_speed` (rev/s) and bollard
+    /// limits `f_min`, `f_max` (N).
+    #[inline]
+    pub fn new(max_shaft_speed: f64, f_min: f64, f_max: f64) -> Self {
+        Self {
+            shaft_speed: SATURATION_SHAFT_FRACTION * max_shaft_speed,
+            f_max: f_max * (1.0 - FORCE_LIMIT_RELATIVE),
+            f_min: f_min * (1.0 - FORCE_LIMIT_RELATIVE),
+        }
+    }
+
+    /// [`is_saturated`] at shaft speed `shaft_speed` (rev/s) and commanded force `f_cmd` (N).
+    #[inline]
+    pub fn is_saturated(&self, failed: bool, shaft_speed: f64, f_cmd: f64) -> bool {
+        // (`&` and `|`: every comparison is made, without branches)
+        let n_sat = shaft_speed.abs() >= self.shaft_speed;
+        let f_sat = (f_cmd != 0.0) & ((f_cmd >= self.f_max) | (f_cmd <= self.f_min));
+        !failed & (n_sat | f_sat)
+    }
 }
 
 /// How the controller turns a thrust demand into a shaft-speed command.
@@ -189,5 +217,122 @@ impl ThrusterCommand {
             };
         }
         prop.wrench(f_out)
+    }
+}
+
+/// [`SaturationLimits`] of every thruster of a layout, for the per-step flags of all of them.
+#[derive(Debug, Clone)]
+pub(crate) struct SaturationSet {
+    limits: Vec<SaturationLimits>,
+    /// `limits` of the thrusters `2p`, `2p + 1` in lanes: `[shaft_speed, f_max, f_min][lane]`.
+    #[cfg(target_arch = "x86_64")]
+    pairs: Vec<[[f64; 2]; 3]>,
+}
+
+impl SaturationSet {
+    /// The limits of each of `limits` (column order).
+    pub fn new(limits: Vec<SaturationLimits>) -> Self {
+        #[cfg(target_arch = "x86_64")]
+        let pairs = limits
+            .chunks_exact(2)
+            .map(|l| [[l[0].shaft_speed, l[1].shaft_speed], [l[0].f_max, l[1].f_max], [l[0].f_min, l[1].f_min]])
+            .collect();
+        Self {
+            limits,
+            #[cfg(target_arch = "x86_64")]
+            pairs,
+        }
+    }
+
+    /// `out[i] = limits[i].is_saturated(failed[i], shaft_speed[i], f_cmd[i])` for every thruster
+    /// (two at a time in SSE2 lanes on x86_64, the same comparisons). Panics if a slice is shorter
+    /// than the number of thrusters.
+    #[inline]
+    pub fn flags(&self, failed: &[bool], shaft_speed: &[f64], f_cmd: &[f64], out: &mut [bool]) {
+        let n = self.limits.len();
+        let (failed, shaft_speed, f_cmd, out) = (&failed[..n], &shaft_speed[..n], &f_cmd[..n], &mut out[..n]);
+        #[cfg(target_arch = "x86_64")]
+        let done = {
+            /// # Safety
+            /// The CPU must support SSE2 (every x86_64 CPU does).
+            #[target_feature(enable = "sse2")]
+            #[inline]
+            unsafe fn sse2(pairs: &[[[f64; 2]; 3]], failed: &[bool], n: &[f64], f: &[f64], out: &mut [bool]) {
+                use std::arch::x86_64::{
+                    _mm_and_pd, _mm_andnot_pd, _mm_cmpge_pd, _mm_cmple_pd, _mm_cmpneq_pd, _mm_loadu_pd,
+                    _mm_movemask_pd, _mm_or_pd, _mm_set1_pd, _mm_setzero_pd,
+                };
+                let (sign_bit, zero) = (_mm_set1_pd(-0.0), _mm_setzero_pd());
+                let lanes =
+                    failed.chunks_exact(2).zip(n.chunks_exact(2)).zip(f.chunks_exact(2).zip(out.chunks_exact_mut(2)));
+                for (p, ((failed, n), (f, out))) in pairs.iter().zip(lanes) {
+                    // SAFETY (all loads): each array or chunk holds two f64; unaligned
+                    let ld = |a: &[f64]| {
+                        assert!(a.len() >= 2);
+                        unsafe { _mm_loadu_pd(a.as_ptr()) }
+                    };
+                    let (n, f) = (ld(n), ld(f));
+                    let n_sat = _mm_cmpge_pd(_mm_andnot_pd(sign_bit, n), ld(&p[0]));
+                    let f_sat = _mm_and_pd(
+                        _mm_cmpneq_pd(f, zero),
+                        _mm_or_pd(_mm_cmpge_pd(f, ld(&p[1])), _mm_cmple_pd(f, ld(&p[2]))),
+                    );
+                    let bits = _mm_movemask_pd(_mm_or_pd(n_sat, f_sat));
+                    out[0] = !failed[0] & (bits & 1 != 0);
+                    out[1] = !failed[1] & (bits & 2 != 0);
+                }
+            }
+            // SAFETY: SSE2 is part of every x86_64 CPU (the baseline of the target)
+            unsafe { sse2(&self.pairs, failed, shaft_speed, f_cmd, out) };
+            2 * self.pairs.len()
+        };
+        #[cfg(not(target_arch = "x86_64"))]
+        let done = 0;
+        for i in done..n {
+            out[i] = self.limits[i].is_saturated(failed[i], shaft_speed[i], f_cmd[i]);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn saturation_limits_test_as_is_saturated_writes_it() {
+        let direct = |failed: bool, nmax: f64, n: f64, f: f64, lo: f64, hi: f64| {
+            let n_sat = n.abs() >= SATURATION_SHAFT_FRACTION * nmax;
+            let f_sat = f != 0.0 && (f >= hi * (1.0 - FORCE_LIMIT_RELATIVE) || f <= lo * (1.0 - FORCE_LIMIT_RELATIVE));
+            !failed && (n_sat || f_sat)
+        };
+        let speeds = [0.0, -0.0, 34.9, 34.965, 35.0, -35.0, 40.0, f64::NAN];
+        let forces = [0.0, -0.0, 100.0, 507.9999995, 508.0, -234.0, -233.99999977, 1e9, f64::NAN, f64::INFINITY];
+        for failed in [false, true] {
+            for &n in &speeds {
+                for &f in &forces {
+                    let l = SaturationLimits::new(35.0, -234.0, 508.0);
+                    assert_eq!(l.is_saturated(failed, n, f), direct(failed, 35.0, n, f, -234.0, 508.0), "{n} {f}");
+                    assert_eq!(
+                        is_saturated(failed, 35.0, n, f, -234.0, 508.0),
+                        direct(failed, 35.0, n, f, -234.0, 508.0)
+                    );
+                }
+            }
+        }
+        // the set's flags, thrusters in pairs and alone, every combination of the values above
+        for count in 1..=5 {
+            let limits: Vec<_> = (0..count).map(|i| SaturationLimits::new(35.0 - i as f64, -234.0, 508.0)).collect();
+            let set = SaturationSet::new(limits.clone());
+            for k in 0..(2 * speeds.len() * forces.len()) {
+                let failed: Vec<bool> = (0..count).map(|i| (k + i) % 7 == 0).collect();
+                let n: Vec<f64> = (0..count).map(|i| speeds[(k + 3 * i) % speeds.len()]).collect();
+                let f: Vec<f64> = (0..count).map(|i| forces[(k / 2 + i) % forces.len()]).collect();
+                let mut out = vec![false; count];
+                set.flags(&failed, &n, &f, &mut out);
+                for i in 0..count {
+                    assert_eq!(out[i], limits[i].is_saturated(failed[i], n[i], f[i]), "{count} thrusters, {k}, {i}");
+                }
+            }
+        }
     }
 }

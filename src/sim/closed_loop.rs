@@ -15,7 +15,9 @@ use crate::environment::Environment;
 use crate::guidance::mission::{Mission, MissionSampler};
 use crate::model::kinematics::{Attitude, wrap_to_pi};
 use crate::navigation::NavigationMode;
-use crate::propulsion::{Allocator, Propulsion, ThrustMap, ThrusterFailure, ThrusterState, is_saturated};
+use crate::propulsion::{
+    Allocator, Propulsion, SaturationLimits, SaturationSet, ThrustMap, ThrusterFailure, ThrusterState,
+};
 use crate::record::{ControlRecord, EventKind, RunEvent};
 use crate::sim::command_links::CommandLinks;
 use crate::sim::engine::{Actuation, Driver};
@@ -85,12 +87,16 @@ pub struct ClosedLoopDriver<'a> {
     band: [f64; 4],
     thrust_map: ThrustMap,
     plant_failures: Vec<ThrusterFailure>,
+    /// Per thruster, the thresholds of [`crate::propulsion::is_saturated`].
+    saturation: SaturationSet,
     // state
     f_cmd: Vec<f64>,
     n_cmd: Vec<f64>,
     sat: [i8; 6],
     tau_d: Vector6,
     failed_before: Vec<bool>,
+    /// `allocator.failures_applied()` when `failed_before` was last brought up to date.
+    failures_seen: usize,
     plant_failed: Vec<bool>,
     // navigation and communication (None: the true state, shared instantly)
     navigator: Option<Navigator<'a>>,
@@ -152,11 +158,20 @@ impl<'a> ClosedLoopDriver<'a> {
             band: s.band,
             thrust_map: s.thrust_map,
             plant_failures: s.plant_failures,
+            saturation: SaturationSet::new(
+                s.propulsion
+                    .thrusters()
+                    .iter()
+                    .zip(s.propulsion.f_min().iter().zip(s.propulsion.f_max()))
+                    .map(|(th, (lo, hi))| SaturationLimits::new(th.model.max_shaft_speed, *lo, *hi))
+                    .collect(),
+            ),
             f_cmd: vec![0.0; n],
             n_cmd: vec![0.0; n],
             sat: [0; 6],
             tau_d: Vector6::zeros(),
             failed_before: vec![false; n],
+            failures_seen: 0,
             plant_failed: vec![false; n],
             navigator: None,
             commands: None,
@@ -198,6 +213,16 @@ impl<'a> ClosedLoopDriver<'a> {
             safe_state_time: self.commands.as_ref().map_or(0.0, |c| c.safe_state_time(self.t_last)),
         }
     }
+}
+
+/// The values of `v` on the tracked axes, in [`Axis::ALL`] order.
+#[inline(always)]
+fn on_axes(v: &Vector6) -> [f64; 4] {
+    let mut out = [0.0; 4];
+    for (o, ax) in out.iter_mut().zip(Axis::ALL) {
+        *o = v[ax.eta_index()];
+    }
+    out
 }
 
 impl Driver for ClosedLoopDriver<'_> {
@@ -259,7 +284,12 @@ impl Driver for ClosedLoopDriver<'_> {
             if self.controller_current == ControllerCurrent::TrueAtO {
                 self.controller.set_current(self.water.current_at(&Vector3::new(eta[0], eta[1], eta[2]), t));
             }
-            let out = self.controller.update_at(&desired, &eta, &att, &nu, dt_ctrl, &self.sat);
+            let out = if self.navigator.is_none() {
+                // the controller sees the true pose: its error is the record's
+                self.controller.update_with_error(&desired, &error, &eta, &att, &nu, dt_ctrl, &self.sat)
+            } else {
+                self.controller.update_at(&desired, &eta, &att, &nu, dt_ctrl, &self.sat)
+            };
             self.tau_d = out.tau_body;
             let report = self
                 .allocator
@@ -267,12 +297,16 @@ impl Driver for ClosedLoopDriver<'_> {
                 .map_err(|e| Error::Model(format!("at t = {t:.3} s: {e}")))?;
             let threshold = ANTIWINDUP_RELATIVE_THRESHOLD * self.tau_d.norm().max(1.0);
             self.sat = self.controller.saturated_channels_at(&att, &report.unachieved, threshold);
-            let failed = self.allocator.failed();
-            for (i, (now, before)) in failed.iter().zip(self.failed_before.iter_mut()).enumerate() {
-                if *now && !*before {
-                    events(RunEvent { time: t, kind: EventKind::AllocationReconfigured { thruster: i } });
+            // (`failed()` changes only when a failure is applied)
+            if self.allocator.failures_applied() != self.failures_seen {
+                self.failures_seen = self.allocator.failures_applied();
+                let failed = self.allocator.failed();
+                for (i, (now, before)) in failed.iter().zip(self.failed_before.iter_mut()).enumerate() {
+                    if *now && !*before {
+                        events(RunEvent { time: t, kind: EventKind::AllocationReconfigured { thruster: i } });
+                    }
+                    *before = *now;
                 }
-                *before = *now;
             }
             if let Some(c) = &mut self.commands {
                 c.send(t, &self.f_cmd);
@@ -290,23 +324,17 @@ impl Driver for ClosedLoopDriver<'_> {
             ThrustMap::Advance => self.motors.step(f_run, &nu_true, &current_body, self.dt, &mut a.thrust),
             ThrustMap::Bollard => {
                 if control_step || held_changed {
-                    for (i, th) in self.propulsion.thrusters().iter().enumerate() {
-                        self.n_cmd[i] = th.model.shaft_speed_for_thrust(f_run[i], 0.0);
-                    }
+                    // `shaft_speed_for_thrust(f_run[i], 0.0)` of each thruster's model
+                    self.motors.bollard_shaft_speeds(f_run, &mut self.n_cmd);
                 }
                 self.motors.step_shaft_speed(&self.n_cmd, &nu_true, &current_body, self.dt, &mut a.thrust);
             }
         }
         a.tau = self.propulsion.wrench(&a.thrust);
-        let (f_min, f_max) = (self.propulsion.f_min(), self.propulsion.f_max());
-        for (i, th) in self.propulsion.thrusters().iter().enumerate() {
-            let n = self.motors.shaft_speeds()[i];
-            a.saturated[i] =
-                is_saturated(self.plant_failed[i], th.model.max_shaft_speed, n, f_run[i], f_min[i], f_max[i]);
-        }
+        self.saturation.flags(&self.plant_failed, self.motors.shaft_speeds(), f_run, &mut a.saturated);
         a.control = Some(ControlRecord {
-            desired: Axis::ALL.map(|ax| desired.eta[ax.eta_index()]),
-            error: Axis::ALL.map(|ax| error[ax.eta_index()]),
+            desired: on_axes(&desired.eta),
+            error: on_axes(&error),
             band: self.band,
             tau_demand: self.tau_d,
         });
