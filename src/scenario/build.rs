@@ -337,7 +337,7 @@ fn body_and_fleet(
         as_read.clone()
     };
     let reader = |p: &Path| read(origin, p, Some((file.as_path(), "models_from")));
-    let mut assembly = crate::scenario::assembly::parse_assembly_with(&file, &ptext, &reader)?;
+    let mut assembly = crate::scenario::assembly_memo::remembered_assembly(&file, &ptext, &reader)?;
     params.records.extend(assembly.log.records.iter().cloned());
     for w in assembly.warnings.drain(..) {
         c.warn_from(w);

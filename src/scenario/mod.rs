@@ -59,6 +59,7 @@
 //! [`navigation`]; `params/minerva.toml` carries the datasheet suite).
 
 pub mod assembly;
+mod assembly_memo;
 pub mod body;
 pub mod build;
 pub mod check;

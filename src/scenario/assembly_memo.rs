@@ -1,0 +1,122 @@
+//! The last parameter file parsed on this thread, remembered.
+//!
+//! A campaign builds its scenario once per run, with the run's overrides, and most campaigns
+//! change nothing in the parameter file: parsing and checking it again (`minerva.toml`, every
+//! value with its unit, status and source) was the largest part of a run's set-up, about 5 M
+//! instructions. [`parse_assembly_with`] is a pure function of the file's path, its text and
+//! the texts its reader returns for the files it imports (`models_from`), so an equal call gives
+//! an equal result: the memo keeps the last call's inputs and result and returns a clone when
+//! the path and the text are equal and every import reads back equal (each import is read again
+//! on every call, so an edited import is parsed afresh). Errors are never remembered.
+
+use std::cell::RefCell;
+use std::path::{Path, PathBuf};
+
+use crate::base::error::ConfigError;
+use crate::scenario::assembly::{Assembly, parse_assembly_with};
+
+/// One call's inputs and result.
+struct Parsed {
+    file: PathBuf,
+    text: String,
+    /// Each file the reader was asked for, with the text it returned, in the order asked.
+    imports: Vec<(PathBuf, String)>,
+    assembly: Assembly,
+}
+
+thread_local! {
+    static LAST: RefCell<Option<Parsed>> = const { RefCell::new(None) };
+}
+
+/// [`parse_assembly_with`]`(file, text, read)`, remembered for the last call on this thread
+/// (see the module's documentation).
+pub(crate) fn remembered_assembly(
+    file: &Path,
+    text: &str,
+    read: &dyn Fn(&Path) -> Result<String, ConfigError>,
+) -> Result<Assembly, ConfigError> {
+    let hit = LAST.with_borrow(|last| {
+        let p = last.as_ref()?;
+        let same = p.file == file
+            && p.text == text
+            && p.imports.iter().all(|(path, was)| read(path).is_ok_and(|now| now == *was));
+        same.then(|| p.assembly.clone())
+    });
+    if let Some(assembly) = hit {
+        return Ok(assembly);
+    }
+    let imports = RefCell::new(Vec::new());
+    let recording = |p: &Path| {
+        let t = read(p)?;
+        imports.borrow_mut().push((p.to_path_buf(), t.clone()));
+        Ok(t)
+    };
+    let assembly = parse_assembly_with(file, text, &recording)?;
+    LAST.set(Some(Parsed {
+        file: file.to_path_buf(),
+        text: text.to_string(),
+        imports: imports.into_inner(),
+        assembly: assembly.clone(),
+    }));
+    Ok(assembly)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const PARAMS: &str = include_str!("../../params/minerva.toml");
+    const BOX: &str = include_str!("../../params/three-minerva-box.toml");
+
+    /// The parse as the memo's callers would see it without the memo (`Debug` prints every
+    /// value, each float in its shortest round-trip form, so equal text is equal bits).
+    fn fresh(file: &Path, text: &str, read: &dyn Fn(&Path) -> Result<String, ConfigError>) -> String {
+        format!("{:?}", parse_assembly_with(file, text, read).unwrap())
+    }
+
+    #[test]
+    fn a_remembered_parse_equals_a_fresh_one_and_any_changed_input_is_parsed_afresh() {
+        let import = RefCell::new(PARAMS.to_string());
+        let reads = RefCell::new(0);
+        let read = |p: &Path| {
+            assert_eq!(p, Path::new("params/minerva.toml"), "the import's path");
+            *reads.borrow_mut() += 1;
+            Ok(import.borrow().clone())
+        };
+        let file = Path::new("params/three-minerva-box.toml");
+        let first = format!("{:?}", remembered_assembly(file, BOX, &read).unwrap());
+        assert_eq!(first, fresh(file, BOX, &read));
+        // again: the remembered one, the import read again to compare
+        *reads.borrow_mut() = 0;
+        assert_eq!(format!("{:?}", remembered_assembly(file, BOX, &read).unwrap()), first);
+        assert_eq!(*reads.borrow(), 1, "the import is read back on a hit");
+        // an edited import: parsed afresh (a memo keyed on the file's own text alone fails here)
+        let edited = PARAMS.replacen("mass = { value = 460.0", "mass = { value = 455.0", 1);
+        assert_ne!(edited, PARAMS, "the edit applies");
+        *import.borrow_mut() = edited;
+        let after_edit = format!("{:?}", remembered_assembly(file, BOX, &read).unwrap());
+        assert_ne!(after_edit, first);
+        assert_eq!(after_edit, fresh(file, BOX, &read));
+        // another text, another path: each parsed afresh
+        let own = Path::new("params/minerva.toml");
+        let changed = PARAMS.replacen("value = 1025.0", "value = 1020.0", 1);
+        for (f, t) in [(own, PARAMS), (own, changed.as_str()), (Path::new("elsewhere/minerva.toml"), PARAMS)] {
+            let got = format!("{:?}", remembered_assembly(f, t, &read).unwrap());
+            assert_eq!(got, fresh(f, t, &read), "{}", f.display());
+        }
+        let a = format!("{:?}", remembered_assembly(own, PARAMS, &read).unwrap());
+        let b = format!("{:?}", remembered_assembly(own, &changed, &read).unwrap());
+        assert_ne!(a, b, "the text is part of the key");
+    }
+
+    #[test]
+    fn errors_are_not_remembered() {
+        let read =
+            |_: &Path| -> Result<String, ConfigError> { Err(ConfigError::new("x", "models_from", "unreadable")) };
+        let file = Path::new("params/three-minerva-box.toml");
+        assert!(remembered_assembly(file, BOX, &read).is_err());
+        let ok = |_: &Path| Ok(PARAMS.to_string());
+        assert!(remembered_assembly(file, BOX, &ok).is_ok(), "a later good read is parsed");
+        assert!(remembered_assembly(file, BOX, &read).is_err(), "an import that no longer reads is an error again");
+    }
+}
