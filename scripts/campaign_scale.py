@@ -130,7 +130,7 @@ def main():
         lines.append(f"Instructions (callgrind, `scripts/campaign-cost.sh`, which the machine's load does not change): "
                      f"the simulation {int(m.group(1)) / 1e6:.1f} M per run, {int(m.group(2)) / 1000:.1f}k per step; "
                      f"a campaign's first run with its set-up (draws, scenario, plant, driver, row) {int(m.group(3)) / 1e6:.1f} M "
-                     f"(the later runs of a campaign remember the mission's motion segments).")
+                     f"(the later runs of a worker thread remember the mission's motion segments and the parsed parameter file, about 5 M less).")
     lines.append("")
     verdict = (f"The 1000 runs: {s1000['passed']}/{s1000['runs']} meet every requirement, P = {ci['estimate']:.4f}, "
                f"95% interval [{ci['lower']:.4f}, {ci['upper']:.4f}]")
