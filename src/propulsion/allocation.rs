@@ -520,18 +520,7 @@ mod tests {
     use crate::propulsion::settings::ThrusterFailure;
     use crate::propulsion::{KtCurve, ThrustModel, Thruster};
 
-    fn same(a: f64, b: f64) -> bool {
-        a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan())
-    }
-
-    /// A deterministic generator of values in `[-1, 1)`.
-    struct Lcg(u64);
-    impl Lcg {
-        fn next(&mut self) -> f64 {
-            self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-            ((self.0 >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
-        }
-    }
+    use crate::propulsion::kernel_tests::{Lcg, same};
 
     /// `count` thrusters whose force limits all differ (diameter and shaft-speed limit vary), so
     /// a lane that took its pair partner's `f_min` or `f_max` fails.

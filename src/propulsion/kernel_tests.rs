@@ -5,14 +5,15 @@ use crate::base::math::{Vector3, Vector6};
 use crate::propulsion::thrust_model::ThrustKernel;
 use crate::propulsion::{KtCurve, Propulsion, ThrustModel, Thruster};
 
-fn same(a: f64, b: f64) -> bool {
+/// Equal bits, or both NaN (the tests of the propulsion layer's kernels share it).
+pub(super) fn same(a: f64, b: f64) -> bool {
     a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan())
 }
 
 /// A deterministic generator of values in `[-1, 1)`.
-struct Lcg(u64);
+pub(super) struct Lcg(pub(super) u64);
 impl Lcg {
-    fn next(&mut self) -> f64 {
+    pub(super) fn next(&mut self) -> f64 {
         self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
         ((self.0 >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
     }
@@ -37,6 +38,16 @@ fn model(i: usize, kt_forward: KtCurve, kt_reverse: KtCurve, wake: f64) -> Thrus
 
 fn cubic() -> (KtCurve, KtCurve) {
     (KtCurve::Polynomial(vec![0.5, -0.66, -0.25, 0.24]), KtCurve::Polynomial(vec![-0.025, -0.28, -0.17, 0.15]))
+}
+
+/// Thruster `i`'s cubic curves: every coefficient but one differs from its neighbours' (so a
+/// lane that read its pair partner's `K_T` fails).
+fn varied_cubic(i: usize) -> (KtCurve, KtCurve) {
+    let d = 0.01 * i as f64;
+    (
+        KtCurve::Polynomial(vec![0.5 + d, -0.66, -0.25 - d, 0.24 + d]),
+        KtCurve::Polynomial(vec![-0.025 - d, -0.28 + d, -0.17, 0.15 + d]),
+    )
 }
 
 /// `count` thrusters at assorted places and directions; `curves(i)` gives thruster i's curves.
@@ -152,7 +163,7 @@ fn check_steps(p: &Propulsion) {
 #[test]
 fn paired_steps_equal_the_one_thruster_step_bit_for_bit() {
     for count in [1, 2, 3, 10, 15] {
-        let p = propulsion(count, |_| cubic());
+        let p = propulsion(count, varied_cubic);
         #[cfg(target_arch = "x86_64")]
         assert!(p.thrust_state().pairs.is_some(), "{count} cubic thrusters run in pairs");
         check_steps(&p);

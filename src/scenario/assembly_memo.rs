@@ -7,7 +7,9 @@
 //! the texts its reader returns for the files it imports (`models_from`), so an equal call gives
 //! an equal result: the memo keeps the last call's inputs and result and returns a clone when
 //! the path and the text are equal and every import reads back equal (each import is read again
-//! on every call, so an edited import is parsed afresh). Errors are never remembered.
+//! on every call, so an edited import is parsed afresh). Errors are never remembered. A miss
+//! costs one clone of the result and the texts more than the parse (a campaign whose overrides
+//! change the parameter file misses on every run).
 
 use std::cell::RefCell;
 use std::path::{Path, PathBuf};
@@ -26,6 +28,9 @@ struct Parsed {
 
 thread_local! {
     static LAST: RefCell<Option<Parsed>> = const { RefCell::new(None) };
+    /// How many calls on this thread returned the remembered result (for the tests).
+    #[cfg(test)]
+    static HITS: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };
 }
 
 /// [`parse_assembly_with`]`(file, text, read)`, remembered for the last call on this thread
@@ -37,12 +42,15 @@ pub(crate) fn remembered_assembly(
 ) -> Result<Assembly, ConfigError> {
     let hit = LAST.with_borrow(|last| {
         let p = last.as_ref()?;
-        let same = p.file == file
+        // the path as spelled (`a/./b` is another key): it names the file in the result
+        let same = p.file.as_os_str() == file.as_os_str()
             && p.text == text
             && p.imports.iter().all(|(path, was)| read(path).is_ok_and(|now| now == *was));
         same.then(|| p.assembly.clone())
     });
     if let Some(assembly) = hit {
+        #[cfg(test)]
+        HITS.set(HITS.get() + 1);
         return Ok(assembly);
     }
     let imports = RefCell::new(Vec::new());
@@ -84,11 +92,14 @@ mod tests {
             Ok(import.borrow().clone())
         };
         let file = Path::new("params/three-minerva-box.toml");
+        let hits = || HITS.get();
         let first = format!("{:?}", remembered_assembly(file, BOX, &read).unwrap());
         assert_eq!(first, fresh(file, BOX, &read));
+        assert_eq!(hits(), 0);
         // again: the remembered one, the import read again to compare
         *reads.borrow_mut() = 0;
         assert_eq!(format!("{:?}", remembered_assembly(file, BOX, &read).unwrap()), first);
+        assert_eq!(hits(), 1, "a hit");
         assert_eq!(*reads.borrow(), 1, "the import is read back on a hit");
         // an edited import: parsed afresh (a memo keyed on the file's own text alone fails here)
         let edited = PARAMS.replacen("mass = { value = 460.0", "mass = { value = 455.0", 1);
@@ -97,16 +108,23 @@ mod tests {
         let after_edit = format!("{:?}", remembered_assembly(file, BOX, &read).unwrap());
         assert_ne!(after_edit, first);
         assert_eq!(after_edit, fresh(file, BOX, &read));
-        // another text, another path: each parsed afresh
+        assert_eq!(hits(), 1, "an edited import is a miss");
+        // each change of one key alone is a miss with its own result: the text, then the path
+        // (also as spelled: the path names the file in the result)
         let own = Path::new("params/minerva.toml");
         let changed = PARAMS.replacen("value = 1025.0", "value = 1020.0", 1);
-        for (f, t) in [(own, PARAMS), (own, changed.as_str()), (Path::new("elsewhere/minerva.toml"), PARAMS)] {
+        for (f, t) in [
+            (own, PARAMS),
+            (own, changed.as_str()),
+            (Path::new("elsewhere/minerva.toml"), changed.as_str()),
+            (Path::new("elsewhere/./minerva.toml"), changed.as_str()),
+        ] {
             let got = format!("{:?}", remembered_assembly(f, t, &read).unwrap());
             assert_eq!(got, fresh(f, t, &read), "{}", f.display());
         }
-        let a = format!("{:?}", remembered_assembly(own, PARAMS, &read).unwrap());
-        let b = format!("{:?}", remembered_assembly(own, &changed, &read).unwrap());
-        assert_ne!(a, b, "the text is part of the key");
+        assert_eq!(hits(), 1, "every change of a key is a miss");
+        assert_ne!(fresh(own, &changed, &read), fresh(Path::new("elsewhere/minerva.toml"), &changed, &read));
+        assert_ne!(fresh(own, PARAMS, &read), fresh(own, &changed, &read));
     }
 
     #[test]
