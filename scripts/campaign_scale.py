@@ -110,6 +110,13 @@ def main():
                      f"this machine ran {f0:.2f}x and {f1:.2f}x slower, {f:.2f}x on average, and each rate times {f:.2f} "
                      f"is that rate at the table's speed. The target, >= 250 runs/s per core, is "
                      f"{'**met**' if per_core >= 250 else '**not met**'} ({per_core:.0f} runs/s on one thread).")
+        drift = abs(f1 - f0) / min(f0, f1)
+        if drift > 0.10:
+            # the machine's speed moved during the campaigns: one mean factor cannot serve every row
+            lines.append("")
+            lines.append(f"**The machine's speed moved by {100 * drift:.0f}% between the two timings**: the rows were "
+                         f"measured at different speeds, so each scaled rate is uncertain by about that much; "
+                         f"the instruction counts below do not depend on the load.")
     bench = [(n, criterion(f"paper_robustness_{n}")) for n in ("run", "simulate", "scenario", "draws")]
     if all(v is not None for _, v in bench):
         b = dict(bench)
@@ -130,7 +137,7 @@ def main():
         lines.append(f"Instructions (callgrind, `scripts/campaign-cost.sh`, which the machine's load does not change): "
                      f"the simulation {int(m.group(1)) / 1e6:.1f} M per run, {int(m.group(2)) / 1000:.1f}k per step; "
                      f"a campaign's first run with its set-up (draws, scenario, plant, driver, row) {int(m.group(3)) / 1e6:.1f} M "
-                     f"(the later runs of a worker thread remember the mission's motion segments and the parsed parameter file, about 5 M less).")
+                     f"(the later runs of a worker thread remember the mission's motion segments and the parsed parameter file).")
     lines.append("")
     verdict = (f"The 1000 runs: {s1000['passed']}/{s1000['runs']} meet every requirement, P = {ci['estimate']:.4f}, "
                f"95% interval [{ci['lower']:.4f}, {ci['upper']:.4f}]")
