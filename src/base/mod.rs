@@ -5,6 +5,7 @@ pub mod dof;
 pub mod error;
 pub mod exact;
 pub mod finite;
+pub mod mat6;
 pub mod math;
 pub mod message;
 pub mod random;

@@ -89,7 +89,7 @@ impl PartDynamics {
         att: &Attitude,
     ) -> Vector6 {
         let (m, passive) = self.model.mass_and_passive_at(eta, nu, current_ned, att);
-        m * nu_dot + passive
+        crate::base::mat6::mat6_vec6(&m, nu_dot) + passive
     }
 
     /// [`Self::wrench_at`] with the part's quadratic drag at the body's velocity relative to the

@@ -17,6 +17,7 @@
 
 use nalgebra::Cholesky;
 
+use crate::base::mat6::mat6_vec6;
 use crate::base::math::{Matrix3, Matrix6, Vector3, Vector6, Vector12, all_finite};
 use crate::environment::{FlowSample, Water};
 use crate::model::flow_forces::FlowPart;
@@ -25,7 +26,7 @@ use crate::model::hydrodynamics::Hydrodynamics;
 use crate::model::hydrostatics::{restoring_force, restoring_force_sc};
 use crate::model::kinematics::eta_dot;
 use crate::model::kinematics::{Attitude, rzyx, rzyx_sc};
-use crate::model::part_drag::PartDrag;
+use crate::model::part_drag::{PartDrag, PartDrags};
 use crate::model::rigid_body::{coriolis, coriolis_force};
 
 /// A complete rigid-body model about its origin `O` (body axes).
@@ -68,7 +69,7 @@ pub enum QuadraticDrag {
     /// The sum over parts of each part's drag at its own points with its own velocity
     /// ([`PartDrag`]), a composed body with full couplings; `hydro.quadratic_damping` is then only
     /// its composed approximation for display.
-    Parts(Vec<PartDrag>),
+    Parts(PartDrags),
 }
 
 /// Why a [`BodyModel`] was refused.
@@ -175,7 +176,7 @@ impl BodyModel {
 
     /// The same model with its quadratic drag evaluated part by part (see [`QuadraticDrag::Parts`]).
     pub fn with_part_drag(mut self, parts: Vec<PartDrag>) -> Self {
-        self.quadratic = QuadraticDrag::Parts(parts);
+        self.quadratic = QuadraticDrag::Parts(PartDrags::new(parts));
         self
     }
 
@@ -275,14 +276,17 @@ impl BodyModel {
     /// as it is summed (with [`QuadraticDrag::Parts`]; never with the matrix form).
     #[inline]
     fn damping_with(&self, nu_r: &Vector6, mut sink: impl FnMut(usize, &Vector6)) -> Vector6 {
-        let linear = self.hydro.linear_damping * nu_r;
+        let linear = mat6_vec6(&self.hydro.linear_damping, nu_r);
         match &self.quadratic {
             QuadraticDrag::Matrix => linear + self.hydro.quadratic_damping * nu_r.map(|x| x.abs() * x),
-            QuadraticDrag::Parts(parts) => parts.iter().enumerate().fold(linear, |acc, (i, p)| {
-                let f = p.force(nu_r);
-                sink(i, &f);
-                acc + f
-            }),
+            QuadraticDrag::Parts(parts) => {
+                let mut acc = linear;
+                parts.for_each_force(nu_r, |i, f| {
+                    sink(i, f);
+                    acc += f;
+                });
+                acc
+            }
         }
     }
 
@@ -387,7 +391,7 @@ impl BodyModel {
         {
             return self.nu_dot(eta, nu, tau, current_ned);
         }
-        self.m_inv * (tau - self.deep_passive_at(nu, current_ned, att))
+        mat6_vec6(&self.m_inv, &(tau - self.deep_passive_at(nu, current_ned, att)))
     }
 
     /// The passive forces of a body deep under any surface (the expression of
@@ -448,7 +452,8 @@ impl BodyModel {
             return m * nu_dot + passive;
         }
         let linear = &self.hydro.linear_damping;
-        self.m_total * nu_dot + self.deep_passive_with(nu, current_ned, att, || *rel, |nu_r| linear * nu_r + drag)
+        mat6_vec6(&self.m_total, nu_dot)
+            + self.deep_passive_with(nu, current_ned, att, || *rel, |nu_r| mat6_vec6(linear, nu_r) + drag)
     }
 
     /// `nu_dot = M^-1 (tau - C(nu) nu - D(nu) nu - g(eta))`, with an optional constant NED current.
@@ -460,7 +465,7 @@ impl BodyModel {
             // factorisation (never seen) gives NaN, which the checked step reports with the state
             return solve_mass(&self.m_rb, &ma, &(tau - passive)).unwrap_or(Vector6::from_element(f64::NAN));
         }
-        self.m_inv * (tau - self.passive_forces(eta, nu, current_ned))
+        mat6_vec6(&self.m_inv, &(tau - self.passive_forces(eta, nu, current_ned)))
     }
 
     /// State derivative `x_dot = [J(eta) nu; nu_dot]` for `x = [eta; nu]`.
@@ -536,7 +541,7 @@ impl BodyModel {
                 + g
                 + times_force_part(&self.hydro.added_mass, &omega_x_vc)
         };
-        let nd = self.m_inv * (tau - passive);
+        let nd = mat6_vec6(&self.m_inv, &(tau - passive));
         Vector12::from_column_slice(&[xd, yd, zd, phid, thd, psid, nd[0], nd[1], nd[2], nd[3], nd[4], nd[5]])
     }
 
@@ -616,7 +621,7 @@ impl BodyModel {
         }
         let (passive, ma, _) = self.passive_in_flow(eta, nu, water, t);
         match ma {
-            None => self.m_inv * (tau - passive),
+            None => mat6_vec6(&self.m_inv, &(tau - passive)),
             Some(ma) => solve_mass(&self.m_rb, &ma, &(tau - passive)).unwrap_or(Vector6::from_element(f64::NAN)),
         }
     }

@@ -22,6 +22,9 @@
 use crate::base::math::{Matrix3, Vector3, Vector6};
 use crate::model::part::Part;
 
+mod pairs;
+pub use pairs::PartDrags;
+
 /// Below this `|b| L / |a|` a strip's velocity counts as uniform along its length and its
 /// integral is taken by the first-order Taylor form (the closed form would cancel digits); the
 /// Taylor error is of order `(|b| L / |a|)^2`, i.e. 1e-8 relative.

@@ -51,7 +51,7 @@ pub fn coriolis_force(mass: &Matrix6, nu: &Vector6) -> Vector6 {
 /// `M nu`.
 #[inline]
 fn mass_times(mass: &Matrix6, nu: &Vector6) -> Vector6 {
-    mass * nu
+    crate::base::mat6::mat6_vec6(mass, nu)
 }
 
 #[cfg(test)]

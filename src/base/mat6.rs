@@ -1,0 +1,127 @@
+//! `M v` for a 6x6 matrix and a 6-vector, bit for bit nalgebra's `M * v`, in SSE2 lanes on
+//! x86_64 (the body model's inner loop takes about 30 of these products per step).
+//!
+//! nalgebra forms a static matrix-vector product column by column (`gemv`): row `i` is
+//! `((((m_i0 v_0 + m_i1 v_1) + m_i2 v_2) + m_i3 v_3) + m_i4 v_4) + m_i5 v_5`, each product
+//! rounded, each sum left to right (its `1 * m_ij` and `1 * y_i` factors are exact). The kernel
+//! does the same operations in the same order on rows in pairs, so each lane is that row's
+//! scalar sum; the portable path is nalgebra's product itself.
+
+use crate::base::math::{Matrix6, Vector6};
+
+/// `m * v`, bit for bit nalgebra's product (signed zeros, infinities and NaN included).
+#[inline]
+pub fn mat6_vec6(m: &Matrix6, v: &Vector6) -> Vector6 {
+    #[cfg(target_arch = "x86_64")]
+    {
+        // SAFETY: SSE2 is part of every x86_64 CPU (the baseline of the target)
+        unsafe { sse2(m, v) }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        m * v
+    }
+}
+
+/// # Safety
+/// The CPU must support SSE2 (every x86_64 CPU does).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "sse2")]
+#[inline]
+unsafe fn sse2(m: &Matrix6, v: &Vector6) -> Vector6 {
+    use std::arch::x86_64::{__m128d, _mm_add_pd, _mm_loadu_pd, _mm_mul_pd, _mm_set1_pd, _mm_storeu_pd};
+    // column-major storage: column j is `s[6 j..6 j + 6]`, rows in pairs `(0, 1), (2, 3), (4, 5)`
+    let s: &[f64] = m.as_slice();
+    assert!(s.len() == 36);
+    let load = |k: usize| -> __m128d {
+        let a = &s[k..k + 2];
+        // SAFETY: `a` holds two f64; unaligned load
+        unsafe { _mm_loadu_pd(a.as_ptr()) }
+    };
+    let x = _mm_set1_pd(v[0]);
+    let mut acc = [_mm_mul_pd(load(0), x), _mm_mul_pd(load(2), x), _mm_mul_pd(load(4), x)];
+    for j in 1..6 {
+        let x = _mm_set1_pd(v[j]);
+        for (r, a) in acc.iter_mut().enumerate() {
+            *a = _mm_add_pd(*a, _mm_mul_pd(load(6 * j + 2 * r), x));
+        }
+    }
+    let mut out = [0.0; 6];
+    for (r, a) in acc.into_iter().enumerate() {
+        let o = &mut out[2 * r..2 * r + 2];
+        // SAFETY: `o` holds two f64; unaligned store
+        unsafe { _mm_storeu_pd(o.as_mut_ptr(), a) };
+    }
+    Vector6::from(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Values that decide bits: signed zeros, tiny, huge (products that overflow), infinities,
+    /// NaN, and ordinary numbers whose sums round.
+    const SPECIAL: [f64; 12] =
+        [0.0, -0.0, 1.0, -1.0, 0.1, -0.3, 1e-310, -1e300, 3.0e300, f64::INFINITY, f64::NEG_INFINITY, f64::NAN];
+
+    fn same(a: &Vector6, b: &Vector6) -> bool {
+        a.iter().zip(b.iter()).all(|(x, y)| x.to_bits() == y.to_bits() || (x.is_nan() && y.is_nan()))
+    }
+
+    #[test]
+    fn is_bit_for_bit_nalgebras_product() {
+        // a small counter-based generator: every entry an ordinary value or one of SPECIAL
+        let mut state = 0x9E37_79B9_7F4A_7C15_u64;
+        let mut next = || {
+            state = state.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
+            state
+        };
+        let mut draw = |special_share: u64| {
+            let r = next();
+            if r % 100 < special_share {
+                SPECIAL[(r >> 32) as usize % SPECIAL.len()]
+            } else {
+                ((r >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 10f64.powi(((r >> 3) % 9) as i32 - 4)
+            }
+        };
+        let mut checked = 0;
+        for round in 0..20_000 {
+            let share = [0, 5, 30, 80][round % 4];
+            let m = Matrix6::from_fn(|_, _| draw(share));
+            let v = Vector6::from_fn(|_, _| draw(share));
+            let (a, b) = (mat6_vec6(&m, &v), m * v);
+            assert!(same(&a, &b), "round {round}: m = {m}, v = {v}: {a} != {b}");
+            checked += 1;
+        }
+        assert_eq!(checked, 20_000);
+    }
+
+    #[test]
+    fn rows_are_not_mixed_up() {
+        // one non-zero entry at a time: the product must put m_ij v_j in row i only
+        for i in 0..6 {
+            for j in 0..6 {
+                let mut m = Matrix6::zeros();
+                m[(i, j)] = 2.0;
+                let v = Vector6::from_fn(|k, _| (k + 1) as f64);
+                let p = mat6_vec6(&m, &v);
+                for r in 0..6 {
+                    assert_eq!(p[r], if r == i { 2.0 * (j + 1) as f64 } else { 0.0 }, "entry ({i}, {j}), row {r}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn sums_left_to_right() {
+        // terms whose order matters: ((1e16 + 1) + 1) = 1e16 (each 1 is lost to the tie-to-even
+        // rounding) whereas 1e16 + (1 + 1) = 1e16 + 2
+        let mut m = Matrix6::zeros();
+        m[(0, 0)] = 1e16;
+        m[(0, 1)] = 1.0;
+        m[(0, 2)] = 1.0;
+        let v = Vector6::new(1.0, 1.0, 1.0, 0.0, 0.0, 0.0);
+        assert_eq!(mat6_vec6(&m, &v)[0], 1e16);
+        assert_eq!((m * v)[0], 1e16);
+    }
+}
