@@ -360,3 +360,36 @@ fn the_wrench_equals_the_scalar_column_sum_bit_for_bit() {
         }
     }
 }
+
+#[test]
+fn a_vehicles_wrench_is_its_own_columns_alone_bit_for_bit() {
+    // the scalar loop the connection loads used: each row from 0.0 over the vehicle's columns
+    let mut g = Lcg(29);
+    let p = propulsion(10, |_| cubic());
+    for k in 0..300 {
+        let f: Vec<f64> = (0..10)
+            .map(|i| match (k + 3 * i) % 13 {
+                0 => -0.0,
+                1 => f64::INFINITY,
+                _ => 400.0 * g.next(),
+            })
+            .collect();
+        for range in [0..0, 0..1, 0..4, 4..10, 3..8, 9..10, 0..10] {
+            let mut expected = [0.0; 6];
+            for j in range.clone() {
+                for (r, e) in expected.iter_mut().enumerate() {
+                    *e += p.matrix()[(r, j)] * f[j];
+                }
+            }
+            let tau = p.wrench_of(range.clone(), &f);
+            for r in 0..6 {
+                assert!(
+                    same(tau[r], expected[r]),
+                    "case {k}, columns {range:?}, row {r}: {} != {}",
+                    tau[r],
+                    expected[r]
+                );
+            }
+        }
+    }
+}

@@ -157,21 +157,19 @@ impl Propulsion {
     /// order). Allocation-free.
     #[inline]
     pub fn wrench(&self, f: &[f64]) -> Vector6 {
-        // column i of the column-major 6 x N `T_a` is `[6 i, 6 i + 6)` of its storage; each row
-        // summed over the columns in order from 0.0 (in SIMD pairs of rows where the CPU has them)
-        #[cfg(target_arch = "x86_64")]
-        let tau = motor_pairs::wrench(self.matrix.as_slice(), f);
-        #[cfg(not(target_arch = "x86_64"))]
-        let tau = {
-            let mut tau = [0.0; 6];
-            for (column, fi) in self.matrix.as_slice().chunks_exact(6).zip(f) {
-                for k in 0..6 {
-                    tau[k] += column[k] * fi;
-                }
-            }
-            tau
-        };
-        Vector6::from(tau)
+        columns_times(self.matrix.as_slice(), f)
+    }
+
+    /// The generalized force of the thrusters `columns` alone (a vehicle's own, about `O`) with
+    /// thrusts `f` (N, the whole fleet's, column order): `sum_j T_a[:, j] f_j` over `j` in
+    /// `columns`, each row summed in column order from 0.0. Allocation-free.
+    ///
+    /// # Panics
+    /// When `columns` reaches past the layout or past `f`.
+    #[inline]
+    pub fn wrench_of(&self, columns: std::ops::Range<usize>, f: &[f64]) -> Vector6 {
+        let storage = &self.matrix.as_slice()[6 * columns.start..6 * columns.end];
+        columns_times(storage, &f[columns])
     }
 
     /// An allocator for this layout ([`Allocator::new`]).
@@ -370,4 +368,24 @@ fn advance(k: &MotorKernel, th: &Thruster, n: &mut f64, alpha: f64, failed: bool
     let cmd = if failed { 0.0 } else { n_cmd.clamp(-nmax, nmax) };
     *n += alpha * (cmd - *n);
     if k.thrust.is_polynomial() { k.thrust.thrust(*n, va) } else { th.model.thrust(*n, va) }
+}
+
+/// `sum_i column_i f_i` for the column-major `6 x N` storage `columns` and the thrusts `f` (the
+/// first `min(N, f.len())`), each row summed over the columns in order from 0.0 (in SIMD pairs of
+/// rows where the CPU has them).
+#[inline]
+fn columns_times(columns: &[f64], f: &[f64]) -> Vector6 {
+    #[cfg(target_arch = "x86_64")]
+    let tau = motor_pairs::wrench(columns, f);
+    #[cfg(not(target_arch = "x86_64"))]
+    let tau = {
+        let mut tau = [0.0; 6];
+        for (column, fi) in columns.chunks_exact(6).zip(f) {
+            for k in 0..6 {
+                tau[k] += column[k] * fi;
+            }
+        }
+        tau
+    };
+    Vector6::from(tau)
 }

@@ -132,14 +132,8 @@ impl DetailBuffers {
         let nu = &x.fixed_rows::<6>(6).into_owned();
         let steady = plant.environment.steady_uniform();
         let drags_given = std::mem::replace(&mut self.drags_set, 0) == self.part_dynamics.len();
-        let m = fleet.propulsion.matrix();
         for (v, wt) in fleet.vehicles.iter().zip(self.vehicle_thrust_o.iter_mut()) {
-            *wt = Vector6::zeros();
-            for j in v.thrusters.clone() {
-                for r in 0..6 {
-                    wt[r] += m[(r, j)] * f[j];
-                }
-            }
+            *wt = fleet.propulsion.wrench_of(v.thrusters.clone(), f);
         }
         // (no records when the recorder asked for the connection loads only: `vehicles` is empty)
         for ((v, wt), rec) in fleet.vehicles.iter().zip(&self.vehicle_thrust_o).zip(self.vehicles.iter_mut()) {

@@ -420,6 +420,26 @@ mod tests {
     }
 
     #[test]
+    fn bigger_bodies_take_the_big_buffer_or_go_part_by_part() {
+        let parts = fleet();
+        for (count, pairs) in [(9, 3), (16, 6), (17, 0)] {
+            let drags: Vec<PartDrag> = parts.iter().cycle().take(count).map(PartDrag::new).collect();
+            let set = PartDrags::new(drags.clone());
+            assert_eq!(set.pairs(), pairs, "{count} parts");
+            for nu_r in velocities().iter().step_by(7) {
+                let mut k = 0;
+                set.for_each_force(nu_r, |i, f| {
+                    assert_eq!(i, k);
+                    let expect = drags[i].force(nu_r);
+                    assert!(same(f, &expect), "{count} parts, part {i} at nu_r {nu_r}: {f} != {expect}");
+                    k += 1;
+                });
+                assert_eq!(k, count);
+            }
+        }
+    }
+
+    #[test]
     fn a_lone_part_and_unpairable_parts_stay_scalar() {
         let parts = fleet();
         let one = PartDrags::new(vec![PartDrag::new(&parts[1])]);
