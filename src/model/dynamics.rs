@@ -422,7 +422,7 @@ impl BodyModel {
             + coriolis_force(&self.hydro.added_mass, &nu_r)
             + damping(&nu_r)
             + g
-            + times_force_part(&self.hydro.added_mass, &omega_x_vc)
+            + mat6_vec6(&self.hydro.added_mass, &omega_x_vc)
     }
 
     /// `M(eta) nu_dot + C nu + D nu + g` as [`Self::mass_and_passive_at`] gives them, for a body
@@ -539,7 +539,7 @@ impl BodyModel {
                 + coriolis_force(&self.hydro.added_mass, &nu_r)
                 + self.damping_with(&nu_r, sink)
                 + g
-                + times_force_part(&self.hydro.added_mass, &omega_x_vc)
+                + mat6_vec6(&self.hydro.added_mass, &omega_x_vc)
         };
         let nd = mat6_vec6(&self.m_inv, &(tau - passive));
         Vector12::from_column_slice(&[xd, yd, zd, phid, thd, psid, nd[0], nd[1], nd[2], nd[3], nd[4], nd[5]])
@@ -748,18 +748,6 @@ impl BodyModel {
     }
 }
 
-/// `m * v` for a `v` whose last three entries are `+0` (the `omega_x_vc` of
-/// [`relative_velocity`]), bit for bit nalgebra's product: a row's last three terms `m_ij * 0`
-/// are signed zeros, which leave a non-zero sum as it is, so they are added only to a zero sum.
-#[inline]
-fn times_force_part(m: &Matrix6, v: &Vector6) -> Vector6 {
-    debug_assert!(v[3].to_bits() == 0 && v[4].to_bits() == 0 && v[5].to_bits() == 0);
-    Vector6::from_fn(|i, _| {
-        let s = m[(i, 0)] * v[0] + m[(i, 1)] * v[1] + m[(i, 2)] * v[2];
-        if s != 0.0 { s } else { s + m[(i, 3)] * v[3] + m[(i, 4)] * v[4] + m[(i, 5)] * v[5] }
-    })
-}
-
 /// A body's velocity relative to a constant NED current at one state (m/s, rad/s, body axes).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RelativeVelocity {
@@ -797,7 +785,8 @@ mod tests {
     use super::*;
 
     #[test]
-    fn times_force_part_is_bit_for_bit_the_product() {
+    fn the_current_term_keeps_nalgebras_signed_zeros() {
+        // `M_A [omega x v_c; 0]` (`omega_x_vc`, last three entries +0) through the SIMD product:
         // signed zeros and non-zero entries in every row, against two velocities with zero sums
         let vals = [0.0, -0.0, 2.5, -1.25e-3];
         let mut m = Matrix6::zeros();
@@ -806,7 +795,7 @@ mod tests {
                 *x = vals[(k / 4usize.pow((i % 6) as u32) + i / 6) % 4];
             }
             for v in [Vector6::new(0.3, -0.0, 0.0, 0.0, 0.0, 0.0), Vector6::new(-0.0, -0.0, -0.0, 0.0, 0.0, 0.0)] {
-                let a = times_force_part(&m, &v);
+                let a = mat6_vec6(&m, &v);
                 assert_eq!(a.map(f64::to_bits), (m * v).map(f64::to_bits), "{m} {v}");
             }
         }
