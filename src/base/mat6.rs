@@ -9,7 +9,8 @@
 
 use crate::base::math::{Matrix6, Vector6};
 
-/// `m * v`, bit for bit nalgebra's product (signed zeros, infinities and NaN included).
+/// `m * v`, bit for bit nalgebra's product, signed zeros and infinities included (a NaN where
+/// nalgebra gives NaN, its payload and sign not guaranteed).
 #[inline]
 pub fn mat6_vec6(m: &Matrix6, v: &Vector6) -> Vector6 {
     #[cfg(target_arch = "x86_64")]

@@ -165,7 +165,7 @@ impl Propulsion {
     /// `columns`, each row summed in column order from 0.0. Allocation-free.
     ///
     /// # Panics
-    /// When `columns` reaches past the layout or past `f`.
+    /// When `columns` reaches past the layout or past `f`, or is reversed (`start > end`).
     #[inline]
     pub fn wrench_of(&self, columns: std::ops::Range<usize>, f: &[f64]) -> Vector6 {
         let storage = &self.matrix.as_slice()[6 * columns.start..6 * columns.end];

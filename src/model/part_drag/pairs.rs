@@ -2,7 +2,8 @@
 //! through [`PartDrag::force`] (the two vehicles of a fleet, its two arms): the pair's constants
 //! sit in the two lanes of SSE2 vectors on x86_64 and every operation of the scalar evaluation is
 //! done once for both, in the same order, so each lane is bit for bit its part's own
-//! `PartDrag::force` (the strip's uniform-or-not branch becomes a lane mask). Other parts, and
+//! `PartDrag::force` (the strip's uniform-or-not branch becomes a lane mask; a NaN comes out
+//! where the scalar gives NaN, its payload not guaranteed). Other parts, and
 //! every part on other targets, are evaluated one by one.
 
 use super::{Block, PartDrag, Stations};
@@ -72,6 +73,7 @@ struct Lanes {
 
 impl Lanes {
     fn new(a: &PartDrag, b: &PartDrag, path: Path) -> Self {
+        debug_assert!(path_of(a) == Some(path) && path_of(b) == Some(path), "a pair off its path");
         let pair = |f: &dyn Fn(&PartDrag) -> f64| [f(a), f(b)];
         let diagonal = |blk: &Block, k: usize| match blk {
             Block::Diagonal(d) => d[k],
@@ -360,7 +362,32 @@ mod tests {
             posed(sphere("sphere b", PartKind::Payload, 0.25, 60.0, 0.3, ENV, o), [0.0, 0.7, -0.3], [10.0, 20.0, 30.0]),
             posed(coupled, [0.0, -0.6, 0.0], [0.0; 3]),
             posed(off_axis, [0.3, 0.3, 0.3], [0.0, 0.0, 45.0]),
+            // strips with a rotational drag of their own (the strip path with Q_rr)
+            posed(
+                with_rotational_drag(
+                    cylinder("arm c", PartKind::Manipulator, 0.05, 0.45, 3.5, ENV, o),
+                    [0.2, 0.9, 0.8],
+                ),
+                [0.0, 0.9, 0.1],
+                [0.0, 0.0, 90.0],
+            ),
+            posed(
+                with_rotational_drag(cylinder("arm d", PartKind::Manipulator, 0.04, 0.5, 3.2, ENV, o), [0.3, 0.7, 1.1]),
+                [0.05, -0.95, -0.1],
+                [1.0, 0.0, -88.0],
+            ),
         ]
+    }
+
+    /// For each strip of `d`'s own y and z integrals, whether the scalar evaluation at `nu_r`
+    /// takes the Taylor (uniform) form: `|b| L <= STRIP_UNIFORM |a|`, as `Strip::integrals` decides.
+    fn taylor_of(d: &PartDrag, nu_r: &Vector6) -> Option<[bool; 2]> {
+        let Stations::Strip(st) = &d.stations else { return None };
+        let (vo, wo) = (Vector3::new(nu_r[0], nu_r[1], nu_r[2]), Vector3::new(nu_r[3], nu_r[4], nu_r[5]));
+        let v = d.rotation_t * (vo + wo.cross(&d.origin));
+        let w = d.rotation_t * wo;
+        let taylor = |a: f64, b: f64| b.abs() * st.len <= super::super::STRIP_UNIFORM * a.abs();
+        Some([taylor(v.y, w.z), taylor(v.z, -w.y)])
     }
 
     fn same(a: &Vector6, b: &Vector6) -> bool {
@@ -390,10 +417,17 @@ mod tests {
                 state ^= state >> 7;
                 state ^= state << 17;
                 let x = (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
-                // every third velocity turns slowly (most strips then take the Taylor form)
-                x * if k % 3 == 0 { 1e-6 } else { 2.0 }
+                x * 2.0
             }));
+            // every third velocity turns slowly: its strips mostly take the Taylor form
+            if k % 3 == 0 {
+                for w in out.last_mut().into_iter().flat_map(|v| v.iter_mut().skip(3)) {
+                    *w *= 1e-6;
+                }
+            }
         }
+        // one arm's strip Taylor, its partner's closed (checked below)
+        out.push(Vector6::new(0.0, 0.3, 0.0, 1e-3, 0.0, 0.0));
         out
     }
 
@@ -401,11 +435,31 @@ mod tests {
     fn pairs_give_bit_for_bit_each_parts_own_force() {
         let drags: Vec<PartDrag> = fleet().iter().map(PartDrag::new).collect();
         let set = PartDrags::new(drags.clone());
-        // three pairs: the vehicles, the arms, the two plain spheres; the coupled sphere and the
-        // off-axis strip alone
-        assert_eq!(set.pairs(), 3, "{:?}", set.plan.iter().map(|e| matches!(e, Eval::Two { .. })).collect::<Vec<_>>());
-        let mut taylor_seen = false;
+        // four pairs: the vehicles, the plain arms, the arms with a rotational drag, the two plain
+        // spheres; the coupled sphere and the off-axis strip alone
+        assert_eq!(set.pairs(), 4, "{:?}", set.plan.iter().map(|e| matches!(e, Eval::Two { .. })).collect::<Vec<_>>());
+        // the lanes' branches of the paired strips: both Taylor, both closed, one of each
+        let strip_pairs: Vec<(usize, usize)> = set
+            .plan
+            .iter()
+            .filter_map(|e| match e {
+                Eval::Two { a, b, lanes } if matches!(lanes.path, Path::Strip { .. }) => Some((*a, *b)),
+                _ => None,
+            })
+            .collect();
+        assert_eq!(strip_pairs.len(), 2);
+        let mut masks = [0usize; 3];
         for nu_r in velocities() {
+            for (a, b) in &strip_pairs {
+                let (ta, tb) = (taylor_of(&drags[*a], &nu_r).unwrap(), taylor_of(&drags[*b], &nu_r).unwrap());
+                for k in 0..2 {
+                    masks[match (ta[k], tb[k]) {
+                        (true, true) => 0,
+                        (false, false) => 1,
+                        _ => 2,
+                    }] += 1;
+                }
+            }
             let mut got = Vec::new();
             set.for_each_force(&nu_r, |i, f| got.push((i, *f)));
             assert_eq!(got.len(), drags.len());
@@ -414,15 +468,14 @@ mod tests {
                 let expect = drags[k].force(&nu_r);
                 assert!(same(f, &expect), "part {k} at nu_r {nu_r}: {f} != {expect}");
             }
-            taylor_seen |= nu_r[0].abs() > 0.0 && nu_r.fixed_rows::<3>(3).norm() < 1e-6;
         }
-        assert!(taylor_seen);
+        assert!(masks.iter().all(|m| *m >= 10), "lanes both Taylor / both closed / mixed: {masks:?}");
     }
 
     #[test]
     fn bigger_bodies_take_the_big_buffer_or_go_part_by_part() {
         let parts = fleet();
-        for (count, pairs) in [(9, 3), (16, 6), (17, 0)] {
+        for (count, pairs) in [(9, 3), (16, 7), (17, 0)] {
             let drags: Vec<PartDrag> = parts.iter().cycle().take(count).map(PartDrag::new).collect();
             let set = PartDrags::new(drags.clone());
             assert_eq!(set.pairs(), pairs, "{count} parts");
