@@ -18,6 +18,9 @@ const MAX_PAIRED: usize = 16;
 pub struct PartDrags {
     parts: Vec<PartDrag>,
     plan: Vec<Eval>,
+    /// Whether the plan evaluates the parts in part order (each pair `a, a + 1`), so that its
+    /// forces can be handed out as they come, without a buffer.
+    in_order: bool,
 }
 
 /// One evaluation of the plan.
@@ -121,7 +124,17 @@ impl PartDrags {
                 _ => plan.push(Eval::One(a)),
             }
         }
-        Self { parts, plan }
+        let mut next = 0;
+        let in_order = plan.iter().all(|e| {
+            let (first, last) = match e {
+                Eval::One(i) => (*i, *i),
+                Eval::Two { a, b, .. } => (*a, *b),
+            };
+            let ok = first == next && last - first <= 1;
+            next = last + 1;
+            ok
+        });
+        Self { parts, plan, in_order }
     }
 
     /// How many evaluations of the plan are pairs (for tests and the docs).
@@ -137,6 +150,19 @@ impl PartDrags {
         if n > MAX_PAIRED || self.plan.len() == n {
             for (i, p) in self.parts.iter().enumerate() {
                 each(i, &p.force(nu_r));
+            }
+            return;
+        }
+        if self.in_order {
+            for e in &self.plan {
+                match e {
+                    Eval::One(i) => each(*i, &self.parts[*i].force(nu_r)),
+                    Eval::Two { a, b, lanes } => {
+                        let (fa, fb) = two_forces(lanes, &self.parts[*a], &self.parts[*b], nu_r);
+                        each(*a, &fa);
+                        each(*b, &fb);
+                    }
+                }
             }
             return;
         }
@@ -470,6 +496,37 @@ mod tests {
             }
         }
         assert!(masks.iter().all(|m| *m >= 10), "lanes both Taylor / both closed / mixed: {masks:?}");
+    }
+
+    #[test]
+    fn a_plan_in_part_order_hands_out_its_forces_as_they_come() {
+        // the test fleet in the order its plan evaluates it: each pair adjacent
+        let parts = fleet();
+        let plan = PartDrags::new(parts.iter().map(PartDrag::new).collect()).plan;
+        let order: Vec<usize> = plan
+            .iter()
+            .flat_map(|e| match e {
+                Eval::One(i) => vec![*i],
+                Eval::Two { a, b, .. } => vec![*a, *b],
+            })
+            .collect();
+        let drags: Vec<PartDrag> = order.iter().map(|i| PartDrag::new(&parts[*i])).collect();
+        let set = PartDrags::new(drags.clone());
+        assert!(set.in_order && set.pairs() == 4, "{order:?}");
+        assert!(
+            !PartDrags::new(parts.iter().map(PartDrag::new).collect()).in_order,
+            "the fleet's own order needs the buffer"
+        );
+        for nu_r in velocities() {
+            let mut k = 0;
+            set.for_each_force(&nu_r, |i, f| {
+                assert_eq!(i, k, "handed out in part order");
+                let expect = drags[i].force(&nu_r);
+                assert!(same(f, &expect), "part {i} at nu_r {nu_r}: {f} != {expect}");
+                k += 1;
+            });
+            assert_eq!(k, drags.len());
+        }
     }
 
     #[test]
