@@ -235,6 +235,7 @@ impl Driver for ClosedLoopDriver<'_> {
         k: usize,
         t: f64,
         x: &Vector12,
+        att_true: &Attitude,
         a: &mut Actuation,
         events: &mut dyn FnMut(RunEvent),
     ) -> Result<(), Error> {
@@ -259,10 +260,9 @@ impl Driver for ClosedLoopDriver<'_> {
             }
             None => (eta_true, x.fixed_rows::<6>(6).into_owned()),
         };
-        // the sines and cosines of the true pose, and of the pose the controller sees (the same
-        // one without a navigator): computed once for every use below
-        let att_true = Attitude::of(&eta_true);
-        let att = if self.navigator.is_some() { Attitude::of(&eta) } else { att_true };
+        // the sines and cosines of the pose the controller sees: the true pose's (the engine's)
+        // without a navigator
+        let att = if self.navigator.is_some() { Attitude::of(&eta) } else { *att_true };
         let desired = self.source.desired(t);
         // the record's error is the true one (the requirements judge the motion, not the estimate)
         let mut error = desired.eta - eta_true;

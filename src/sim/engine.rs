@@ -6,7 +6,7 @@
 use crate::base::dof::TAU_NAMES;
 use crate::base::error::Error;
 use crate::base::math::{Vector3, Vector6, Vector12};
-use crate::environment::{Environment, Water};
+use crate::environment::Environment;
 use crate::fleet::Fleet;
 use crate::model::kinematics::Attitude;
 use crate::navigation::Measurement;
@@ -61,12 +61,15 @@ pub trait Driver {
     fn thrusters(&self) -> usize;
 
     /// Write the input for step `k` at time `t` from state `x` into `act`; report events through
-    /// `events`. Called once per step, in order, including the last record (`k == steps`).
+    /// `events`. Called once per step, in order, including the last record (`k == steps`). `att`
+    /// is the attitude of the state's pose, `Attitude::of(eta)` (the engine computes it once for
+    /// every user of that pose in the step).
     fn actuate(
         &mut self,
         k: usize,
         t: f64,
         x: &Vector12,
+        att: &Attitude,
         act: &mut Actuation,
         events: &mut dyn FnMut(RunEvent),
     ) -> Result<(), Error>;
@@ -118,13 +121,15 @@ pub fn simulate(
         (Some(f), need) => Some(DetailBuffers::new(plant, f, need == DetailNeed::Full)?),
     };
     let bounds = DivergenceBounds::default();
-    // the pose's sines, cosines and rotation, computed once per step for everything that uses
-    // them at the step's start (bit for bit each one's own): when any of them can take them
-    let share_attitude = plant.free_surface || detail.is_some() || plant.environment.steady_uniform().is_some();
     let mut x = *x0;
     for k in 0..=clock.steps {
         let t = k as f64 * clock.dt;
-        driver.actuate(k, t, &x, &mut act, &mut |e| recorder.event(&e))?;
+        let eta = x.fixed_rows::<6>(0).into_owned();
+        // the pose's sines, cosines and rotation, computed once per step for everything that uses
+        // them at the step's start (bit for bit each one's own): the driver, the free surface,
+        // the first stage and the detail
+        let att = Attitude::of(&eta);
+        driver.actuate(k, t, &x, &att, &mut act, &mut |e| recorder.event(&e))?;
         if let Some(i) = act.tau.iter().position(|v| !v.is_finite()) {
             return Err(Error::NonFinite {
                 what: format!("the applied force component {} at t = {t} s is {}", TAU_NAMES[i], act.tau[i]),
@@ -137,11 +142,8 @@ pub fn simulate(
                 what: format!("the controller's demand {} at t = {t} s is {}", TAU_NAMES[i], c.tau_demand[i]),
             });
         }
-        let eta = x.fixed_rows::<6>(0).into_owned();
-        let att = share_attitude.then(|| Attitude::of(&eta));
         // thrusters out of the water stop before anything uses the step's force
         let clearance = if plant.free_surface {
-            let att = att.unwrap_or_else(|| Attitude::of(&eta));
             if let Some(f) = fleet {
                 emerged_thrusters_off(&eta, &att.rotation, f, &plant.environment, t, &mut act);
             }
@@ -151,17 +153,15 @@ pub fn simulate(
         };
         // the derivative at the start of the step: the integrator's first stage, and the body's
         // acceleration the detail needs (evaluated once for both)
-        let k1 = match (&att, &mut detail) {
+        let k1 = match &mut detail {
             // the parts' drags it evaluates serve the detail's part wrenches too
-            (Some(a), Some(b)) => {
-                plant.model.state_derivative_in_at_with(&x, &act.tau, &plant.environment, t, a, |i, f| b.set_drag(i, f))
-            }
-            (Some(a), None) => plant.model.state_derivative_in_at(&x, &act.tau, &plant.environment, t, a),
-            (None, _) => plant.model.state_derivative_in(&x, &act.tau, &plant.environment, t),
+            Some(b) => plant
+                .model
+                .state_derivative_in_at_with(&x, &act.tau, &plant.environment, t, &att, |i, f| b.set_drag(i, f)),
+            None => plant.model.state_derivative_in_at(&x, &act.tau, &plant.environment, t, &att),
         };
         let d = match (&mut detail, fleet) {
             (Some(b), Some(f)) => {
-                let att = att.unwrap_or_else(|| Attitude::of(&eta));
                 b.compute_at(plant, f, &x, &att, t, &k1.fixed_rows::<6>(6).into_owned(), &act.thrust);
                 Some(Detail { vehicles: &b.vehicles, connection_loads: &b.loads, joint_loads: &b.joint_loads })
             }

@@ -4,7 +4,7 @@
 use crate::base::error::Error;
 use crate::base::math::{Vector3, Vector6, Vector12};
 use crate::environment::{Environment, Water};
-use crate::model::kinematics::rzyx;
+use crate::model::kinematics::Attitude;
 use crate::propulsion::{CommandKind, Propulsion, ThrusterCommand, is_saturated};
 use crate::record::RunEvent;
 use crate::sim::engine::{Actuation, Driver};
@@ -23,6 +23,7 @@ impl Driver for ConstantTau {
         _: usize,
         _: f64,
         _: &Vector12,
+        _: &Attitude,
         a: &mut Actuation,
         _: &mut dyn FnMut(RunEvent),
     ) -> Result<(), Error> {
@@ -53,10 +54,11 @@ impl Driver for ThrusterCommands<'_> {
         _: usize,
         t: f64,
         x: &Vector12,
+        att: &Attitude,
         a: &mut Actuation,
         _: &mut dyn FnMut(RunEvent),
     ) -> Result<(), Error> {
-        let current_body = rzyx(x[3], x[4], x[5]).transpose() * water_velocity_at_o(self.water, x, t);
+        let current_body = att.rotation.transpose() * water_velocity_at_o(self.water, x, t);
         let nu = x.fixed_rows::<6>(6).into_owned();
         a.tau = self.command.apply(self.propulsion, &nu, &current_body, &mut a.thrust);
         let p = self.propulsion;
