@@ -280,6 +280,20 @@ impl Metrics {
     }
 }
 
+/// One thruster's running peaks and counts, with its limits (N).
+#[derive(Debug, Clone)]
+struct ThrusterAcc {
+    /// Largest forward and reverse thrust the thruster can give, N (`max >= 0 >= min`).
+    max: f64,
+    min: f64,
+    peak: f64,
+    forward: f64,
+    reverse: f64,
+    fraction: f64,
+    near_limit: usize,
+    saturated: usize,
+}
+
 #[derive(Debug, Clone, Default)]
 struct AxisAcc {
     samples: usize,
@@ -300,12 +314,8 @@ pub struct RunMetrics {
     spec: MetricsSpec,
     bands: [f64; 4],
     axes: [AxisAcc; 4],
-    thrust_peak: Vec<f64>,
-    thrust_fwd: Vec<f64>,
-    thrust_rev: Vec<f64>,
-    thrust_frac: Vec<f64>,
-    near_limit: Vec<usize>,
-    saturated: Vec<usize>,
+    /// One accumulator per thruster, in column order.
+    thrusters: Vec<ThrusterAcc>,
     conn_peak_f: Vec<f64>,
     conn_t_peak_f: Vec<f64>,
     conn_peak_m: Vec<f64>,
@@ -326,20 +336,28 @@ pub struct RunMetrics {
 impl RunMetrics {
     /// Empty accumulators for `spec`.
     pub fn new(spec: MetricsSpec) -> Self {
-        let n = spec.thrusters.len();
         let c = spec.connections.len();
         let bands = std::array::from_fn(|i| spec.axes[i].tolerance(spec.tolerance));
         let axes = std::array::from_fn(|_| AxisAcc { settled_at: Some(0.0), ..Default::default() });
+        let thrusters = spec
+            .thrusters
+            .iter()
+            .map(|t| ThrusterAcc {
+                max: t.max,
+                min: t.min,
+                peak: 0.0,
+                forward: 0.0,
+                reverse: 0.0,
+                fraction: 0.0,
+                near_limit: 0,
+                saturated: 0,
+            })
+            .collect();
         Self {
             spec,
             bands,
             axes,
-            thrust_peak: vec![0.0; n],
-            thrust_fwd: vec![0.0; n],
-            thrust_rev: vec![0.0; n],
-            thrust_frac: vec![0.0; n],
-            near_limit: vec![0; n],
-            saturated: vec![0; n],
+            thrusters,
             conn_peak_f: vec![0.0; c],
             conn_t_peak_f: vec![0.0; c],
             conn_peak_m: vec![0.0; c],
@@ -421,12 +439,12 @@ impl RunMetrics {
                 name: t.name.clone(),
                 min: t.min,
                 max: t.max,
-                peak_abs_thrust: self.thrust_peak[i],
-                peak_forward_thrust: self.thrust_fwd[i],
-                peak_reverse_thrust: self.thrust_rev[i],
-                peak_fraction_of_limit: self.thrust_frac[i],
-                near_limit_fraction: self.near_limit[i] as f64 / n,
-                saturated_fraction: self.saturated[i] as f64 / n,
+                peak_abs_thrust: self.thrusters[i].peak,
+                peak_forward_thrust: self.thrusters[i].forward,
+                peak_reverse_thrust: self.thrusters[i].reverse,
+                peak_fraction_of_limit: self.thrusters[i].fraction,
+                near_limit_fraction: self.thrusters[i].near_limit as f64 / n,
+                saturated_fraction: self.thrusters[i].saturated as f64 / n,
             })
             .collect();
         let connections = self
@@ -533,38 +551,49 @@ impl Recorder for RunMetrics {
         }
         let mut sum_abs = 0.0;
         let mut sum_sq = 0.0;
-        for (i, f) in r.thrust.iter().enumerate() {
-            if !f.is_finite() {
-                let name = &self.spec.thrusters[i].name;
-                let what = format!("thrust of {name} at t = {t} s");
-                self.note_non_finite(|| what);
+        // (a generalized-force driver reports no thrusts: then there is nothing to accumulate)
+        if r.thrust.len() > self.thrusters.len() {
+            return Err(Error::Model(format!(
+                "the record at t = {t} s has {} thrusts for {} thrusters",
+                r.thrust.len(),
+                self.thrusters.len()
+            )));
+        }
+        if r.saturated.len() < r.thrust.len() {
+            return Err(Error::Model(format!(
+                "the record at t = {t} s has no saturation flag for thruster {}",
+                r.saturated.len()
+            )));
+        }
+        let mut first_non_finite = None;
+        for (i, ((f, acc), sat)) in r.thrust.iter().zip(self.thrusters.iter_mut()).zip(r.saturated).enumerate() {
+            if !f.is_finite() && first_non_finite.is_none() {
+                first_non_finite = Some(i);
             }
-            self.thrust_peak[i] = self.thrust_peak[i].max(f.abs());
-            self.thrust_fwd[i] = self.thrust_fwd[i].max(*f);
-            self.thrust_rev[i] = self.thrust_rev[i].min(*f);
-            let lim = &self.spec.thrusters[i];
-            let frac = if *f > 0.0 && lim.max > 0.0 {
-                f / lim.max
-            } else if *f < 0.0 && lim.min < 0.0 {
-                f / lim.min
+            acc.peak = acc.peak.max(f.abs());
+            acc.forward = acc.forward.max(*f);
+            acc.reverse = acc.reverse.min(*f);
+            let frac = if *f > 0.0 && acc.max > 0.0 {
+                f / acc.max
+            } else if *f < 0.0 && acc.min < 0.0 {
+                f / acc.min
             } else {
                 0.0
             };
-            self.thrust_frac[i] = self.thrust_frac[i].max(frac);
+            acc.fraction = acc.fraction.max(frac);
             if frac >= 0.95 {
-                self.near_limit[i] += 1;
+                acc.near_limit += 1;
             }
-            match r.saturated.get(i) {
-                Some(true) => self.saturated[i] += 1,
-                Some(false) => {}
-                None => {
-                    return Err(Error::Model(format!(
-                        "the record at t = {t} s has no saturation flag for thruster {i}"
-                    )));
-                }
+            if *sat {
+                acc.saturated += 1;
             }
             sum_abs += f.abs();
             sum_sq += f * f;
+        }
+        if let Some(i) = first_non_finite {
+            let name = &self.spec.thrusters[i].name;
+            let what = format!("thrust of {name} at t = {t} s");
+            self.note_non_finite(|| what);
         }
         self.impulse += sum_abs * self.spec.dt;
         self.sum_sq_thrust += sum_sq;
@@ -601,5 +630,112 @@ impl Recorder for RunMetrics {
             }
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::base::math::{Vector6, Vector12};
+
+    fn spec() -> MetricsSpec {
+        MetricsSpec {
+            axes: Axis::ALL.map(|axis| AxisSpec { axis, segments: vec![], hold_band: 1.0 }),
+            tolerance: 0.05,
+            judging: Judging::EverySample,
+            // asymmetric limits, and one thruster that cannot reverse
+            thrusters: vec![
+                ThrusterSpec { name: "a.t0".into(), min: -40.0, max: 50.0 },
+                ThrusterSpec { name: "a.t1".into(), min: -10.0, max: 20.0 },
+                ThrusterSpec { name: "b.t0".into(), min: 0.0, max: 30.0 },
+            ],
+            connections: vec![],
+            attitude_limit_deg: 30.0,
+            dt: 0.5,
+            parts: vec![],
+        }
+    }
+
+    fn record<'a>(
+        t: f64,
+        x: &'a Vector12,
+        tau: &'a Vector6,
+        thrust: &'a [f64],
+        saturated: &'a [bool],
+    ) -> StepRecord<'a> {
+        StepRecord {
+            step: 0,
+            t,
+            state: x,
+            tau,
+            thrust,
+            saturated,
+            control: None,
+            detail: None,
+            clearance: None,
+            water: Default::default(),
+            navigation: None,
+            measurements: &[],
+        }
+    }
+
+    #[test]
+    fn each_thruster_keeps_its_own_peaks_fractions_and_counts() {
+        let mut m = RunMetrics::new(spec());
+        let (x, tau) = (Vector12::zeros(), Vector6::zeros());
+        let steps: [([f64; 3], [bool; 3]); 4] = [
+            ([49.0, -9.5, 0.0], [false, false, false]),
+            ([-30.0, 19.0, -5.0], [false, true, false]),
+            ([10.0, -2.0, 28.5], [true, true, false]),
+            ([0.0, 0.0, 3.0], [false, false, false]),
+        ];
+        for (k, (f, s)) in steps.iter().enumerate() {
+            m.record(&record(k as f64, &x, &tau, f, s)).unwrap();
+        }
+        let th = m.finish().unwrap().thrusters;
+        let got: Vec<[f64; 6]> = th
+            .iter()
+            .map(|t| {
+                [
+                    t.peak_abs_thrust,
+                    t.peak_forward_thrust,
+                    t.peak_reverse_thrust,
+                    t.peak_fraction_of_limit,
+                    t.near_limit_fraction,
+                    t.saturated_fraction,
+                ]
+            })
+            .collect();
+        assert_eq!(
+            got,
+            vec![
+                // 49/50 near the limit once; -30/-40 = 0.75; saturated once
+                [49.0, 49.0, -30.0, 49.0 / 50.0, 0.25, 0.25],
+                // -9.5/-10 and 19/20 both at 0.95: near the limit twice
+                [19.0, 19.0, -9.5, 0.95, 0.5, 0.5],
+                // no reverse limit: -5 N counts as no fraction
+                [28.5, 28.5, -5.0, 0.95, 0.25, 0.0],
+            ]
+        );
+        assert_eq!(th.iter().map(|t| t.name.as_str()).collect::<Vec<_>>(), ["a.t0", "a.t1", "b.t0"]);
+        // the impulse sums |f| dt over every thruster and step
+        let impulse: f64 = steps.iter().flat_map(|(f, _)| f.iter()).map(|f| f.abs()).sum::<f64>() * 0.5;
+        assert!((m.impulse - impulse).abs() < 1e-12, "{} != {impulse}", m.impulse);
+    }
+
+    #[test]
+    fn a_record_without_a_flag_or_with_too_many_thrusts_or_a_bad_thrust_is_refused() {
+        let (x, tau) = (Vector12::zeros(), Vector6::zeros());
+        let mut m = RunMetrics::new(spec());
+        let e = m.record(&record(1.5, &x, &tau, &[1.0, 2.0, 3.0], &[false, false])).unwrap_err().to_string();
+        assert!(e.contains("t = 1.5 s has no saturation flag for thruster 2"), "{e}");
+        let e = m.record(&record(2.0, &x, &tau, &[1.0; 4], &[false; 4])).unwrap_err().to_string();
+        assert!(e.contains("t = 2 s has 4 thrusts for 3 thrusters"), "{e}");
+        // a generalized-force driver reports no thrusts at all
+        m.record(&record(2.5, &x, &tau, &[], &[])).unwrap();
+        // the first non-finite thrust is the one named
+        m.record(&record(3.0, &x, &tau, &[1.0, f64::NAN, f64::INFINITY], &[false; 3])).unwrap();
+        let e = m.finish().unwrap_err().to_string();
+        assert!(e.contains("thrust of a.t1 at t = 3 s"), "{e}");
     }
 }
