@@ -75,7 +75,9 @@ impl Strip {
         }
         // antiderivatives in x = a + b s: G' = |x| x, H' = x^2 |x|
         let g = |x: f64| x * x * x.abs() / 3.0;
-        let h = |x: f64| x * x * x * x.abs() / 4.0;
+        // (`* 0.25` is `/ 4.0` bit for bit: a power of two scales exactly, and both round the
+        // same real number)
+        let h = |x: f64| x * x * x * x.abs() * 0.25;
         let (x0, x1) = (a + b * s0, a + b * s1);
         let i0 = (g(x1) - g(x0)) / b;
         let i1 = ((h(x1) - h(x0)) - a * (g(x1) - g(x0))) / (b * b);

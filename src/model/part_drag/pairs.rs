@@ -212,8 +212,8 @@ mod sse2 {
     use crate::base::math::Vector6;
     use crate::model::part_drag::STRIP_UNIFORM;
     use std::arch::x86_64::{
-        __m128d, _mm_add_pd, _mm_and_pd, _mm_andnot_pd, _mm_cmple_pd, _mm_div_pd, _mm_loadu_pd, _mm_mul_pd, _mm_or_pd,
-        _mm_set1_pd, _mm_setzero_pd, _mm_storeu_pd, _mm_sub_pd, _mm_xor_pd,
+        __m128d, _mm_add_pd, _mm_and_pd, _mm_andnot_pd, _mm_cmple_pd, _mm_div_pd, _mm_loadu_pd, _mm_movemask_pd,
+        _mm_mul_pd, _mm_or_pd, _mm_set1_pd, _mm_setzero_pd, _mm_storeu_pd, _mm_sub_pd, _mm_xor_pd,
     };
 
     type V3 = [__m128d; 3];
@@ -268,22 +268,37 @@ mod sse2 {
                 let s: [__m128d; 6] = std::array::from_fn(|k| ld(&l.strip[k]));
                 let (s0, s1, len, d2, d3, per_len) = (s[0], s[1], s[2], s[3], s[4], s[5]);
                 let half = _mm_set1_pd(0.5);
-                let (two, three, four) = (_mm_set1_pd(2.0), _mm_set1_pd(3.0), _mm_set1_pd(4.0));
+                let (two, three, quarter) = (_mm_set1_pd(2.0), _mm_set1_pd(3.0), _mm_set1_pd(0.25));
                 let uniform = _mm_set1_pd(STRIP_UNIFORM);
-                // Strip::integrals(a, b), both forms, the lane's taken by its own test
+                // Strip::integrals(a, b): each lane's form taken by its own test, a form only
+                // evaluated when a lane takes it
                 let integrals = |a: __m128d, b: __m128d| -> (__m128d, __m128d) {
                     let taylor = _mm_cmple_pd(mul(abs(b), len), mul(uniform, abs(a)));
-                    let aa = mul(abs(a), a);
-                    let t0 = add(mul(aa, len), mul(mul(abs(a), b), d2));
-                    let t1 = add(mul(mul(aa, d2), half), div(mul(mul(mul(two, abs(a)), b), d3), three));
-                    let g = |x: __m128d| div(mul(mul(x, x), abs(x)), three);
-                    let h = |x: __m128d| div(mul(mul(mul(x, x), x), abs(x)), four);
-                    let (x0, x1) = (add(a, mul(b, s0)), add(a, mul(b, s1)));
-                    let dg = sub(g(x1), g(x0));
-                    let c0 = div(dg, b);
-                    let c1 = div(sub(sub(h(x1), h(x0)), mul(a, dg)), mul(b, b));
-                    let pick = |t, c| _mm_or_pd(_mm_and_pd(taylor, t), _mm_andnot_pd(taylor, c));
-                    (pick(t0, c0), pick(t1, c1))
+                    let taylor_form = || {
+                        let aa = mul(abs(a), a);
+                        let t0 = add(mul(aa, len), mul(mul(abs(a), b), d2));
+                        let t1 = add(mul(mul(aa, d2), half), div(mul(mul(mul(two, abs(a)), b), d3), three));
+                        (t0, t1)
+                    };
+                    let closed_form = || {
+                        let g = |x: __m128d| div(mul(mul(x, x), abs(x)), three);
+                        // `* 0.25`, as the scalar form takes it (`/ 4` bit for bit)
+                        let h = |x: __m128d| mul(mul(mul(mul(x, x), x), abs(x)), quarter);
+                        let (x0, x1) = (add(a, mul(b, s0)), add(a, mul(b, s1)));
+                        let dg = sub(g(x1), g(x0));
+                        let c0 = div(dg, b);
+                        let c1 = div(sub(sub(h(x1), h(x0)), mul(a, dg)), mul(b, b));
+                        (c0, c1)
+                    };
+                    match _mm_movemask_pd(taylor) {
+                        0b11 => taylor_form(),
+                        0b00 => closed_form(),
+                        _ => {
+                            let ((t0, t1), (c0, c1)) = (taylor_form(), closed_form());
+                            let pick = |t, c| _mm_or_pd(_mm_and_pd(taylor, t), _mm_andnot_pd(taylor, c));
+                            (pick(t0, c0), pick(t1, c1))
+                        }
+                    }
                 };
                 // Strip::uniform_integrals(a)
                 let ax = mul(abs(v[0]), v[0]);
