@@ -117,8 +117,9 @@ fn a_rerun_reproduces_its_record_exactly() {
 #[test]
 fn an_interrupted_campaign_keeps_whole_rows_and_resume_finishes_it_identically() {
     let t = tempfile::tempdir().unwrap();
-    // a longer campaign of the same file: 240 runs on one thread take a few seconds
-    let text = read(Path::new(CAMPAIGN)).replace("runs = 24", "runs = 240");
+    // a longer campaign of the same file: 1000 runs on one thread take several seconds, well
+    // past the first checkpoint (written after 1 s), however fast the machine
+    let text = read(Path::new(CAMPAIGN)).replace("runs = 24", "runs = 1000");
     let file = Path::new("tests/data/campaign").join(format!("long-{}.toml", std::process::id()));
     std::fs::write(&file, text).unwrap();
     let _cleanup = RemoveOnDrop(file.clone());
@@ -153,7 +154,7 @@ fn an_interrupted_campaign_keeps_whole_rows_and_resume_finishes_it_identically()
         assert_eq!(split_csv(l).len(), width, "row {k}");
     }
     let whole = part.lines().count() - 1;
-    assert!(whole < 240, "{whole} rows");
+    assert!(whole < 1000, "{whole} rows");
     // a row cut in the middle (as after a crash in a write) is dropped by --resume
     std::fs::write(
         cut.join("runs.csv.part"),

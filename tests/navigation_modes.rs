@@ -25,12 +25,15 @@ fn fnv1a(bytes: &[u8]) -> u64 {
 /// `timeseries.csv` of shipped scenarios as written by the release before navigation and
 /// links existed (commit 416faa6), fingerprint and length in bytes. Truth mode with the ideal
 /// link must reproduce them bit for bit. A change that moves the physics on purpose changes
-/// them too: regenerate them and say so in the commit.
+/// them too: regenerate them and say so in the commit. Regenerated once: when every pose's
+/// sines and cosines moved from the platform libm to `kinematics::angle_sin_cos` (within
+/// 1.3e-15 of it), which moved the time series by round-off only (physically zero quantities of
+/// the symmetric fleets at 1e-15 and below, a heading of exactly 180 deg written as -pi or pi).
 const BEFORE_NAVIGATION: &[(&str, u64, usize)] = &[
-    ("paper-trajectory", 0xec58_1c2c_d44b_3189, 9_790_611),
-    ("failure-trajectory", 0x9966_e399_09ce_2b4c, 9_728_785),
-    ("three-vehicles-box", 0xf1fc_321e_89de_4c9f, 13_162_639),
-    ("paper-trajectory-sea-state-4", 0xf351_184c_a59b_e145, 9_626_363),
+    ("paper-trajectory", 0x53e0_f7dd_689d_6872, 9_790_796),
+    ("failure-trajectory", 0xa998_16b6_f59f_c359, 9_728_579),
+    ("three-vehicles-box", 0x3828_5c6a_fce3_c011, 13_147_774),
+    ("paper-trajectory-sea-state-4", 0x5629_e1c7_a8af_b13f, 9_620_816),
 ];
 
 #[test]

@@ -1,4 +1,6 @@
-//! Branch-free `sin`/`cos` and `exp` for the wave kinematics hot path.
+//! Branch-free `sin`/`cos` and `exp` for the hot paths: the wave kinematics, and every pose's
+//! Euler angles ([`crate::model::kinematics::angle_sin_cos`]: the plant, the controller, the
+//! sensors and the navigation filter).
 //!
 //! `std`'s `sin`, `cos` and `exp` are calls into the platform libm (about 15-30 ns each and
 //! opaque to the vectoriser). The wave field evaluates one `sin`/`cos` pair and one exponential

@@ -25,7 +25,7 @@ use crate::model::free_surface::{FreeSurface, Immersion, MAX_PARTS, solve_mass};
 use crate::model::hydrodynamics::Hydrodynamics;
 use crate::model::hydrostatics::{restoring_force, restoring_force_sc};
 use crate::model::kinematics::eta_dot;
-use crate::model::kinematics::{Attitude, rzyx, rzyx_sc};
+use crate::model::kinematics::{Attitude, angle_sin_cos, rzyx, rzyx_sc};
 use crate::model::part_drag::{PartDrag, PartDrags};
 use crate::model::rigid_body::{coriolis, coriolis_force};
 
@@ -474,13 +474,12 @@ impl BodyModel {
     /// angles computed once per call (this is the integrator's inner loop).
     #[inline]
     pub fn state_derivative(&self, x: &Vector12, tau: &Vector6, current_ned: &Vector3) -> Vector12 {
-        self.state_derivative_with(x, tau, current_ned, f64::sin_cos)
+        self.state_derivative_with(x, tau, current_ned, angle_sin_cos)
     }
 
     /// [`Self::state_derivative`] with the sines and cosines of the three Euler angles taken from
     /// `sin_cos` (`x -> (sin x, cos x)`), each computed once per call, also for the free-surface
-    /// test. The plant passes `f64::sin_cos`; the navigation filter may pass a faster
-    /// approximation (`crate::environment::fast_math::sin_cos`, 1.3e-15 relative).
+    /// test. The plant passes [`angle_sin_cos`], as the navigation filter does.
     #[inline]
     pub fn state_derivative_with(
         &self,

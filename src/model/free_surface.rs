@@ -17,7 +17,7 @@
 use nalgebra::Cholesky;
 
 use crate::base::math::{Matrix3, Matrix6, Vector3, Vector6};
-use crate::model::kinematics::rzyx;
+use crate::model::kinematics::{angle_sin_cos, rzyx};
 use crate::model::part::Part;
 use crate::model::submerged::{Hull, SurfacePlane, submerged, top_depth, top_depth_level};
 
@@ -115,7 +115,7 @@ impl FreeSurface {
     /// `true` when every hull's bounding sphere is under the calm surface at pose `eta` (then the
     /// deep-water model holds exactly); a few flops per part, no trigonometry beyond the pose's.
     pub fn all_deep(&self, eta: &Vector6) -> bool {
-        self.all_deep_sc(eta[2], eta[3].sin_cos(), eta[4].sin_cos())
+        self.all_deep_sc(eta[2], angle_sin_cos(eta[3]), angle_sin_cos(eta[4]))
     }
 
     /// [`Self::all_deep`] at depth `z` (m, NED, of `O`) with the sine and cosine of roll `phi`
@@ -131,8 +131,8 @@ impl FreeSurface {
     /// `true` when every hull's bounding sphere is under its local surface `z = -elevations[i]`
     /// (m, positive up; one per part, in part order) at pose `eta`.
     pub fn all_deep_in(&self, eta: &Vector6, elevations: &[f64]) -> bool {
-        let (sph, cph) = eta[3].sin_cos();
-        let (sth, cth) = eta[4].sin_cos();
+        let (sph, cph) = angle_sin_cos(eta[3]);
+        let (sth, cth) = angle_sin_cos(eta[4]);
         let row = Vector3::new(-sth, cth * sph, cth * cph);
         self.parts.iter().zip(elevations).all(|(p, z)| eta[2] + row.dot(&p.hull_center_o) + z > p.hull_radius)
     }

@@ -12,8 +12,8 @@ use crate::base::math::{Vector3, Vector6};
 ///       -(x_g W - x_b B) c_th s_ph - (y_g W - y_b B) s_th]`.
 #[inline]
 pub fn restoring_force(w: f64, b: f64, r_g: &Vector3, r_b: &Vector3, phi: f64, theta: f64) -> Vector6 {
-    let (sph, cph) = phi.sin_cos();
-    let (sth, cth) = theta.sin_cos();
+    let (sph, cph) = crate::model::kinematics::angle_sin_cos(phi);
+    let (sth, cth) = crate::model::kinematics::angle_sin_cos(theta);
     restoring_force_sc(w, b, r_g, r_b, (sph, cph), (sth, cth))
 }
 

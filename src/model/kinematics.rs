@@ -12,14 +12,24 @@ use crate::base::math::{Matrix3, Matrix6, Vector3, Vector6};
 /// `EULER_SINGULARITY_MARGIN` of it stop with an error instead of producing huge numbers or NaN.
 pub const EULER_SINGULARITY_MARGIN: f64 = 1e-3;
 
+/// `(sin a, cos a)` of an Euler angle `a` (rad), as every function of this crate that takes a
+/// pose computes them (the plant, the controller, the sensors and the navigation filter alike):
+/// the branch-free [`crate::environment::fast_math::sin_cos`], within 1.3e-15 relative of `std`'s
+/// for `|a| <= 1e8` (tested there), inlined, and about a third of the cost of a call into the
+/// platform libm. The result is the same on every platform, whatever its libm.
+#[inline(always)]
+pub fn angle_sin_cos(a: f64) -> (f64, f64) {
+    crate::environment::fast_math::sin_cos(a)
+}
+
 /// Rotation matrix body -> NED, `R = Rz(psi) Ry(theta) Rx(phi)` (Fossen 2021, eq. 2.18).
 #[inline]
 pub fn rzyx(phi: f64, theta: f64, psi: f64) -> Matrix3 {
-    rzyx_sc(phi.sin_cos(), theta.sin_cos(), psi.sin_cos())
+    rzyx_sc(angle_sin_cos(phi), angle_sin_cos(theta), angle_sin_cos(psi))
 }
 
 /// The sines and cosines of a pose's three Euler angles and its body -> NED rotation, computed
-/// once (with `f64::sin_cos`, as every function of this crate that takes `eta` computes them) and
+/// once (with [`angle_sin_cos`], as every function of this crate that takes `eta` computes them) and
 /// shared by the functions that evaluate several parts at the same pose: bit for bit what each
 /// would compute on its own.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -38,7 +48,7 @@ impl Attitude {
     /// The attitude of the pose `eta = [x, y, z, phi, theta, psi]` (m, rad).
     #[inline]
     pub fn of(eta: &Vector6) -> Self {
-        let (phi, theta, psi) = (eta[3].sin_cos(), eta[4].sin_cos(), eta[5].sin_cos());
+        let (phi, theta, psi) = (angle_sin_cos(eta[3]), angle_sin_cos(eta[4]), angle_sin_cos(eta[5]));
         Self { phi, theta, psi, rotation: rzyx_sc(phi, theta, psi) }
     }
 }
@@ -64,7 +74,7 @@ pub fn rzyx_sc((sphi, cphi): (f64, f64), (sth, cth): (f64, f64), (spsi, cpsi): (
 /// (Fossen 2021, eq. 2.41). Singular at `theta = +-90 deg`; see [`euler_singular`].
 #[inline]
 pub fn tzyx(phi: f64, theta: f64) -> Matrix3 {
-    tzyx_sc(phi.sin_cos(), theta.sin_cos())
+    tzyx_sc(angle_sin_cos(phi), angle_sin_cos(theta))
 }
 
 /// [`tzyx`] from the sines and cosines `(sin, cos)` of phi and theta.
@@ -81,7 +91,7 @@ pub fn tzyx_sc((sphi, cphi): (f64, f64), (sth, cth): (f64, f64)) -> Matrix3 {
 /// numerical inversion and no fallback is needed.
 #[inline]
 pub fn tzyx_inverse(phi: f64, theta: f64) -> Matrix3 {
-    tzyx_inverse_sc(phi.sin_cos(), theta.sin_cos())
+    tzyx_inverse_sc(angle_sin_cos(phi), angle_sin_cos(theta))
 }
 
 /// [`tzyx_inverse`] from the sines and cosines `(sin, cos)` of phi and theta.

@@ -529,7 +529,7 @@ mod tests {
     #[test]
     fn local_t_inverse_is_the_kinematics_one() {
         let (phi, theta) = (0.4f64, -0.7f64);
-        assert_eq!(t_inverse(phi.sin_cos(), theta.sin_cos()), tzyx_inverse(phi, theta));
+        assert_eq!(t_inverse(fast_sin_cos(phi), fast_sin_cos(theta)), tzyx_inverse(phi, theta));
     }
 
     #[test]

@@ -123,12 +123,12 @@ pub enum TransitionJacobian {
     Rk4CentralDifference,
 }
 
-/// The filter's model derivative: [`BodyModel::state_derivative`] with the Euler angles' sines
-/// and cosines from the branch-free [`fast_sin_cos`] (1.3e-15 relative to `std`; about a third of
-/// the cost of the libm call, and a prediction evaluates sixteen).
+/// The filter's model derivative: [`BodyModel::state_derivative`], whose Euler angles' sines and
+/// cosines are the plant's own (`kinematics::angle_sin_cos`, branch-free and inlined; a
+/// prediction evaluates sixteen).
 #[inline]
 fn derivative(model: &BodyModel, x: &Vector12, tau: &Vector6, current_ned: &Vector3) -> Vector12 {
-    model.state_derivative_with(x, tau, current_ned, fast_sin_cos)
+    model.state_derivative(x, tau, current_ned)
 }
 
 /// One classical RK4 step of [`BodyModel::state_derivative`] over `dt` (s) with `tau` and the
