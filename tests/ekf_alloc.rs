@@ -87,10 +87,10 @@ fn ekf_steps_allocate_nothing() {
 }
 
 #[test]
-fn ekf_prediction_is_the_simulators_rk4_step_to_round_off() {
-    // the filter's step is the simulator's RK4 on the same model; only its sines and cosines come
-    // from the branch-free approximation (1.3e-15 relative), so the two agree to a few ulps per
-    // step and stay together over 100 steps (a different model or stage order would not)
+fn ekf_prediction_is_the_simulators_rk4_step_bit_for_bit() {
+    // the filter's step is the simulator's RK4 on the same model, with the same sines and cosines
+    // (`kinematics::angle_sin_cos`): bit for bit the same state, step after step over 100 steps
+    // (a different model, stage order or trigonometry would not be)
     let m = model();
     let mut x = Vector12::from_column_slice(&[1.0, 2.0, 8.0, 0.05, -0.04, 0.7, 0.4, 0.1, -0.05, 0.02, -0.03, 0.1]);
     let mut x_sim = x;
@@ -101,14 +101,12 @@ fn ekf_prediction_is_the_simulators_rk4_step_to_round_off() {
         let sim = hauv::sim::integrator::rk4_step(&mut f, 0.0, &x, DT);
         let ekf = rk4(&m, &x, &tau, &cur, DT);
         for i in 0..12 {
-            let tol = 1e-14 * (1.0 + x[i].abs());
-            assert!((sim[i] - ekf[i]).abs() <= tol, "step {k}, component {i}: {} vs {}", sim[i], ekf[i]);
+            assert_eq!(sim[i].to_bits(), ekf[i].to_bits(), "step {k}, component {i}: {} vs {}", sim[i], ekf[i]);
         }
         x_sim = hauv::sim::integrator::rk4_step(&mut f, 0.0, &x_sim, DT);
         x = ekf;
     }
-    let drift = (x - x_sim).abs().max();
-    assert!(drift < 1e-12, "after 100 steps the filter's and the simulator's paths differ by {drift:e}");
+    assert_eq!(x.map(f64::to_bits), x_sim.map(f64::to_bits), "after 100 steps");
     assert!(
         (x - Vector12::from_column_slice(&[1.0, 2.0, 8.0, 0.05, -0.04, 0.7, 0.4, 0.1, -0.05, 0.02, -0.03, 0.1]))
             .abs()

@@ -14,8 +14,8 @@ pub const EULER_SINGULARITY_MARGIN: f64 = 1e-3;
 
 /// `(sin a, cos a)` of an Euler angle `a` (rad), as every function of this crate that takes a
 /// pose computes them (the plant, the controller, the sensors and the navigation filter alike):
-/// the branch-free [`crate::environment::fast_math::sin_cos`], within 1.3e-15 relative of `std`'s
-/// for `|a| <= 1e8` (tested there), inlined, and about a third of the cost of a call into the
+/// the branch-free [`crate::environment::fast_math::sin_cos`] (relative to `std`'s: 1.3e-15 the
+/// largest error observed for `|a| <= 1e8`, tested to 1e-14 there), inlined, and about a third of the cost of a call into the
 /// platform libm. The result is the same on every platform, whatever its libm.
 #[inline(always)]
 pub fn angle_sin_cos(a: f64) -> (f64, f64) {

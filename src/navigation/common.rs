@@ -79,11 +79,12 @@ impl VehicleTruth {
         Ok(())
     }
 
-    /// Rotation vehicle axes -> NED (the sines and cosines from the branch-free
-    /// `fast_math::sin_cos`, 1.3e-15 relative).
+    /// Rotation vehicle axes -> NED (the sines and cosines of every pose:
+    /// [`crate::model::kinematics::angle_sin_cos`]).
     #[inline]
     pub(crate) fn rotation(&self) -> Matrix3 {
-        rzyx_sc(fast_sin_cos(self.eta[3]), fast_sin_cos(self.eta[4]), fast_sin_cos(self.eta[5]))
+        use crate::model::kinematics::angle_sin_cos;
+        rzyx_sc(angle_sin_cos(self.eta[3]), angle_sin_cos(self.eta[4]), angle_sin_cos(self.eta[5]))
     }
 
     /// NED position of the vehicle origin, m.

@@ -26,7 +26,7 @@
 use nalgebra::SMatrix;
 
 use crate::base::math::{Matrix3, Vector3, Vector12, skew};
-use crate::environment::fast_math::sin_cos as fast_sin_cos;
+use crate::model::kinematics::angle_sin_cos;
 use crate::model::kinematics::{euler_singular, rzyx_sc, wrap_to_pi};
 
 /// 3 x 6 matrix: the non-zero block of an observation Jacobian.
@@ -400,8 +400,8 @@ impl Observation {
         let mut block = Matrix3x6::zeros();
         match &self.measurement {
             Measurement::Position { point, .. } | Measurement::Depth { point, .. } => {
-                let (sc_phi, sc_theta) = (fast_sin_cos(x[3]), fast_sin_cos(x[4]));
-                let r = rzyx_sc(sc_phi, sc_theta, fast_sin_cos(x[5]));
+                let (sc_phi, sc_theta) = (angle_sin_cos(x[3]), angle_sin_cos(x[4]));
+                let r = rzyx_sc(sc_phi, sc_theta, angle_sin_cos(x[5]));
                 let p = Vector3::new(x[0], x[1], x[2]);
                 let mut hx = p + r * point;
                 if with_jacobian {
@@ -426,8 +426,8 @@ impl Observation {
                     }
                     return (Vector3::new(phi, theta, psi), block, 0);
                 }
-                let (sc_phi, sc_theta) = (fast_sin_cos(phi), fast_sin_cos(theta));
-                let q = rzyx_sc(sc_phi, sc_theta, fast_sin_cos(psi)) * mount;
+                let (sc_phi, sc_theta) = (angle_sin_cos(phi), angle_sin_cos(theta));
+                let q = rzyx_sc(sc_phi, sc_theta, angle_sin_cos(psi)) * mount;
                 // the sensor's angles (Fossen 2021, eq. 2.22 ff.), pitch by atan2 of
                 // (sin, cos) = (-q31, |(q32, q33)|), robust near +-90 deg
                 let c_s = q[(2, 1)].hypot(q[(2, 2)]);
@@ -529,7 +529,7 @@ mod tests {
     #[test]
     fn local_t_inverse_is_the_kinematics_one() {
         let (phi, theta) = (0.4f64, -0.7f64);
-        assert_eq!(t_inverse(fast_sin_cos(phi), fast_sin_cos(theta)), tzyx_inverse(phi, theta));
+        assert_eq!(t_inverse(angle_sin_cos(phi), angle_sin_cos(theta)), tzyx_inverse(phi, theta));
     }
 
     #[test]

@@ -5,9 +5,9 @@
 use std::ops::SubAssign;
 
 use crate::base::math::{Matrix3, Matrix6, Vector3, Vector6, Vector12, skew};
-use crate::environment::fast_math::sin_cos as fast_sin_cos;
 use crate::model::BodyModel;
 use crate::model::dynamics::QuadraticDrag;
+use crate::model::kinematics::angle_sin_cos;
 use crate::model::kinematics::{rzyx, rzyx_sc, tzyx};
 use crate::navigation::ekf::Matrix12;
 #[cfg(target_arch = "x86_64")]
@@ -133,9 +133,8 @@ fn derivative(model: &BodyModel, x: &Vector12, tau: &Vector6, current_ned: &Vect
 
 /// One classical RK4 step of [`BodyModel::state_derivative`] over `dt` (s) with `tau` and the
 /// current held: stages at `t, t + dt/2, t + dt/2, t + dt`, combined in the same order of
-/// operations as `crate::sim::integrator::rk4_step`. It differs from the simulator's step only
-/// by its sines and cosines (the branch-free `fast_math::sin_cos`): a few units in the last
-/// place per step.
+/// operations as `crate::sim::integrator::rk4_step`, with the same sines and cosines: bit for
+/// bit the simulator's step on the same model.
 #[inline]
 pub fn rk4(model: &BodyModel, x: &Vector12, tau: &Vector6, current_ned: &Vector3, dt: f64) -> Vector12 {
     rk4_with_midpoint(model, x, tau, current_ned, dt).0
@@ -238,8 +237,8 @@ fn midpoint_flow_jacobian(
 fn kinematic_rows(x: &Vector12) -> (Matrix12, Matrix3, Matrix3, (f64, f64), (f64, f64)) {
     let v = Vector3::new(x[6], x[7], x[8]);
     let w = Vector3::new(x[9], x[10], x[11]);
-    let ((sp, cp), (st, ct)) = (fast_sin_cos(x[3]), fast_sin_cos(x[4]));
-    let r = rzyx_sc((sp, cp), (st, ct), fast_sin_cos(x[5]));
+    let ((sp, cp), (st, ct)) = (angle_sin_cos(x[3]), angle_sin_cos(x[4]));
+    let r = rzyx_sc((sp, cp), (st, ct), angle_sin_cos(x[5]));
     let (tt, c2) = (st / ct, ct * ct);
     // T and T^-1 (Fossen 2021, eq. 2.41)
     let t = Matrix3::new(1.0, sp * tt, cp * tt, 0.0, cp, -sp, 0.0, sp / ct, cp / ct);
