@@ -471,24 +471,12 @@ impl BodyModel {
     /// State derivative `x_dot = [J(eta) nu; nu_dot]` for `x = [eta; nu]`.
     ///
     /// Same result as [`eta_dot`] and [`Self::nu_dot`], with each sine and cosine of the Euler
-    /// angles computed once per call (this is the integrator's inner loop).
+    /// angles ([`angle_sin_cos`]) computed once per call, also for the free-surface test (this is
+    /// the integrator's inner loop, and the navigation filter's model).
     #[inline]
     pub fn state_derivative(&self, x: &Vector12, tau: &Vector6, current_ned: &Vector3) -> Vector12 {
-        self.state_derivative_with(x, tau, current_ned, angle_sin_cos)
-    }
-
-    /// [`Self::state_derivative`] with the sines and cosines of the three Euler angles taken from
-    /// `sin_cos` (`x -> (sin x, cos x)`), each computed once per call, also for the free-surface
-    /// test. The plant passes [`angle_sin_cos`], as the navigation filter does.
-    #[inline]
-    pub fn state_derivative_with(
-        &self,
-        x: &Vector12,
-        tau: &Vector6,
-        current_ned: &Vector3,
-        sin_cos: impl Fn(f64) -> (f64, f64),
-    ) -> Vector12 {
-        self.state_derivative_sc(x, tau, current_ned, sin_cos(x[3]), sin_cos(x[4]), || sin_cos(x[5]), |_, _| {})
+        let sc = angle_sin_cos;
+        self.state_derivative_sc(x, tau, current_ned, sc(x[3]), sc(x[4]), || sc(x[5]), |_, _| {})
     }
 
     /// [`Self::state_derivative`] with the `(sin, cos)` of roll and pitch given, and of yaw given

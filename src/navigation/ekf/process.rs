@@ -123,14 +123,6 @@ pub enum TransitionJacobian {
     Rk4CentralDifference,
 }
 
-/// The filter's model derivative: [`BodyModel::state_derivative`], whose Euler angles' sines and
-/// cosines are the plant's own (`kinematics::angle_sin_cos`, branch-free and inlined; a
-/// prediction evaluates sixteen).
-#[inline]
-fn derivative(model: &BodyModel, x: &Vector12, tau: &Vector6, current_ned: &Vector3) -> Vector12 {
-    model.state_derivative(x, tau, current_ned)
-}
-
 /// One classical RK4 step of [`BodyModel::state_derivative`] over `dt` (s) with `tau` and the
 /// current held: stages at `t, t + dt/2, t + dt/2, t + dt`, combined in the same order of
 /// operations as `crate::sim::integrator::rk4_step`, with the same sines and cosines: bit for
@@ -150,11 +142,11 @@ fn rk4_with_midpoint(
     dt: f64,
 ) -> (Vector12, Vector12, Vector12) {
     let h2 = 0.5 * dt;
-    let k1 = derivative(model, x, tau, current_ned);
+    let k1 = model.state_derivative(x, tau, current_ned);
     let mid = x + k1 * h2;
-    let k2 = derivative(model, &mid, tau, current_ned);
-    let k3 = derivative(model, &(x + k2 * h2), tau, current_ned);
-    let k4 = derivative(model, &(x + k3 * dt), tau, current_ned);
+    let k2 = model.state_derivative(&mid, tau, current_ned);
+    let k3 = model.state_derivative(&(x + k2 * h2), tau, current_ned);
+    let k4 = model.state_derivative(&(x + k3 * dt), tau, current_ned);
     (x + (k1 + (k2 + k3) * 2.0 + k4) * (dt / 6.0), mid, k2)
 }
 
@@ -259,7 +251,7 @@ fn kinematic_rows(x: &Vector12) -> (Matrix12, Matrix3, Matrix3, (f64, f64), (f64
 /// (restoring forces), the six velocities; yaw only with a current (`R^T v_c`), the position
 /// only with a free surface. Valid for any model.
 pub fn flow_jacobian_differences(model: &BodyModel, x: &Vector12, tau: &Vector6, current_ned: &Vector3) -> Matrix12 {
-    let f = derivative(model, x, tau, current_ned);
+    let f = model.state_derivative(x, tau, current_ned);
     differences_from(model, x, &f, tau, current_ned).0
 }
 
@@ -287,7 +279,7 @@ fn differences_from(
         let mut xp = *x;
         xp[j] += forward_step(x[j]);
         let den = xp[j] - x[j];
-        let fp = derivative(model, &xp, tau, current_ned);
+        let fp = model.state_derivative(&xp, tau, current_ned);
         for i in 6..12 {
             a[(i, j)] = (fp[i] - f_x[i]) / den;
         }
