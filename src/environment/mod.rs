@@ -139,6 +139,16 @@ impl Environment {
         self.waves.as_ref().map_or(0.0, |w| w.elevation(x, y, t))
     }
 
+    /// A bound on the surface's height above or below `z = 0` anywhere at any time, m: 0 for a
+    /// calm surface, else the sum of the wave components' amplitudes with a relative margin of
+    /// 1e-9 for the round-off of [`Self::elevation_at`] (its cosines are within 1e-14 of 1 in
+    /// magnitude). A point deeper than this is under water whatever the waves do.
+    pub fn elevation_bound(&self) -> f64 {
+        self.waves
+            .as_ref()
+            .map_or(0.0, |w| w.components().iter().map(|c| c.amplitude.abs()).sum::<f64>() * (1.0 + 1e-9))
+    }
+
     /// One line for reports and summaries: the current model and the sea state.
     pub fn describe(&self) -> String {
         let sea = match &self.waves {

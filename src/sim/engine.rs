@@ -75,19 +75,35 @@ pub trait Driver {
     ) -> Result<(), Error>;
 }
 
+/// The depth of `O` below which no thruster of `fleet` can be at or above the surface of `water`:
+/// the farthest thruster's distance from `O` plus the surface's [`Environment::elevation_bound`],
+/// with a relative margin of 1e-9 for the round-off of a thruster's computed depth (a few ulps of
+/// that distance). `None` when a value is not finite (then every step tests every thruster).
+fn thrusters_deep_below(fleet: &Fleet, water: &Environment) -> Option<f64> {
+    let reach = fleet.propulsion.thrusters().iter().map(|th| th.position.norm()).fold(0.0, f64::max);
+    let depth = (reach + water.elevation_bound()) * (1.0 + 1e-9);
+    depth.is_finite().then_some(depth)
+}
+
 /// A thruster whose disk centre is at or above the local water surface (the wave elevation above
 /// it) gives no thrust (no ventilation loss is modelled below it: no source was found for these
 /// thrusters); recomputes `tau`. `r` is the pose's body -> NED rotation (`rzyx` of its angles).
+/// With `O` deeper than `deep_below` ([`thrusters_deep_below`]) no thruster is tested: none can
+/// be out of the water.
 fn emerged_thrusters_off(
     eta: &crate::base::math::Vector6,
     r: &crate::base::math::Matrix3,
     fleet: &Fleet,
     water: &Environment,
+    deep_below: Option<f64>,
     t: f64,
     act: &mut Actuation,
 ) {
     // a generalized-force driver (no thrusters in its actuation) applies its force as given
     if act.thrust.len() != fleet.propulsion.len() {
+        return;
+    }
+    if deep_below.is_some_and(|d| eta[2] > d) {
         return;
     }
     let mut changed = false;
@@ -121,6 +137,7 @@ pub fn simulate(
         (Some(f), need) => Some(DetailBuffers::new(plant, f, need == DetailNeed::Full)?),
     };
     let bounds = DivergenceBounds::default();
+    let thrusters_deep = fleet.and_then(|f| thrusters_deep_below(f, &plant.environment));
     let mut x = *x0;
     for k in 0..=clock.steps {
         let t = k as f64 * clock.dt;
@@ -145,7 +162,7 @@ pub fn simulate(
         // thrusters out of the water stop before anything uses the step's force
         let clearance = if plant.free_surface {
             if let Some(f) = fleet {
-                emerged_thrusters_off(&eta, &att.rotation, f, &plant.environment, t, &mut act);
+                emerged_thrusters_off(&eta, &att.rotation, f, &plant.environment, thrusters_deep, t, &mut act);
             }
             plant.model.clearance_in(&eta, &att, &plant.environment, t)
         } else {
@@ -193,4 +210,68 @@ pub fn simulate(
         x = step_body_from(&plant.model, &x, &k1, &act.tau, &plant.environment, t, clock.dt, &bounds)?;
     }
     Ok(x)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::kinematics::rzyx;
+
+    /// The paper fleet in still water and under a regular wave.
+    fn paper(waves: bool) -> (Fleet, Environment) {
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios");
+        let s = crate::scenario::load(&dir.join("paper-trajectory.toml")).unwrap();
+        let water = if waves {
+            use crate::environment::waves::{SeaSpec, Spectrum, WaveField};
+            let sea = SeaSpec {
+                spectrum: Spectrum::Regular { height: 0.8, period: 6.0 },
+                direction: 0.3,
+                spreading: 0.0,
+                components: 1,
+                seed: 1,
+                water_depth: 1000.0,
+            };
+            let field = WaveField::new(&sea).unwrap();
+            Environment::new(s.environment.current().clone(), Some(field), 1000.0).unwrap()
+        } else {
+            Environment::still()
+        };
+        (s.fleet().unwrap().clone(), water)
+    }
+
+    #[test]
+    fn the_deep_shortcut_never_changes_which_thrusters_are_out_of_the_water() {
+        for waves in [false, true] {
+            let (fleet, water) = paper(waves);
+            let deep = thrusters_deep_below(&fleet, &water).unwrap();
+            let reach = fleet.propulsion.thrusters().iter().map(|th| th.position.norm()).fold(0.0, f64::max);
+            assert!(deep > reach && deep < reach + water.elevation_bound() + 1e-6, "waves {waves}: {deep} m");
+            let n = fleet.propulsion.len();
+            let (mut emerged_near, mut tested) = (0, 0);
+            // poses whose O is from 0.3 m above the bound to 0.3 m below it, every attitude
+            // on a grid (the farthest thruster pointing up among them), at several instants
+            for k in 0..2000 {
+                let z = deep + 0.3 * ((k % 41) as f64 / 20.0 - 1.0);
+                let (phi, theta, psi) =
+                    ((k % 7) as f64 * 0.9 - 2.7, (k % 11) as f64 * 0.28 - 1.4, (k % 13) as f64 * 0.5);
+                let eta = Vector6::new(0.3 * (k % 5) as f64, -0.2 * (k % 3) as f64, z, phi, theta, psi);
+                let r = rzyx(phi, theta, psi);
+                let t = 0.7 * (k % 17) as f64;
+                let mut with = Actuation::new(n);
+                with.thrust.iter_mut().enumerate().for_each(|(j, f)| *f = 10.0 + j as f64);
+                with.tau = fleet.propulsion.wrench(&with.thrust);
+                let mut without = with.clone();
+                emerged_thrusters_off(&eta, &r, &fleet, &water, Some(deep), t, &mut with);
+                emerged_thrusters_off(&eta, &r, &fleet, &water, None, t, &mut without);
+                assert_eq!(with.thrust, without.thrust, "waves {waves}, eta {eta}, t {t}");
+                assert_eq!(with.tau, without.tau);
+                tested += 1;
+                if z < deep && without.thrust.contains(&0.0) {
+                    emerged_near += 1;
+                }
+            }
+            // the bound is not loose: just above it some pose lifts a thruster out
+            assert!(emerged_near > 0, "waves {waves}: no pose near the bound had a thruster out ({tested} tested)");
+        }
+    }
 }
