@@ -3,7 +3,7 @@
 README's "Campaigns" section.
 
   cargo build --release && cargo bench --bench campaign   # the criterion rows (optional)
-  python3 scripts/campaign_scale.py [--large 10000] [--instructions] [--calibrate] [--write]
+  python3 scripts/campaign_scale.py [--large 10000] [--instructions] [--calibrate] [--cpu-build] [--rounds 3] [--write]
 
 Runs campaigns/paper-robustness.toml (1000 paper-mission runs) on 1 and 2 threads and a
 larger campaign of the same file (`--large` runs, 2 threads), each under /usr/bin/time for its
@@ -11,7 +11,9 @@ peak memory, and reads the criterion estimates of benches/campaign.rs if they ex
 --calibrate, times the Performance table's reference row before and after the campaigns
 (scripts/reference-speed.sh; set REF_TARGET_DIR to reuse its build) and adds each rate at the
 table's machine speed, which the issue's target (>= 250 runs/s per core) is judged at. With
---write, replaces the block between `<!-- BEGIN generated: campaign-scale -->` and
+--cpu-build, also builds hauv for x86-64-v3 CPUs (scripts/cpu-build.sh), runs the 1-thread
+campaign with it too (the two builds alternate, best of --rounds each) and checks that its
+runs.csv is the default build's byte for byte. With --write, replaces the block between `<!-- BEGIN generated: campaign-scale -->` and
 `<!-- END generated: campaign-scale -->` in README.md.
 """
 
@@ -29,8 +31,8 @@ HAUV = pathlib.Path(os.environ.get("HAUV_BIN", ROOT / "target" / "release" / "ha
 CAMPAIGN = ROOT / "campaigns" / "paper-robustness.toml"
 
 
-def run(campaign, threads, out):
-    cmd = ["/usr/bin/time", "-f", "%M", str(HAUV), "campaign", str(campaign), "--out", str(out),
+def run(campaign, threads, out, hauv=HAUV):
+    cmd = ["/usr/bin/time", "-f", "%M", str(hauv), "campaign", str(campaign), "--out", str(out),
            "--threads", str(threads), "-q", "--no-report"]
     p = subprocess.run(cmd, capture_output=True, text=True)
     if p.returncode != 0:
@@ -65,14 +67,36 @@ def main():
                     help="also count the instructions of one run with scripts/campaign-cost.sh (needs valgrind)")
     ap.add_argument("--calibrate", action="store_true",
                     help="also give each rate at the Performance table's machine speed (scripts/reference-speed.sh)")
+    ap.add_argument("--cpu-build", action="store_true",
+                    help="also run the 1-thread campaign with the x86-64-v3 build (scripts/cpu-build.sh)")
+    ap.add_argument("--rounds", type=int, default=3,
+                    help="with --cpu-build: the 1-thread campaign's rounds per build, alternating (best kept)")
     a = ap.parse_args()
     rows = []
+    v3 = None
+    if a.cpu_build:
+        p = subprocess.run([str(ROOT / "scripts" / "cpu-build.sh")], capture_output=True, text=True, cwd=ROOT)
+        if p.returncode != 0:
+            sys.exit(f"scripts/cpu-build.sh failed: {p.stderr}")
+        v3 = ROOT / p.stdout.strip().splitlines()[-1]
     factors = [reference_factor()] if a.calibrate else []
     with tempfile.TemporaryDirectory() as t:
         t = pathlib.Path(t)
         results = {}
-        for threads in (1, 2):
-            results[threads] = run(CAMPAIGN, threads, t / f"t{threads}")
+        if v3 is None:
+            results[1] = run(CAMPAIGN, 1, t / "t1")
+        else:
+            # the two builds alternate on one thread; each keeps its fastest round, and every
+            # round's records must be the default build's first ones, byte for byte
+            for k in range(a.rounds):
+                for key, binary in ((1, HAUV), ("v3", v3)):
+                    out = t / f"t1-{key}-{k}"
+                    r = run(CAMPAIGN, 1, out, binary)
+                    if key not in results or r[0]["elapsed_s"] < results[key][0]["elapsed_s"]:
+                        results[key] = r
+                    if (out / "runs.csv").read_bytes() != (t / "t1-1-0" / "runs.csv").read_bytes():
+                        sys.exit(f"the {key} build's runs.csv of round {k} differs from the default build's")
+        results[2] = run(CAMPAIGN, 2, t / "t2")
         large = CAMPAIGN.read_text().replace("runs = 1000", f"runs = {a.large}")
         large_file = ROOT / "campaigns" / f".scale-{os.getpid()}.toml"
         large_file.write_text(large)
@@ -85,7 +109,11 @@ def main():
     # the machine factor: the mean of the reference timed before and after the campaigns
     f = sum(x for x, _ in factors) / len(factors) if factors else None
     load = os.getloadavg()[0]
-    for key, label in ((1, "1000 runs, 1 thread"), (2, "1000 runs, 2 threads"), ("large", f"{a.large} runs, 2 threads")):
+    labels = [(1, "1000 runs, 1 thread")]
+    if v3 is not None:
+        labels = [(1, f"1000 runs, 1 thread (best of {a.rounds})"), ("v3", f"1000 runs, 1 thread, **x86-64-v3 build** (best of {a.rounds})")]
+    labels += [(2, "1000 runs, 2 threads"), ("large", f"{a.large} runs, 2 threads")]
+    for key, label in labels:
         timing, stats, rss = results[key]
         per_core = timing["runs_per_second"] / timing["threads"]
         row = (f"| `paper-robustness`, {label} | {timing['elapsed_s']:.1f} s | {timing['runs_per_second']:.0f} runs/s "
@@ -104,12 +132,15 @@ def main():
     if f is not None:
         (f0, r0), (f1, r1) = factors
         per_core = results[1][0]["runs_per_second"] * f
+        best = max(per_core, results["v3"][0]["runs_per_second"] * f) if v3 is not None else per_core
         lines.append("")
         lines.append(f"Machine speed (`scripts/reference-speed.sh`): the Performance table's reference row (the paper mission, "
                      f"3.95 ms when the table was measured) ran {r0:.2f} ms before and {r1:.2f} ms after these campaigns: "
                      f"this machine ran {f0:.2f}x and {f1:.2f}x slower, {f:.2f}x on average, and each rate times {f:.2f} "
                      f"is that rate at the table's speed. The target, >= 250 runs/s per core, is "
-                     f"{'**met**' if per_core >= 250 else '**not met**'} ({per_core:.0f} runs/s on one thread).")
+                     f"{'**met**' if best >= 250 else '**not met**'} ({per_core:.0f} runs/s on one thread"
+                     + (f", {results['v3'][0]['runs_per_second'] * f:.0f} with the x86-64-v3 build" if v3 is not None else "")
+                     + ").")
         drift = abs(f1 - f0) / min(f0, f1)
         if drift > 0.10:
             # the machine's speed moved during the campaigns: one mean factor cannot serve every row
@@ -126,18 +157,31 @@ def main():
                      f"(the 4000-step simulation with the streaming metrics and connection loads {b['simulate']:.1f} ms, "
                      f"the scenario built from the file with the draws {b['scenario']:.2f} ms, the draws {b['draws'] * 1000:.0f} us): "
                      f"{1000 / b['run']:.0f} runs/s per core{at_table}.")
+    if v3 is not None:
+        ratio = results["v3"][0]["runs_per_second"] / results[1][0]["runs_per_second"]
+        lines.append("")
+        lines.append(f"The x86-64-v3 build (`scripts/cpu-build.sh`) ran the 1-thread campaign {ratio:.2f}x as fast as the "
+                     f"default build, with the same `runs.csv` byte for byte in every round.")
     if a.instructions:
-        p = subprocess.run([str(ROOT / "scripts" / "campaign-cost.sh"), "1"], capture_output=True, text=True)
-        if p.returncode != 0:
-            sys.exit(f"scripts/campaign-cost.sh failed: {p.stderr}")
-        m = re.search(r"(\d+) instructions per run, (\d+) per step.*with its set-up (\d+) instructions", p.stdout)
-        if not m:
-            sys.exit(f"scripts/campaign-cost.sh printed no instruction count: {p.stdout}")
+        def cost(binary):
+            env = dict(os.environ, **({"HAUV_BIN": str(binary)} if binary else {}))
+            p = subprocess.run([str(ROOT / "scripts" / "campaign-cost.sh"), "1"], capture_output=True, text=True, env=env)
+            if p.returncode != 0:
+                sys.exit(f"scripts/campaign-cost.sh failed: {p.stderr}")
+            m = re.search(r"(\d+) instructions per run, (\d+) per step.*with its set-up (\d+) instructions", p.stdout)
+            if not m:
+                sys.exit(f"scripts/campaign-cost.sh printed no instruction count: {p.stdout}")
+            return m
+        m = cost(None)
         lines.append("")
         lines.append(f"Instructions (callgrind, `scripts/campaign-cost.sh`, which the machine's load does not change): "
                      f"the simulation {int(m.group(1)) / 1e6:.1f} M per run, {int(m.group(2)) / 1000:.1f}k per step; "
                      f"a campaign's first run with its set-up (draws, scenario, plant, driver, row) {int(m.group(3)) / 1e6:.1f} M "
                      f"(the later runs of a worker thread remember the mission's motion segments and the parsed parameter file).")
+        if v3 is not None:
+            m3 = cost(v3)
+            lines[-1] += (f" The x86-64-v3 build: {int(m3.group(1)) / 1e6:.1f} M per run, {int(m3.group(2)) / 1000:.1f}k per step "
+                          f"({int(m3.group(1)) / int(m.group(1)):.2f} of the default build's).")
     lines.append("")
     verdict = (f"The 1000 runs: {s1000['passed']}/{s1000['runs']} meet every requirement, P = {ci['estimate']:.4f}, "
                f"95% interval [{ci['lower']:.4f}, {ci['upper']:.4f}]")

@@ -42,6 +42,8 @@ enum Command {
 }
 
 fn main() {
+    // a build for a CPU level above the baseline refuses a CPU without its features (one line, exit 1)
+    cli::cpu_level::check();
     let cli =
         match Cli::try_parse() {
             Ok(c) => c,

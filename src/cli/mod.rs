@@ -93,6 +93,7 @@ pub fn print_warnings(s: &crate::scenario::Scenario) {
 pub mod allocation;
 pub mod body;
 pub mod campaign;
+pub mod cpu_level;
 pub mod design;
 pub mod output_args;
 pub mod progress;
