@@ -220,8 +220,13 @@ mod sse2 {
 
     /// # Safety
     /// The CPU must support SSE2 (every x86_64 CPU does).
+    ///
+    /// Not inlined: one copy in the binary. As an inline function each codegen unit that used
+    /// it compiled its own copy, and the copies' register allocations differed (541 and 572
+    /// instructions; which one the plant called moved with unrelated changes, by about 20
+    /// instructions per call, 1% of a run).
     #[target_feature(enable = "sse2")]
-    #[inline]
+    #[inline(never)]
     pub(super) unsafe fn two_forces(l: &Lanes, nu_r: &Vector6) -> (Vector6, Vector6) {
         let ld = |a: &[f64; 2]| {
             // SAFETY: `a` holds two f64; unaligned load
