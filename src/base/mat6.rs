@@ -56,6 +56,60 @@ unsafe fn sse2(m: &Matrix6, v: &Vector6) -> Vector6 {
     Vector6::from(out)
 }
 
+/// `(m * a, m * b)`: two products with one matrix, each bit for bit [`mat6_vec6`]'s (the same
+/// operations in the same order; the matrix's columns are loaded once for both).
+#[inline]
+pub fn mat6_vec6_pair(m: &Matrix6, a: &Vector6, b: &Vector6) -> (Vector6, Vector6) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        // SAFETY: SSE2 is part of every x86_64 CPU (the baseline of the target)
+        unsafe { sse2_pair(m, a, b) }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        (m * a, m * b)
+    }
+}
+
+/// # Safety
+/// The CPU must support SSE2 (every x86_64 CPU does).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "sse2")]
+#[inline]
+unsafe fn sse2_pair(m: &Matrix6, a: &Vector6, b: &Vector6) -> (Vector6, Vector6) {
+    use std::arch::x86_64::{__m128d, _mm_add_pd, _mm_loadu_pd, _mm_mul_pd, _mm_set1_pd, _mm_storeu_pd};
+    let s: &[f64] = m.as_slice();
+    assert!(s.len() == 36);
+    let load = |k: usize| -> __m128d {
+        let c = &s[k..k + 2];
+        // SAFETY: `c` holds two f64; unaligned load
+        unsafe { _mm_loadu_pd(c.as_ptr()) }
+    };
+    let column = |j: usize| [load(6 * j), load(6 * j + 2), load(6 * j + 4)];
+    let c0 = column(0);
+    let (xa, xb) = (_mm_set1_pd(a[0]), _mm_set1_pd(b[0]));
+    let mut acc_a = c0.map(|c| _mm_mul_pd(c, xa));
+    let mut acc_b = c0.map(|c| _mm_mul_pd(c, xb));
+    for j in 1..6 {
+        let c = column(j);
+        let (xa, xb) = (_mm_set1_pd(a[j]), _mm_set1_pd(b[j]));
+        for r in 0..3 {
+            acc_a[r] = _mm_add_pd(acc_a[r], _mm_mul_pd(c[r], xa));
+            acc_b[r] = _mm_add_pd(acc_b[r], _mm_mul_pd(c[r], xb));
+        }
+    }
+    let store = |acc: [__m128d; 3]| {
+        let mut out = [0.0; 6];
+        for (r, v) in acc.into_iter().enumerate() {
+            let o = &mut out[2 * r..2 * r + 2];
+            // SAFETY: `o` holds two f64; unaligned store
+            unsafe { _mm_storeu_pd(o.as_mut_ptr(), v) };
+        }
+        Vector6::from(out)
+    };
+    (store(acc_a), store(acc_b))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -92,6 +146,10 @@ mod tests {
             let v = Vector6::from_fn(|_, _| draw(share));
             let (a, b) = (mat6_vec6(&m, &v), m * v);
             assert!(same(&a, &b), "round {round}: m = {m}, v = {v}: {a} != {b}");
+            // the paired product: each of its two is nalgebra's, whatever the other vector
+            let w = Vector6::from_fn(|_, _| draw(share));
+            let (pa, pb) = mat6_vec6_pair(&m, &v, &w);
+            assert!(same(&pa, &b) && same(&pb, &(m * w)), "round {round}: pair, m = {m}, v = {v}, w = {w}");
             checked += 1;
         }
         assert_eq!(checked, 20_000);

@@ -17,7 +17,7 @@
 
 use nalgebra::Cholesky;
 
-use crate::base::mat6::mat6_vec6;
+use crate::base::mat6::{mat6_vec6, mat6_vec6_pair};
 use crate::base::math::{Matrix3, Matrix6, Vector3, Vector6, Vector12, all_finite};
 use crate::environment::{FlowSample, Water};
 use crate::model::flow_forces::FlowPart;
@@ -27,7 +27,7 @@ use crate::model::hydrostatics::{restoring_force, restoring_force_sc};
 use crate::model::kinematics::eta_dot;
 use crate::model::kinematics::{Attitude, angle_sin_cos, rzyx, rzyx_sc};
 use crate::model::part_drag::{PartDrag, PartDrags};
-use crate::model::rigid_body::{coriolis, coriolis_force};
+use crate::model::rigid_body::{coriolis, coriolis_force, coriolis_force_of};
 
 /// A complete rigid-body model about its origin `O` (body axes).
 #[derive(Debug, Clone)]
@@ -418,11 +418,9 @@ impl BodyModel {
             return self.coriolis_force(nu) + damping(nu) + g;
         }
         let RelativeVelocity { nu_r, omega_x_vc } = rel();
-        coriolis_force(&self.m_rb, nu)
-            + coriolis_force(&self.hydro.added_mass, &nu_r)
-            + damping(&nu_r)
-            + g
-            + mat6_vec6(&self.hydro.added_mass, &omega_x_vc)
+        // `M_A nu_r` (its Coriolis term's momentum) and `M_A (omega x v_c)` in one pass over `M_A`
+        let (ma_nu_r, ma_omega_x_vc) = mat6_vec6_pair(&self.hydro.added_mass, &nu_r, &omega_x_vc);
+        coriolis_force(&self.m_rb, nu) + coriolis_force_of(&ma_nu_r, &nu_r) + damping(&nu_r) + g + ma_omega_x_vc
     }
 
     /// `M(eta) nu_dot + C nu + D nu + g` as [`Self::mass_and_passive_at`] gives them, for a body
@@ -522,11 +520,12 @@ impl BodyModel {
         } else {
             let r = rzyx_sc((sph, cph), (sth, cth), (sps, cps));
             let (nu_r, omega_x_vc) = relative_velocity(&r, &nu, current_ned);
+            let (ma_nu_r, ma_omega_x_vc) = mat6_vec6_pair(&self.hydro.added_mass, &nu_r, &omega_x_vc);
             coriolis_force(&self.m_rb, &nu)
-                + coriolis_force(&self.hydro.added_mass, &nu_r)
+                + coriolis_force_of(&ma_nu_r, &nu_r)
                 + self.damping_with(&nu_r, sink)
                 + g
-                + mat6_vec6(&self.hydro.added_mass, &omega_x_vc)
+                + ma_omega_x_vc
         };
         let nd = mat6_vec6(&self.m_inv, &(tau - passive));
         Vector12::from_column_slice(&[xd, yd, zd, phid, thd, psid, nd[0], nd[1], nd[2], nd[3], nd[4], nd[5]])

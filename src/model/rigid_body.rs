@@ -38,7 +38,13 @@ pub fn coriolis(mass: &Matrix6, nu: &Vector6) -> Matrix6 {
 /// `[nu2 x P1; nu1 x P1 + nu2 x P2]` with `P = M nu`.
 #[inline]
 pub fn coriolis_force(mass: &Matrix6, nu: &Vector6) -> Vector6 {
-    let p = mass_times(mass, nu);
+    coriolis_force_of(&mass_times(mass, nu), nu)
+}
+
+/// [`coriolis_force`] with the momentum `p = M nu` given (bit for bit the same when `p` is
+/// `mat6_vec6(mass, nu)`: for callers that form it together with another product of `M`).
+#[inline]
+pub fn coriolis_force_of(p: &Vector6, nu: &Vector6) -> Vector6 {
     let p1 = Vector3::new(p[0], p[1], p[2]);
     let p2 = Vector3::new(p[3], p[4], p[5]);
     let v1 = Vector3::new(nu[0], nu[1], nu[2]);
