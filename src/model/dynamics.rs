@@ -471,7 +471,10 @@ impl BodyModel {
     /// Same result as [`eta_dot`] and [`Self::nu_dot`], with each sine and cosine of the Euler
     /// angles ([`angle_sin_cos`]) computed once per call, also for the free-surface test (this is
     /// the integrator's inner loop, and the navigation filter's model).
-    #[inline]
+    ///
+    /// Not inlined: one copy in the binary (inline, two codegen units compiled copies of 978 and
+    /// 1435 instructions; with one copy a campaign run takes 0.7% fewer instructions).
+    #[inline(never)]
     pub fn state_derivative(&self, x: &Vector12, tau: &Vector6, current_ned: &Vector3) -> Vector12 {
         let sc = angle_sin_cos;
         self.state_derivative_sc(x, tau, current_ned, sc(x[3]), sc(x[4]), || sc(x[5]), |_, _| {})
