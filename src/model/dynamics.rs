@@ -23,13 +23,16 @@ use crate::environment::{FlowSample, Water};
 use crate::model::flow_forces::FlowPart;
 use crate::model::free_surface::{FreeSurface, Immersion, MAX_PARTS, solve_mass};
 use crate::model::hydrodynamics::Hydrodynamics;
-use crate::model::hydrostatics::{restoring_force, restoring_force_sc};
+use crate::model::hydrostatics::{RestoringTerms, restoring_force};
 use crate::model::kinematics::eta_dot;
 use crate::model::kinematics::{Attitude, angle_sin_cos, rzyx, rzyx_sc};
 use crate::model::part_drag::{PartDrag, PartDrags};
 use crate::model::rigid_body::{coriolis, coriolis_force, coriolis_force_of};
 
 /// A complete rigid-body model about its origin `O` (body axes).
+///
+/// [`Self::new`] forms the derived terms once (`M`, `M^-1`, the restoring force's factors): read
+/// the public fields, and build a new model (not assign a field) to change one.
 #[derive(Debug, Clone)]
 pub struct BodyModel {
     /// Total mass, kg.
@@ -50,6 +53,8 @@ pub struct BodyModel {
     m_total: Matrix6,
     /// `M^-1`, precomputed once (the model is fixed during a run).
     m_inv: Matrix6,
+    /// `W - B` and `r_g W - r_b B`, formed once (the restoring force's pose-independent factors).
+    restoring_terms: RestoringTerms,
     /// How the quadratic drag is evaluated.
     quadratic: QuadraticDrag,
     /// The free surface (buoyancy and immersion of each part), or `None`: deeply submerged.
@@ -168,6 +173,7 @@ impl BodyModel {
             r_b,
             m_total,
             m_inv,
+            restoring_terms: RestoringTerms::new(weight, buoyancy, &r_g, &r_b),
             quadratic: QuadraticDrag::Matrix,
             free_surface: None,
             flow_parts: vec![FlowPart::lumped(&hydro, buoyancy, &r_b, weight, mass)],
@@ -413,7 +419,7 @@ impl BodyModel {
         rel: impl FnOnce() -> RelativeVelocity,
         damping: impl Fn(&Vector6) -> Vector6,
     ) -> Vector6 {
-        let g = restoring_force_sc(self.weight, self.buoyancy, &self.r_g, &self.r_b, att.phi, att.theta);
+        let g = self.restoring_terms.force(att.phi, att.theta);
         if current_ned.iter().all(|c| *c == 0.0) {
             return self.coriolis_force(nu) + damping(nu) + g;
         }
@@ -517,7 +523,7 @@ impl BodyModel {
         let thd = cph * q - sph * r;
         let psid = (sph * q + cph * r) / cth;
         // g(eta) with the same sines and cosines
-        let g = restoring_force_sc(self.weight, self.buoyancy, &self.r_g, &self.r_b, (sph, cph), (sth, cth));
+        let g = self.restoring_terms.force((sph, cph), (sth, cth));
         let passive = if current_ned.iter().all(|c| *c == 0.0) {
             coriolis_force(&self.m_total, &nu) + self.damping_with(&nu, sink) + g
         } else {

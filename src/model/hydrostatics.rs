@@ -21,20 +21,42 @@ pub fn restoring_force(w: f64, b: f64, r_g: &Vector3, r_b: &Vector3, phi: f64, t
 /// `(sin theta, cos theta)`, for callers that have them already (the integrator's inner loop).
 #[inline]
 pub fn restoring_force_sc(w: f64, b: f64, r_g: &Vector3, r_b: &Vector3, phi: (f64, f64), theta: (f64, f64)) -> Vector6 {
-    let (sph, cph) = phi;
-    let (sth, cth) = theta;
-    let wb = w - b;
-    let mx = r_g.x * w - r_b.x * b;
-    let my = r_g.y * w - r_b.y * b;
-    let mz = r_g.z * w - r_b.z * b;
-    Vector6::new(
-        wb * sth,
-        -wb * cth * sph,
-        -wb * cth * cph,
-        -my * cth * cph + mz * cth * sph,
-        mz * sth + mx * cth * cph,
-        -mx * cth * sph - my * sth,
-    )
+    RestoringTerms::new(w, b, r_g, r_b).force(phi, theta)
+}
+
+/// The pose-independent factors of `g(eta)`: `W - B` (N) and `r_g W - r_b B` (N m, body axes),
+/// formed once for a body whose weight and buoyancy do not change.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RestoringTerms {
+    wb: f64,
+    mx: f64,
+    my: f64,
+    mz: f64,
+}
+
+impl RestoringTerms {
+    /// The factors for weight `w`, buoyancy `b`, centres `r_g` and `r_b` (as [`restoring_force`]).
+    #[inline]
+    pub fn new(w: f64, b: f64, r_g: &Vector3, r_b: &Vector3) -> Self {
+        Self { wb: w - b, mx: r_g.x * w - r_b.x * b, my: r_g.y * w - r_b.y * b, mz: r_g.z * w - r_b.z * b }
+    }
+
+    /// `g(eta)` from the sines and cosines of roll and pitch: bit for bit [`restoring_force_sc`]
+    /// of the same body (the same operations; only the factors are formed once).
+    #[inline]
+    pub fn force(&self, phi: (f64, f64), theta: (f64, f64)) -> Vector6 {
+        let (sph, cph) = phi;
+        let (sth, cth) = theta;
+        let Self { wb, mx, my, mz } = *self;
+        Vector6::new(
+            wb * sth,
+            -wb * cth * sph,
+            -wb * cth * cph,
+            -my * cth * cph + mz * cth * sph,
+            mz * sth + mx * cth * cph,
+            -mx * cth * sph - my * sth,
+        )
+    }
 }
 
 #[cfg(test)]
