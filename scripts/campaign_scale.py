@@ -132,14 +132,21 @@ def main():
     if f is not None:
         (f0, r0), (f1, r1) = factors
         per_core = results[1][0]["runs_per_second"] * f
-        best = max(per_core, results["v3"][0]["runs_per_second"] * f) if v3 is not None else per_core
+        v3_core = results["v3"][0]["runs_per_second"] * f if v3 is not None else None
+        # the target is judged on the default build; the x86-64-v3 build is an option for CPUs that have it
+        if per_core >= 250:
+            verdict = "**met**"
+        elif v3_core is not None and v3_core >= 250:
+            verdict = "**met with the x86-64-v3 build only**, not with the default build"
+        else:
+            verdict = "**not met**"
         lines.append("")
         lines.append(f"Machine speed (`scripts/reference-speed.sh`): the Performance table's reference row (the paper mission, "
                      f"3.95 ms when the table was measured) ran {r0:.2f} ms before and {r1:.2f} ms after these campaigns: "
                      f"this machine ran {f0:.2f}x and {f1:.2f}x slower, {f:.2f}x on average, and each rate times {f:.2f} "
                      f"is that rate at the table's speed. The target, >= 250 runs/s per core, is "
-                     f"{'**met**' if best >= 250 else '**not met**'} ({per_core:.0f} runs/s on one thread"
-                     + (f", {results['v3'][0]['runs_per_second'] * f:.0f} with the x86-64-v3 build" if v3 is not None else "")
+                     f"{verdict} ({per_core:.0f} runs/s on one thread"
+                     + (f", {v3_core:.0f} with the x86-64-v3 build" if v3_core is not None else "")
                      + ").")
         drift = abs(f1 - f0) / min(f0, f1)
         if drift > 0.10:
