@@ -217,10 +217,50 @@ mod tests {
     use super::*;
     use crate::model::kinematics::rzyx;
 
-    /// The paper fleet in still water and under a regular wave.
-    fn paper(waves: bool) -> (Fleet, Environment) {
-        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios");
-        let s = crate::scenario::load(&dir.join("paper-trajectory.toml")).unwrap();
+    /// One vehicle with seven thrusters at assorted places (the farthest 1.9 m from `O`, up and
+    /// aft), in still water and under a regular wave of 0.8 m.
+    fn fleet_and_water(waves: bool) -> (Fleet, Environment) {
+        use crate::base::math::Matrix3;
+        use crate::fleet::Vehicle;
+        use crate::model::part::Pose;
+        use crate::propulsion::{KtCurve, Propulsion, ThrustModel, Thruster};
+        let model = ThrustModel {
+            diameter: 0.2,
+            rho: 1025.0,
+            kt_forward: KtCurve::Polynomial(vec![0.5, -0.66, -0.25, 0.24]),
+            kt_reverse: KtCurve::Polynomial(vec![-0.025, -0.28, -0.17, 0.15]),
+            loss_forward: 0.75,
+            loss_reverse: 0.55,
+            max_shaft_speed: 35.0,
+            motor_time_constant: 0.2,
+            wake_fraction: 0.0,
+            max_voltage: None,
+        };
+        let places = [
+            [0.5, 0.3, 0.1],
+            [0.5, -0.3, 0.1],
+            [-0.6, 0.2, -0.15],
+            [-0.6, -0.2, -0.15],
+            [0.0, 0.7, 0.0],
+            [-1.5, 0.4, -1.1],
+            [0.2, 0.0, 0.4],
+        ];
+        let thrusters: Vec<Thruster> = places
+            .iter()
+            .enumerate()
+            .map(|(i, p)| {
+                let dir = Vector3::new(1.0, 0.2 * i as f64, 0.1).normalize();
+                Thruster::new(&format!("V.t{i}"), Vector3::from(*p), dir, model.clone()).unwrap()
+            })
+            .collect();
+        let n = thrusters.len();
+        let vehicle = Vehicle {
+            name: "V".into(),
+            pose: Pose { position: Vector3::zeros(), rotation: Matrix3::identity() },
+            part: 0,
+            thrusters: 0..n,
+        };
+        let fleet = Fleet::new(vec![vehicle], vec![], Propulsion::new(thrusters).unwrap(), 1).unwrap();
         let water = if waves {
             use crate::environment::waves::{SeaSpec, Spectrum, WaveField};
             let sea = SeaSpec {
@@ -232,17 +272,17 @@ mod tests {
                 water_depth: 1000.0,
             };
             let field = WaveField::new(&sea).unwrap();
-            Environment::new(s.environment.current().clone(), Some(field), 1000.0).unwrap()
+            Environment::new(crate::environment::current::Current::still(), Some(field), 1000.0).unwrap()
         } else {
             Environment::still()
         };
-        (s.fleet().unwrap().clone(), water)
+        (fleet, water)
     }
 
     #[test]
     fn the_deep_shortcut_never_changes_which_thrusters_are_out_of_the_water() {
         for waves in [false, true] {
-            let (fleet, water) = paper(waves);
+            let (fleet, water) = fleet_and_water(waves);
             let deep = thrusters_deep_below(&fleet, &water).unwrap();
             let reach = fleet.propulsion.thrusters().iter().map(|th| th.position.norm()).fold(0.0, f64::max);
             assert!(deep > reach && deep < reach + water.elevation_bound() + 1e-6, "waves {waves}: {deep} m");
