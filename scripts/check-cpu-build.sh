@@ -37,6 +37,10 @@ for f in campaign/runs.csv paper-trajectory/timeseries.csv paper-trajectory-sea-
   fi
 done
 [[ $differ == 0 ]] || { echo "check-cpu-build: the x86-64-v3 build's results differ from the default build's" >&2; exit 1; }
+# each binary says which build it is
+[[ "$("$v3" --version)" == *"(built for x86-64-v3 CPUs)" && "$(target/release/hauv --version)" != *x86-64-v3* ]] ||
+  { echo "check-cpu-build: hauv --version does not tell the two builds apart" >&2; exit 1; }
+echo "  --version: $("$v3" --version) / $(target/release/hauv --version)"
 # the refusal of a CPU without the level: under gdb, the assembly check's answer is forced to
 # "missing" where it is decided (before main, from .init_array); the binary must print its error
 # line and exit 1 without reaching main (no version line)

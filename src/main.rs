@@ -3,12 +3,19 @@
 use clap::{Parser, Subcommand};
 use hauv::cli;
 
+/// The version line's text: the package version, and the CPU level of a build for x86-64-v3
+/// (`scripts/cpu-build.sh`; its results are the default build's, bit for bit).
+#[cfg(not(target_feature = "avx2"))]
+const VERSION: &str = env!("CARGO_PKG_VERSION");
+#[cfg(target_feature = "avx2")]
+const VERSION: &str = concat!(env!("CARGO_PKG_VERSION"), " (built for x86-64-v3 CPUs)");
+
 /// Cooperative underwater transportation by several HAUVs rigidly carrying one payload:
 /// Fossen 6-DOF simulation, thrust allocation, minimum-snap guidance, centralized control.
 #[derive(Debug, Parser)]
 #[command(
     name = "hauv",
-    version,
+    version = VERSION,
     about,
     args_conflicts_with_subcommands = true,
     after_help = "Without a command, `hauv [SCENARIO] [OPTIONS]` is `hauv run [SCENARIO] [OPTIONS]`: plain `hauv` runs the built-in default scenario (the paper's mission).\n\nExit status: 0 success; 1 error (one `error:` line says where); 2 usage error; 3 a requirement failed under --strict; 130/143 interrupted by SIGINT/SIGTERM (nothing left behind).\n\nExamples:\n  hauv run                                   # paper mission -> results/paper-trajectory-<n>/\n  hauv validate scenarios/improved-trajectory.toml\n  hauv body --json\n  hauv allocation --json\n  hauv robustness --random 16\n  hauv campaign campaigns/paper-robustness.toml --out results/robust\n\nRun `hauv <command> --help` for each command's options and examples."
