@@ -72,6 +72,10 @@ def main():
     ap.add_argument("--rounds", type=int, default=3,
                     help="with --cpu-build: the 1-thread campaign's rounds per build, alternating (best kept)")
     a = ap.parse_args()
+    if a.rounds < 1:
+        ap.error(f"--rounds must be at least 1, got {a.rounds}")
+    if a.large < 1:
+        ap.error(f"--large must be at least 1, got {a.large}")
     rows = []
     v3 = None
     if a.cpu_build:
