@@ -128,7 +128,9 @@ def test_schema_names_every_column_with_its_unit(default_run):
 
 def test_the_gil_is_released_during_a_run():
     """While a run goes on in a thread, the main thread keeps executing Python."""
-    s = hauv.Scenario.default().with_("simulation.duration=120.0", "trajectory.waypoints[2].duration=90.0")
+    # a run long enough (about 0.1 s natively on 2 cores; 120 s of mission took 20 ms) that a
+    # held GIL would show in the count below
+    s = hauv.Scenario.default().with_("simulation.duration=600.0", "trajectory.waypoints[2].duration=570.0")
     native = min(hauv._hauv.run_native_seconds(s, False, 1))
     done = threading.Event()
     ticks = 0
@@ -143,7 +145,7 @@ def test_the_gil_is_released_during_a_run():
         ticks += 1
     th.join()
     # a held GIL would leave the loop only the interpreter's switch windows before the call
-    assert native > 0.02
+    assert native > 0.04, native
     assert ticks > 20000, (ticks, native)
 
 
