@@ -26,7 +26,7 @@ use crate::model::hydrodynamics::Hydrodynamics;
 use crate::model::hydrostatics::{RestoringTerms, restoring_force};
 use crate::model::kinematics::eta_dot;
 use crate::model::kinematics::{Attitude, angle_sin_cos, rzyx, rzyx_sc};
-use crate::model::part_drag::{PartDrag, PartDrags};
+use crate::model::part_drag::{DragSink, PartDrag, PartDrags};
 use crate::model::rigid_body::{coriolis, coriolis_force, coriolis_force_of};
 
 /// A complete rigid-body model about its origin `O` (body axes).
@@ -479,17 +479,23 @@ impl BodyModel {
     /// the integrator's inner loop, and the navigation filter's model).
     ///
     /// Not inlined: one copy in the binary (inline, two codegen units compiled copies of 978 and
-    /// 1435 instructions; with one copy a campaign run takes 0.7% fewer instructions).
+    /// 1435 instructions). The yaw's sine and cosine are taken even when the body is partly
+    /// emerged, whose derivative does not use them.
     #[inline(never)]
     pub fn state_derivative(&self, x: &Vector12, tau: &Vector6, current_ned: &Vector3) -> Vector12 {
         let sc = angle_sin_cos;
-        self.state_derivative_sc(x, tau, current_ned, sc(x[3]), sc(x[4]), || sc(x[5]), |_, _| {})
+        self.state_derivative_sc(x, tau, current_ned, sc(x[3]), sc(x[4]), sc(x[5]), &mut DragSink::none())
     }
 
-    /// [`Self::state_derivative`] with the `(sin, cos)` of roll and pitch given, and of yaw given
-    /// by `psi` (called only when the body is not partly emerged, whose derivative takes its own
-    /// path); the parts' drags go to `sink` as in [`Self::state_derivative_in_at_with`].
-    #[inline]
+    /// [`Self::state_derivative`] with the `(sin, cos)` of roll, pitch and yaw given; the parts'
+    /// drags go to `sink` as in [`Self::state_derivative_in_at_with`].
+    ///
+    /// Not inlined, and with a sink of one type: one copy in the binary for the integrator's
+    /// four stages (the first one's drags kept, the others' not). With the first stage's own
+    /// copy inlined in the engine, the code a campaign run's step executes was 42 KB, more than
+    /// a 32 KB instruction cache holds; the step is faster with the copy shared (`benches/`,
+    /// README "Scale"), although it executes more instructions.
+    #[inline(never)]
     #[allow(clippy::too_many_arguments)]
     fn state_derivative_sc(
         &self,
@@ -498,8 +504,8 @@ impl BodyModel {
         current_ned: &Vector3,
         (sph, cph): (f64, f64),
         (sth, cth): (f64, f64),
-        psi: impl FnOnce() -> (f64, f64),
-        sink: impl FnMut(usize, &Vector6),
+        (sps, cps): (f64, f64),
+        sink: &mut DragSink<'_>,
     ) -> Vector12 {
         let eta = x.fixed_rows::<6>(0).into_owned();
         let nu = x.fixed_rows::<6>(6).into_owned();
@@ -513,7 +519,6 @@ impl BodyModel {
                 ed[0], ed[1], ed[2], ed[3], ed[4], ed[5], nd[0], nd[1], nd[2], nd[3], nd[4], nd[5],
             ]);
         }
-        let (sps, cps) = psi();
         // eta_dot = [R v; T omega] (Fossen 2021, eqs. 2.18 and 2.41)
         let (u, v, w, p, q, r) = (nu[0], nu[1], nu[2], nu[3], nu[4], nu[5]);
         let xd = cps * cth * u + (-sps * cph + cps * sth * sph) * v + (sps * sph + cps * cph * sth) * w;
@@ -525,14 +530,14 @@ impl BodyModel {
         // g(eta) with the same sines and cosines
         let g = self.restoring_terms.force((sph, cph), (sth, cth));
         let passive = if current_ned.iter().all(|c| *c == 0.0) {
-            coriolis_force(&self.m_total, &nu) + self.damping_with(&nu, sink) + g
+            coriolis_force(&self.m_total, &nu) + self.damping_with(&nu, |i, f| sink.take(i, f)) + g
         } else {
             let r = rzyx_sc((sph, cph), (sth, cth), (sps, cps));
             let (nu_r, omega_x_vc) = relative_velocity(&r, &nu, current_ned);
             let (ma_nu_r, ma_omega_x_vc) = mat6_vec6_pair(&self.hydro.added_mass, &nu_r, &omega_x_vc);
             coriolis_force(&self.m_rb, &nu)
                 + coriolis_force_of(&ma_nu_r, &nu_r)
-                + self.damping_with(&nu_r, sink)
+                + self.damping_with(&nu_r, |i, f| sink.take(i, f))
                 + g
                 + ma_omega_x_vc
         };
@@ -698,13 +703,13 @@ impl BodyModel {
         t: f64,
         att: &Attitude,
     ) -> Vector12 {
-        self.state_derivative_in_at_with(x, tau, water, t, att, |_, _| {})
+        self.state_derivative_in_at_with(x, tau, water, t, att, &mut DragSink::none())
     }
 
-    /// [`Self::state_derivative_in_at`] handing each part's quadratic drag `(index,
-    /// PartDrag::force)` at the body's velocity relative to the water to `sink` when it evaluates
+    /// [`Self::state_derivative_in_at`] handing each part's quadratic drag (its
+    /// `PartDrag::force`) at the body's velocity relative to the water to `sink` when it evaluates
     /// them one by one at this state: a body deep under any surface with [`QuadraticDrag::Parts`]
-    /// in a steady uniform current. `sink` is not called otherwise.
+    /// in a steady uniform current. `sink` takes nothing otherwise.
     #[inline]
     pub fn state_derivative_in_at_with(
         &self,
@@ -713,10 +718,10 @@ impl BodyModel {
         water: &impl Water,
         t: f64,
         att: &Attitude,
-        sink: impl FnMut(usize, &Vector6),
+        sink: &mut DragSink<'_>,
     ) -> Vector12 {
         match water.steady_uniform() {
-            Some(vc) => self.state_derivative_sc(x, tau, &vc, att.phi, att.theta, || att.psi, sink),
+            Some(vc) => self.state_derivative_sc(x, tau, &vc, att.phi, att.theta, att.psi, sink),
             None => self.state_derivative_in(x, tau, water, t),
         }
     }

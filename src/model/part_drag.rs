@@ -23,7 +23,9 @@ use crate::base::math::{Matrix3, Vector3, Vector6};
 use crate::model::part::Part;
 
 mod pairs;
+mod sink;
 pub use pairs::PartDrags;
+pub use sink::DragSink;
 
 /// Below this `|b| L / |a|` a strip's velocity counts as uniform along its length and its
 /// integral is taken by the first-order Taylor form (the closed form would cancel digits); the

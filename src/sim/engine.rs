@@ -172,9 +172,9 @@ pub fn simulate(
         // acceleration the detail needs (evaluated once for both)
         let k1 = match &mut detail {
             // the parts' drags it evaluates serve the detail's part wrenches too
-            Some(b) => plant
-                .model
-                .state_derivative_in_at_with(&x, &act.tau, &plant.environment, t, &att, |i, f| b.set_drag(i, f)),
+            Some(b) => b.keeping_drags(|sink| {
+                plant.model.state_derivative_in_at_with(&x, &act.tau, &plant.environment, t, &att, sink)
+            }),
             None => plant.model.state_derivative_in_at(&x, &act.tau, &plant.environment, t, &att),
         };
         let d = match (&mut detail, fleet) {

@@ -10,6 +10,7 @@ use crate::model::dynamics::{BodyModel, QuadraticDrag, RelativeVelocity};
 use crate::model::kinematics::Attitude;
 use crate::model::member_state::member_state_at;
 use crate::model::part::Part;
+use crate::model::part_drag::DragSink;
 use crate::record::VehicleRecord;
 
 /// The plant of a run.
@@ -93,14 +94,14 @@ impl DetailBuffers {
         })
     }
 
-    /// Hand over part `i`'s drag `PartDrag::force` at the state the next [`Self::compute_at`]
-    /// takes (the plant's derivative there evaluates it: `BodyModel::state_derivative_in_at_with`);
-    /// used only when every part's was handed over.
-    pub(crate) fn set_drag(&mut self, i: usize, drag: &Vector6) {
-        if self.shares_drag {
-            self.drags[i] = *drag;
-            self.drags_set += 1;
-        }
+    /// Evaluate `derivative` (the plant's derivative at the state the next [`Self::compute_at`]
+    /// takes: `BodyModel::state_derivative_in_at_with`) with a sink for the parts' drags it
+    /// evaluates there; they are used only when every part's was handed over.
+    pub(crate) fn keeping_drags<T>(&mut self, derivative: impl FnOnce(&mut DragSink<'_>) -> T) -> T {
+        let mut sink = if self.shares_drag { DragSink::new(&mut self.drags) } else { DragSink::none() };
+        let out = derivative(&mut sink);
+        self.drags_set = sink.handed();
+        out
     }
 
     /// Fill the vehicle records and connection loads at the state `x = [eta; nu]` and time `t`

@@ -2,7 +2,7 @@
 
 use crate::base::error::{SimError, SimErrorKind};
 use crate::base::math::{Vector6, Vector12};
-use crate::environment::Environment;
+use crate::environment::{Environment, Water};
 use crate::model::dynamics::BodyModel;
 use crate::model::kinematics::{cos_sign_change, euler_singular};
 use crate::sim::integrator::rk4_step_from;
@@ -59,8 +59,11 @@ pub fn step_body_from(
     dt: f64,
     bounds: &DivergenceBounds,
 ) -> Result<Vector12, SimError> {
-    let mut f = |ts: f64, s: &Vector12| model.state_derivative_in(s, tau, water, ts);
-    let next = rk4_step_from(&mut f, t, x, dt, k1);
+    // a steady uniform current is the same at every stage's time: asked once per step
+    let next = match water.steady_uniform() {
+        Some(vc) => rk4_step_from(&mut |_, s: &Vector12| model.state_derivative(s, tau, &vc), t, x, dt, k1),
+        None => rk4_step_from(&mut |ts, s: &Vector12| model.state_derivative_in(s, tau, water, ts), t, x, dt, k1),
+    };
     let t_next = t + dt;
     let finite = next.iter().all(|v| v.is_finite());
     if !finite || next.fixed_rows::<3>(0).amax() > bounds.position || next.fixed_rows::<6>(6).amax() > bounds.velocity {
