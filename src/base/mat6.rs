@@ -11,7 +11,11 @@ use crate::base::math::{Matrix6, Vector6};
 
 /// `m * v`, bit for bit nalgebra's product, signed zeros and infinities included (a NaN where
 /// nalgebra gives NaN, its payload and sign not guaranteed).
-#[inline]
+///
+/// Not inlined: about a dozen call sites run every step of a campaign run, and one shared copy
+/// keeps the code that step executes small enough for the instruction cache (inlined, each
+/// site held its own 0.4 KB copy; the step ran slower although it executed fewer instructions).
+#[inline(never)]
 pub fn mat6_vec6(m: &Matrix6, v: &Vector6) -> Vector6 {
     #[cfg(target_arch = "x86_64")]
     {
