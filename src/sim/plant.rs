@@ -42,7 +42,7 @@ pub(crate) struct DetailBuffers {
     /// Whether the plant's drag parts are the part dynamics' own, one for one (then their drags
     /// at a state, evaluated by the plant's derivative there, serve the detail too).
     shares_drag: bool,
-    /// Each part's drag handed over by [`Self::set_drag`] for the next [`Self::compute_at`], and
+    /// Each part's drag kept by [`Self::keeping_drags`] for the next [`Self::compute_at`], and
     /// how many were (all of them, or they are not used).
     drags: Vec<Vector6>,
     drags_set: usize,
