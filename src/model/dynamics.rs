@@ -493,8 +493,8 @@ impl BodyModel {
     /// Not inlined, and with a sink of one type: one copy in the binary for the integrator's
     /// four stages (the first one's drags kept, the others' not). With the first stage's own
     /// copy inlined in the engine, the code a campaign run's step executes was 42 KB, more than
-    /// a 32 KB instruction cache holds; the step is faster with the copy shared (`benches/`,
-    /// README "Scale"), although it executes more instructions.
+    /// a 32 KB instruction cache holds; the step is faster with the copy shared (README,
+    /// "Scale"), although it executes more instructions.
     #[inline(never)]
     #[allow(clippy::too_many_arguments)]
     fn state_derivative_sc(
