@@ -68,6 +68,9 @@ pub struct Environment {
     current: current::Current,
     waves: Option<waves::WaveField>,
     water_depth: f64,
+    /// [`Water::steady_uniform`], formed once: the fields never change after construction, and
+    /// a step asks it several times (the integrator, the first stage, the connection loads).
+    steady: Option<Vector3>,
 }
 
 impl Environment {
@@ -85,17 +88,22 @@ impl Environment {
                 w.spec().water_depth
             ));
         }
-        Ok(Self { current, waves, water_depth })
+        Ok(Self::of(current, waves, water_depth))
+    }
+
+    fn of(current: current::Current, waves: Option<waves::WaveField>, water_depth: f64) -> Self {
+        let steady = if waves.is_some() { None } else { current.steady_uniform() };
+        Self { current, waves, water_depth, steady }
     }
 
     /// Still water (no current, calm surface) over a seabed 100 m down.
     pub fn still() -> Self {
-        Self { current: current::Current::still(), waves: None, water_depth: 100.0 }
+        Self::of(current::Current::still(), None, 100.0)
     }
 
     /// A constant, uniform current (NED, m/s) under a calm surface, seabed 100 m down.
     pub fn constant(current_ned: Vector3) -> Self {
-        Self { current: current::Current::constant(current_ned), waves: None, water_depth: 100.0 }
+        Self::of(current::Current::constant(current_ned), None, 100.0)
     }
 
     /// The current.
@@ -212,7 +220,7 @@ impl Water for Environment {
 
     #[inline]
     fn steady_uniform(&self) -> Option<Vector3> {
-        if self.waves.is_some() { None } else { self.current.steady_uniform() }
+        self.steady
     }
 }
 
