@@ -27,12 +27,19 @@ pub fn rk4_step_from<const N: usize, F>(
 where
     F: FnMut(f64, &SVector<f64, N>) -> SVector<f64, N>,
 {
-    let k1 = *k1;
     let h2 = 0.5 * dt;
-    let k2 = f(t + h2, &(x + k1 * h2));
-    let k3 = f(t + h2, &(x + k2 * h2));
-    let k4 = f(t + dt, &(x + k3 * dt));
+    let k2 = f(t + h2, &along(x, k1, h2));
+    let k3 = f(t + h2, &along(x, &k2, h2));
+    let k4 = f(t + dt, &along(x, &k3, dt));
     x + (k1 + (k2 + k3) * 2.0 + k4) * (dt / 6.0)
+}
+
+/// The stage state `x + k h`, bit for bit nalgebra's `x + k * h` (each component `x_i + k_i h`).
+/// One out-of-line copy for the three stages: inline, each stage's unrolled copy added to the
+/// code a step executes, which bounds the step as much as its arithmetic (README, "Scale").
+#[inline(never)]
+fn along<const N: usize>(x: &SVector<f64, N>, k: &SVector<f64, N>, h: f64) -> SVector<f64, N> {
+    x + k * h
 }
 
 #[cfg(test)]
