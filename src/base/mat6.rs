@@ -9,6 +9,36 @@
 
 use crate::base::math::{Matrix6, Vector6};
 
+/// A 6x6 matrix held 16-byte aligned, for the products a step takes most often (the body
+/// model's `M^-1`, `M`, `M_RB`, `M_A` and `D_L`). Its column pairs are then aligned, so the SSE2
+/// kernel loads them with aligned loads, which the compiler folds into the multiplications (an
+/// SSE2 instruction takes a memory operand only if it is aligned): 18 instructions fewer per
+/// product, the same operations in the same order (bit for bit [`mat6_vec6`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[repr(C, align(16))]
+pub struct AlignedMatrix6(pub Matrix6);
+
+/// A 6x6 matrix the kernels multiply: a [`Matrix6`] anywhere in memory, or an
+/// [`AlignedMatrix6`] (each bit for bit nalgebra's `m * v`).
+pub trait Mat6Times {
+    /// `self * v`.
+    fn times(&self, v: &Vector6) -> Vector6;
+}
+
+impl Mat6Times for Matrix6 {
+    #[inline]
+    fn times(&self, v: &Vector6) -> Vector6 {
+        mat6_vec6(self, v)
+    }
+}
+
+impl Mat6Times for AlignedMatrix6 {
+    #[inline]
+    fn times(&self, v: &Vector6) -> Vector6 {
+        mat6_vec6_aligned(self, v)
+    }
+}
+
 /// `m * v`, bit for bit nalgebra's product, signed zeros and infinities included (a NaN where
 /// nalgebra gives NaN, its payload and sign not guaranteed).
 ///
@@ -19,8 +49,8 @@ use crate::base::math::{Matrix6, Vector6};
 pub fn mat6_vec6(m: &Matrix6, v: &Vector6) -> Vector6 {
     #[cfg(target_arch = "x86_64")]
     {
-        // SAFETY: SSE2 is part of every x86_64 CPU (the baseline of the target)
-        unsafe { sse2(m, v) }
+        // SAFETY: SSE2 is part of every x86_64 CPU (the baseline of the target); unaligned loads
+        unsafe { sse2::<false>(m, v) }
     }
     #[cfg(not(target_arch = "x86_64"))]
     {
@@ -28,20 +58,52 @@ pub fn mat6_vec6(m: &Matrix6, v: &Vector6) -> Vector6 {
     }
 }
 
+/// [`mat6_vec6`] of an aligned matrix (bit for bit the same; fewer instructions). Not inlined,
+/// for the same reason.
+#[inline(never)]
+pub fn mat6_vec6_aligned(m: &AlignedMatrix6, v: &Vector6) -> Vector6 {
+    #[cfg(target_arch = "x86_64")]
+    {
+        // SAFETY: SSE2 is part of every x86_64 CPU; `AlignedMatrix6` is 16-byte aligned, so every
+        // column pair (offset 16 k bytes) is too
+        unsafe { sse2::<true>(&m.0, v) }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        m.0 * v
+    }
+}
+
+/// The two f64 of `a` (at least two) in one SSE2 register: an aligned load with `ALIGNED`, which
+/// the compiler can fold into the arithmetic that uses it, else an unaligned one.
+///
 /// # Safety
-/// The CPU must support SSE2 (every x86_64 CPU does).
+/// The CPU must support SSE2; with `ALIGNED`, `a` must start at a 16-byte boundary.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "sse2")]
 #[inline]
-unsafe fn sse2(m: &Matrix6, v: &Vector6) -> Vector6 {
-    use std::arch::x86_64::{__m128d, _mm_add_pd, _mm_loadu_pd, _mm_mul_pd, _mm_set1_pd, _mm_storeu_pd};
+unsafe fn load_pair<const ALIGNED: bool>(a: &[f64]) -> std::arch::x86_64::__m128d {
+    use std::arch::x86_64::{_mm_load_pd, _mm_loadu_pd};
+    debug_assert!(a.len() >= 2 && (!ALIGNED || a.as_ptr().align_offset(16) == 0), "a misaligned pair");
+    // SAFETY: the caller's promises
+    unsafe { if ALIGNED { _mm_load_pd(a.as_ptr()) } else { _mm_loadu_pd(a.as_ptr()) } }
+}
+
+/// # Safety
+/// The CPU must support SSE2 (every x86_64 CPU does); with `ALIGNED`, `m` must be 16-byte
+/// aligned.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "sse2")]
+#[inline]
+unsafe fn sse2<const ALIGNED: bool>(m: &Matrix6, v: &Vector6) -> Vector6 {
+    use std::arch::x86_64::{__m128d, _mm_add_pd, _mm_mul_pd, _mm_set1_pd, _mm_storeu_pd};
     // column-major storage: column j is `s[6 j..6 j + 6]`, rows in pairs `(0, 1), (2, 3), (4, 5)`
     let s: &[f64] = m.as_slice();
     assert!(s.len() == 36);
     let load = |k: usize| -> __m128d {
-        let a = &s[k..k + 2];
-        // SAFETY: `a` holds two f64; unaligned load
-        unsafe { _mm_loadu_pd(a.as_ptr()) }
+        // SAFETY: `s[k..k + 2]` holds two f64; with ALIGNED, `k` is even and the matrix 16-byte
+        // aligned (the caller's promise), so the pair is too
+        unsafe { load_pair::<ALIGNED>(&s[k..k + 2]) }
     };
     let x = _mm_set1_pd(v[0]);
     let mut acc = [_mm_mul_pd(load(0), x), _mm_mul_pd(load(2), x), _mm_mul_pd(load(4), x)];
@@ -81,13 +143,14 @@ pub fn mat6_vec6_pair(m: &Matrix6, a: &Vector6, b: &Vector6) -> (Vector6, Vector
 #[target_feature(enable = "sse2")]
 #[inline]
 unsafe fn sse2_pair(m: &Matrix6, a: &Vector6, b: &Vector6) -> (Vector6, Vector6) {
-    use std::arch::x86_64::{__m128d, _mm_add_pd, _mm_loadu_pd, _mm_mul_pd, _mm_set1_pd, _mm_storeu_pd};
+    use std::arch::x86_64::{__m128d, _mm_add_pd, _mm_mul_pd, _mm_set1_pd, _mm_storeu_pd};
     let s: &[f64] = m.as_slice();
     assert!(s.len() == 36);
+    // (each column pair serves both products, so it is loaded into a register either way: an
+    // aligned matrix would not save an instruction here)
     let load = |k: usize| -> __m128d {
-        let c = &s[k..k + 2];
-        // SAFETY: `c` holds two f64; unaligned load
-        unsafe { _mm_loadu_pd(c.as_ptr()) }
+        // SAFETY: `s[k..k + 2]` holds two f64; unaligned load
+        unsafe { load_pair::<false>(&s[k..k + 2]) }
     };
     let column = |j: usize| [load(6 * j), load(6 * j + 2), load(6 * j + 4)];
     let c0 = column(0);
@@ -150,6 +213,11 @@ mod tests {
             let v = Vector6::from_fn(|_, _| draw(share));
             let (a, b) = (mat6_vec6(&m, &v), m * v);
             assert!(same(&a, &b), "round {round}: m = {m}, v = {v}: {a} != {b}");
+            // the aligned matrix's kernel (aligned loads folded into the products), and the trait
+            let al = AlignedMatrix6(m);
+            let c = mat6_vec6_aligned(&al, &v);
+            assert!(same(&c, &b), "round {round}: aligned, m = {m}, v = {v}: {c} != {b}");
+            assert!(same(&al.times(&v), &b) && same(&m.times(&v), &b), "round {round}: Mat6Times");
             // the paired product: each of its two is nalgebra's, whatever the other vector
             let w = Vector6::from_fn(|_, _| draw(share));
             let (pa, pb) = mat6_vec6_pair(&m, &v, &w);
@@ -160,6 +228,22 @@ mod tests {
     }
 
     #[test]
+    fn an_aligned_matrix_is_aligned_wherever_it_is_held() {
+        // in an array (odd elements), in a struct after a lone f64, boxed: 16-byte boundaries
+        struct Held {
+            _pad: f64,
+            m: AlignedMatrix6,
+        }
+        let many = [AlignedMatrix6(Matrix6::identity()); 3];
+        let held = Held { _pad: 1.0, m: AlignedMatrix6(Matrix6::identity()) };
+        let boxed = Box::new(AlignedMatrix6(Matrix6::identity()));
+        for m in [&many[1], &held.m, &*boxed] {
+            assert_eq!(m.0.as_slice().as_ptr().align_offset(16), 0);
+        }
+        assert_eq!(std::mem::align_of::<AlignedMatrix6>(), 16);
+    }
+
+    #[test]
     fn rows_are_not_mixed_up() {
         // one non-zero entry at a time: the product must put m_ij v_j in row i only
         for i in 0..6 {
@@ -167,9 +251,10 @@ mod tests {
                 let mut m = Matrix6::zeros();
                 m[(i, j)] = 2.0;
                 let v = Vector6::from_fn(|k, _| (k + 1) as f64);
-                let p = mat6_vec6(&m, &v);
+                let (p, q) = (mat6_vec6(&m, &v), mat6_vec6_aligned(&AlignedMatrix6(m), &v));
                 for r in 0..6 {
-                    assert_eq!(p[r], if r == i { 2.0 * (j + 1) as f64 } else { 0.0 }, "entry ({i}, {j}), row {r}");
+                    let want = if r == i { 2.0 * (j + 1) as f64 } else { 0.0 };
+                    assert_eq!((p[r], q[r]), (want, want), "entry ({i}, {j}), row {r}");
                 }
             }
         }
@@ -185,6 +270,7 @@ mod tests {
         m[(0, 2)] = 1.0;
         let v = Vector6::new(1.0, 1.0, 1.0, 0.0, 0.0, 0.0);
         assert_eq!(mat6_vec6(&m, &v)[0], 1e16);
+        assert_eq!(mat6_vec6_aligned(&AlignedMatrix6(m), &v)[0], 1e16);
         assert_eq!((m * v)[0], 1e16);
     }
 }

@@ -17,7 +17,7 @@
 
 use nalgebra::Cholesky;
 
-use crate::base::mat6::{mat6_vec6, mat6_vec6_pair};
+use crate::base::mat6::{AlignedMatrix6, mat6_vec6_aligned, mat6_vec6_pair};
 use crate::base::math::{Matrix3, Matrix6, Vector3, Vector6, Vector12, all_finite};
 use crate::environment::{FlowSample, Water};
 use crate::model::flow_forces::FlowPart;
@@ -49,10 +49,9 @@ pub struct BodyModel {
     pub r_g: Vector3,
     /// Centre of buoyancy from `O`, body axes, m.
     pub r_b: Vector3,
-    /// `M = M_RB + M_A`.
-    m_total: Matrix6,
-    /// `M^-1`, precomputed once (the model is fixed during a run).
-    m_inv: Matrix6,
+    /// `M`, `M^-1` and aligned copies of `M_RB`, `M_A` and `D_L`, formed once (the model is
+    /// fixed during a run), for the products a step takes.
+    k: KernelMatrices,
     /// `W - B` and `r_g W - r_b B`, formed once (the restoring force's pose-independent factors).
     restoring_terms: RestoringTerms,
     /// How the quadratic drag is evaluated.
@@ -63,6 +62,22 @@ pub struct BodyModel {
     /// one lumped part for an explicit body, the composition's parts for a composed one (same
     /// order as [`QuadraticDrag::Parts`] and the free surface's parts).
     flow_parts: Vec<FlowPart>,
+}
+
+/// The matrices a [`BodyModel`] multiplies every step, 16-byte aligned ([`AlignedMatrix6`]: their
+/// products take fewer instructions, bit for bit the same).
+#[derive(Debug, Clone)]
+struct KernelMatrices {
+    /// `M = M_RB + M_A`.
+    m_total: AlignedMatrix6,
+    /// `M^-1`.
+    m_inv: AlignedMatrix6,
+    /// `M_RB` (a copy of [`BodyModel::m_rb`]).
+    m_rb: AlignedMatrix6,
+    /// `M_A` (a copy of the model's `hydro.added_mass`).
+    added_mass: AlignedMatrix6,
+    /// `D_L` (a copy of the model's `hydro.linear_damping`).
+    linear_damping: AlignedMatrix6,
 }
 
 /// How a [`BodyModel`] evaluates its quadratic drag.
@@ -171,8 +186,13 @@ impl BodyModel {
             buoyancy,
             r_g,
             r_b,
-            m_total,
-            m_inv,
+            k: KernelMatrices {
+                m_total: AlignedMatrix6(m_total),
+                m_inv: AlignedMatrix6(m_inv),
+                m_rb: AlignedMatrix6(m_rb),
+                added_mass: AlignedMatrix6(hydro.added_mass),
+                linear_damping: AlignedMatrix6(hydro.linear_damping),
+            },
             restoring_terms: RestoringTerms::new(weight, buoyancy, &r_g, &r_b),
             quadratic: QuadraticDrag::Matrix,
             free_surface: None,
@@ -249,7 +269,7 @@ impl BodyModel {
                 .zip(&im.fractions[..im.count])
                 .fold(Vector6::zeros(), |acc, (p, f)| acc + p.force(&nu_r) * *f),
         };
-        let passive = coriolis_force(&self.m_rb, nu)
+        let passive = coriolis_force(&self.k.m_rb, nu)
             + coriolis_force(&ma, &nu_r)
             + dl * nu_r
             + quadratic
@@ -261,7 +281,7 @@ impl BodyModel {
     /// The mass matrix at pose `eta`: [`Self::mass_matrix`] unless a part is out of the water.
     pub fn mass_matrix_at(&self, eta: &Vector6) -> Matrix6 {
         match self.emerged(eta) {
-            None => self.m_total,
+            None => self.k.m_total.0,
             Some((fs, im)) => self.m_rb + fs.scaled_hydrodynamics(&im).0,
         }
     }
@@ -282,7 +302,7 @@ impl BodyModel {
     /// as it is summed (with [`QuadraticDrag::Parts`]; never with the matrix form).
     #[inline]
     fn damping_with(&self, nu_r: &Vector6, mut sink: impl FnMut(usize, &Vector6)) -> Vector6 {
-        let linear = mat6_vec6(&self.hydro.linear_damping, nu_r);
+        let linear = mat6_vec6_aligned(&self.k.linear_damping, nu_r);
         match &self.quadratic {
             QuadraticDrag::Matrix => linear + self.hydro.quadratic_damping * nu_r.map(|x| x.abs() * x),
             QuadraticDrag::Parts(parts) => {
@@ -298,12 +318,12 @@ impl BodyModel {
 
     /// `M = M_RB + M_A`.
     pub fn mass_matrix(&self) -> &Matrix6 {
-        &self.m_total
+        &self.k.m_total.0
     }
 
     /// `M^-1`.
     pub fn mass_matrix_inverse(&self) -> &Matrix6 {
-        &self.m_inv
+        &self.k.m_inv.0
     }
 
     /// `C_RB(nu)`.
@@ -318,12 +338,12 @@ impl BodyModel {
 
     /// `C(nu) = C_RB(nu) + C_A(nu)`.
     pub fn coriolis(&self, nu: &Vector6) -> Matrix6 {
-        coriolis(&self.m_total, nu)
+        coriolis(&self.k.m_total.0, nu)
     }
 
     /// `C(nu) nu`.
     pub fn coriolis_force(&self, nu: &Vector6) -> Vector6 {
-        coriolis_force(&self.m_total, nu)
+        coriolis_force(&self.k.m_total, nu)
     }
 
     /// `D(nu) = D_L + D_Q diag(|nu|)` with the matrix `hydro.quadratic_damping`. For a model with
@@ -355,8 +375,8 @@ impl BodyModel {
         }
         let r = rzyx(eta[3], eta[4], eta[5]);
         let (nu_r, omega_x_vc) = relative_velocity(&r, nu, current_ned);
-        coriolis_force(&self.m_rb, nu)
-            + coriolis_force(&self.hydro.added_mass, &nu_r)
+        coriolis_force(&self.k.m_rb, nu)
+            + coriolis_force(&self.k.added_mass, &nu_r)
             + self.damping_of(&nu_r)
             + g
             + self.hydro.added_mass * omega_x_vc
@@ -379,7 +399,7 @@ impl BodyModel {
         {
             return (self.mass_matrix_at(eta), self.passive_forces(eta, nu, current_ned));
         }
-        (self.m_total, self.deep_passive_at(nu, current_ned, att))
+        (self.k.m_total.0, self.deep_passive_at(nu, current_ned, att))
     }
 
     /// [`Self::nu_dot`] with the pose's attitude terms given (see [`Self::mass_and_passive_at`]).
@@ -397,7 +417,7 @@ impl BodyModel {
         {
             return self.nu_dot(eta, nu, tau, current_ned);
         }
-        mat6_vec6(&self.m_inv, &(tau - self.deep_passive_at(nu, current_ned, att)))
+        mat6_vec6_aligned(&self.k.m_inv, &(tau - self.deep_passive_at(nu, current_ned, att)))
     }
 
     /// The passive forces of a body deep under any surface (the expression of
@@ -426,7 +446,7 @@ impl BodyModel {
         let RelativeVelocity { nu_r, omega_x_vc } = rel();
         // `M_A nu_r` (its Coriolis term's momentum) and `M_A (omega x v_c)` in one pass over `M_A`
         let (ma_nu_r, ma_omega_x_vc) = mat6_vec6_pair(&self.hydro.added_mass, &nu_r, &omega_x_vc);
-        coriolis_force(&self.m_rb, nu) + coriolis_force_of(&ma_nu_r, &nu_r) + damping(&nu_r) + g + ma_omega_x_vc
+        coriolis_force(&self.k.m_rb, nu) + coriolis_force_of(&ma_nu_r, &nu_r) + damping(&nu_r) + g + ma_omega_x_vc
     }
 
     /// `M(eta) nu_dot + C nu + D nu + g` as [`Self::mass_and_passive_at`] gives them, for a body
@@ -455,9 +475,9 @@ impl BodyModel {
             let (m, passive) = self.mass_and_passive_at(eta, nu, current_ned, att);
             return m * nu_dot + passive;
         }
-        let linear = &self.hydro.linear_damping;
-        mat6_vec6(&self.m_total, nu_dot)
-            + self.deep_passive_with(nu, current_ned, att, || *rel, |nu_r| mat6_vec6(linear, nu_r) + drag)
+        let linear = &self.k.linear_damping;
+        mat6_vec6_aligned(&self.k.m_total, nu_dot)
+            + self.deep_passive_with(nu, current_ned, att, || *rel, |nu_r| mat6_vec6_aligned(linear, nu_r) + drag)
     }
 
     /// `nu_dot = M^-1 (tau - C(nu) nu - D(nu) nu - g(eta))`, with an optional constant NED current.
@@ -469,7 +489,7 @@ impl BodyModel {
             // factorisation (never seen) gives NaN, which the checked step reports with the state
             return solve_mass(&self.m_rb, &ma, &(tau - passive)).unwrap_or(Vector6::from_element(f64::NAN));
         }
-        mat6_vec6(&self.m_inv, &(tau - self.passive_forces(eta, nu, current_ned)))
+        mat6_vec6_aligned(&self.k.m_inv, &(tau - self.passive_forces(eta, nu, current_ned)))
     }
 
     /// State derivative `x_dot = [J(eta) nu; nu_dot]` for `x = [eta; nu]`.
@@ -530,18 +550,18 @@ impl BodyModel {
         // g(eta) with the same sines and cosines
         let g = self.restoring_terms.force((sph, cph), (sth, cth));
         let passive = if current_ned.iter().all(|c| *c == 0.0) {
-            coriolis_force(&self.m_total, &nu) + self.damping_with(&nu, |i, f| sink.take(i, f)) + g
+            coriolis_force(&self.k.m_total, &nu) + self.damping_with(&nu, |i, f| sink.take(i, f)) + g
         } else {
             let r = rzyx_sc((sph, cph), (sth, cth), (sps, cps));
             let (nu_r, omega_x_vc) = relative_velocity(&r, &nu, current_ned);
             let (ma_nu_r, ma_omega_x_vc) = mat6_vec6_pair(&self.hydro.added_mass, &nu_r, &omega_x_vc);
-            coriolis_force(&self.m_rb, &nu)
+            coriolis_force(&self.k.m_rb, &nu)
                 + coriolis_force_of(&ma_nu_r, &nu_r)
                 + self.damping_with(&nu_r, |i, f| sink.take(i, f))
                 + g
                 + ma_omega_x_vc
         };
-        let nd = mat6_vec6(&self.m_inv, &(tau - passive));
+        let nd = mat6_vec6_aligned(&self.k.m_inv, &(tau - passive));
         Vector12::from_column_slice(&[xd, yd, zd, phid, thd, psid, nd[0], nd[1], nd[2], nd[3], nd[4], nd[5]])
     }
 
@@ -591,7 +611,7 @@ impl BodyModel {
             }
         }
         let emerged = fractions[..n].iter().any(|f| *f < 1.0);
-        let mut passive = coriolis_force(&self.m_rb, nu) + restoring.unwrap_or_else(|| self.restoring(eta));
+        let mut passive = coriolis_force(&self.k.m_rb, nu) + restoring.unwrap_or_else(|| self.restoring(eta));
         let mut ma = Matrix6::zeros();
         for (i, (fp, flow)) in self.flow_parts.iter().zip(&flows[..n]).enumerate() {
             let f = fractions[i];
@@ -621,7 +641,7 @@ impl BodyModel {
         }
         let (passive, ma, _) = self.passive_in_flow(eta, nu, water, t);
         match ma {
-            None => mat6_vec6(&self.m_inv, &(tau - passive)),
+            None => mat6_vec6_aligned(&self.k.m_inv, &(tau - passive)),
             Some(ma) => solve_mass(&self.m_rb, &ma, &(tau - passive)).unwrap_or(Vector6::from_element(f64::NAN)),
         }
     }
@@ -642,7 +662,7 @@ impl BodyModel {
             return (self.mass_matrix_at(eta), self.passive_forces(eta, nu, &vc));
         }
         let (passive, ma, _) = self.passive_in_flow(eta, nu, water, t);
-        (ma.map_or(self.m_total, |ma| self.m_rb + ma), passive)
+        (ma.map_or(self.k.m_total.0, |ma| self.m_rb + ma), passive)
     }
 
     /// The mass matrix at pose `eta` in `water` at time `t` (the local wave surface decides which
@@ -653,7 +673,7 @@ impl BodyModel {
         }
         match self.passive_in_flow(eta, &Vector6::zeros(), water, t).1 {
             Some(ma) => self.m_rb + ma,
-            None => self.m_total,
+            None => self.k.m_total.0,
         }
     }
 
@@ -744,7 +764,7 @@ impl BodyModel {
 
     /// Kinetic energy `0.5 nu^T M nu`, J (rigid body plus fluid).
     pub fn kinetic_energy(&self, nu: &Vector6) -> f64 {
-        0.5 * nu.dot(&(self.m_total * nu))
+        0.5 * nu.dot(&(self.k.m_total.0 * nu))
     }
 }
 
@@ -795,8 +815,10 @@ mod tests {
                 *x = vals[(k / 4usize.pow((i % 6) as u32) + i / 6) % 4];
             }
             for v in [Vector6::new(0.3, -0.0, 0.0, 0.0, 0.0, 0.0), Vector6::new(-0.0, -0.0, -0.0, 0.0, 0.0, 0.0)] {
-                let a = mat6_vec6(&m, &v);
+                let a = crate::base::mat6::mat6_vec6(&m, &v);
                 assert_eq!(a.map(f64::to_bits), (m * v).map(f64::to_bits), "{m} {v}");
+                let b = mat6_vec6_aligned(&AlignedMatrix6(m), &v);
+                assert_eq!(b.map(f64::to_bits), (m * v).map(f64::to_bits), "aligned {m} {v}");
             }
         }
     }

@@ -1,5 +1,6 @@
 //! Rigid-body kinetics: `M_RB` and `C_RB(nu)` (Fossen 2021, sec. 3.3).
 
+use crate::base::mat6::Mat6Times;
 use crate::base::math::{Matrix3, Matrix6, Vector3, Vector6, skew, transport};
 
 /// Rigid-body mass matrix about the body origin for a body of mass `m` (kg) whose centre of
@@ -24,7 +25,7 @@ pub fn rigid_body_mass(m: f64, r_g: &Vector3, inertia_cg: &Matrix3) -> Matrix6 {
 /// skew-symmetric for any `nu`, so it does no work: `nu^T C(nu) nu = 0`. `mass` must be
 /// symmetric (as every mass matrix is; [`crate::model::BodyModel`] checks and symmetrizes it).
 pub fn coriolis(mass: &Matrix6, nu: &Vector6) -> Matrix6 {
-    let p = mass_times(mass, nu);
+    let p = mass.times(nu);
     let s1 = skew(&Vector3::new(p[0], p[1], p[2]));
     let s2 = skew(&Vector3::new(p[3], p[4], p[5]));
     let mut c = Matrix6::zeros();
@@ -35,10 +36,11 @@ pub fn coriolis(mass: &Matrix6, nu: &Vector6) -> Matrix6 {
 }
 
 /// `C(nu) nu` for [`coriolis`] without forming the matrix:
-/// `[nu2 x P1; nu1 x P1 + nu2 x P2]` with `P = M nu`.
+/// `[nu2 x P1; nu1 x P1 + nu2 x P2]` with `P = M nu`. `mass` is a [`Matrix6`] or an
+/// [`crate::base::mat6::AlignedMatrix6`] (the same result, bit for bit).
 #[inline]
-pub fn coriolis_force(mass: &Matrix6, nu: &Vector6) -> Vector6 {
-    coriolis_force_of(&mass_times(mass, nu), nu)
+pub fn coriolis_force(mass: &impl Mat6Times, nu: &Vector6) -> Vector6 {
+    coriolis_force_of(&mass.times(nu), nu)
 }
 
 /// [`coriolis_force`] with the momentum `p = M nu` given (bit for bit the same when `p` is
@@ -52,12 +54,6 @@ pub fn coriolis_force_of(p: &Vector6, nu: &Vector6) -> Vector6 {
     let f = v2.cross(&p1);
     let m = v1.cross(&p1) + v2.cross(&p2);
     Vector6::new(f.x, f.y, f.z, m.x, m.y, m.z)
-}
-
-/// `M nu`.
-#[inline]
-fn mass_times(mass: &Matrix6, nu: &Vector6) -> Vector6 {
-    crate::base::mat6::mat6_vec6(mass, nu)
 }
 
 #[cfg(test)]
