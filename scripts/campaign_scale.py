@@ -193,6 +193,22 @@ def main():
             m3 = cost(v3)
             lines[-1] += (f" The x86-64-v3 build: {int(m3.group(1)) / 1e6:.1f} M per run, {int(m3.group(2)) / 1000:.1f}k per step "
                           f"({int(m3.group(1)) / int(m.group(1)):.2f} of the default build's).")
+
+        def code(binary):
+            p = subprocess.run([str(ROOT / "scripts" / "step-code-size.sh"), "1"], capture_output=True, text=True,
+                               env=dict(os.environ, HAUV_BIN=str(binary)))
+            if p.returncode != 0:
+                sys.exit(f"scripts/step-code-size.sh failed: {p.stderr}")
+            head = re.search(r"(\d+) I1 misses per step .*hot code ([\d.]+) KB", p.stdout)
+            mix = re.search(r"mix per step: (.*)", p.stdout)
+            if not head or not mix:
+                sys.exit(f"scripts/step-code-size.sh printed no code size or mix: {p.stdout}")
+            return f"hot code {head.group(2)} KB, {head.group(1)} I1 misses per step; the mix: {mix.group(1)}"
+        lines.append("")
+        lines.append("Code per step (`scripts/step-code-size.sh`: callgrind's cache model of this CPU, every instruction "
+                     f"a step executes by class): {code(ROOT / 'target' / 'release' / 'hauv')}.")
+        if v3 is not None:
+            lines[-1] += f" The x86-64-v3 build: {code(v3)}."
     lines.append("")
     verdict = (f"The 1000 runs: {s1000['passed']}/{s1000['runs']} meet every requirement, P = {ci['estimate']:.4f}, "
                f"95% interval [{ci['lower']:.4f}, {ci['upper']:.4f}]")

@@ -3,7 +3,9 @@
 # cache: callgrind (only sim::engine::simulate, 2 runs) with its cache model (the I1 cache it
 # reads from this CPU, e.g. 32 KB, 8-way, 64-byte lines) and per-instruction counts. Prints the
 # instructions and I1 misses per step, the hot code (every instruction executed at least once
-# per step on average, in 64-byte lines) and the functions that hold most of it.
+# per step on average, in 64-byte lines), the instruction mix per step (packed and scalar f64
+# arithmetic, f64 loads and stores, register moves and shuffles, compares and branches, other
+# integer work) and the functions that hold most of the hot code.
 # The step is bound by its code size as much as by its arithmetic (README, "Scale"): a change
 # that cuts instructions but grows the hot code can run slower, so compare both, then time the
 # two builds interleaved. Counts do not depend on the machine's load.
@@ -63,11 +65,29 @@ for line in open(cg):
 if not events or not totals:
     sys.exit("step-code-size: callgrind wrote no totals")
 total = dict(zip(events, totals))
-known = set()
+known, ops = set(), {}
 for l in open(asm):
-    m = re.match(r"\s*([0-9a-f]+):\s", l)
+    m = re.match(r"\s*([0-9a-f]+):\s+(\S+)\s*(.*)", l)
     if m:
-        known.add(int(m.group(1), 16))
+        a = int(m.group(1), 16)
+        known.add(a)
+        ops[a] = (m.group(2), "(" in m.group(3))
+
+
+def kind(op, memory):
+    """The class of an x86 instruction (its VEX form, `v...`, as the SSE one)."""
+    base = op[1:] if op.startswith("v") and op != "vzeroupper" else op
+    if re.fullmatch(r"(add|sub|mul|div|sqrt|min|max)p[sd]", base):
+        return "packed f64 arithmetic"
+    if re.fullmatch(r"(add|sub|mul|div|sqrt|min|max)s[sd]", base):
+        return "scalar f64 arithmetic"
+    if re.fullmatch(r"(and|andn|or|xor)p[sd]|cmp\w*[ps][sd]|u?comis[sd]", base):
+        return "f64 logic and compares"
+    if re.fullmatch(r"mov(apd|upd|aps|ups|sd|ss|q|d|hpd|lpd|hps|lps|ddup|hlps|lhps)|unpck[lh]p[sd]|shufp[sd]|pshufd|blendv?p[sd]|broadcasts[sd]|permilpd|insertf128|extractf128", base):
+        return "f64 loads and stores" if memory else "f64 register moves and shuffles"
+    if base.startswith(("j", "cmov", "set")) or base in ("call", "ret", "cmp", "test"):
+        return "branches and integer compares"
+    return "other integer"
 hot = [a for a, c in counts.items() if c >= steps and a in known]
 if not hot:
     sys.exit("step-code-size: no instruction ran once per step (is this the binary that ran?)")
@@ -87,6 +107,12 @@ for a in hot:
 print(f"paper-robustness: {steps} steps ({runs} runs): {total['Ir'] / steps:.0f} instructions per step, "
       f"{total.get('I1mr', 0) / steps:.0f} I1 misses per step (I1 {i1}); hot code "
       f"{len(lines) * 64 / 1024:.1f} KB ({len(hot)} instructions executed at least once per step)")
+mix = collections.Counter()
+for a, c in counts.items():
+    if a in ops:
+        mix[kind(*ops[a])] += c
+executed = sum(mix.values())
+print("  mix per step: " + ", ".join(f"{k} {v / steps / 1000:.2f}k ({100 * v / executed:.1f}%)" for k, v in mix.most_common()))
 for name, ls in sorted(by_fn.items(), key=lambda kv: -len(kv[1]))[: int(top)]:
     print(f"  {len(ls) * 64 / 1024:5.1f} KB  {name[:120]}")
 PY
