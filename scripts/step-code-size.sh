@@ -3,9 +3,10 @@
 # cache: callgrind (only sim::engine::simulate, 2 runs) with its cache model (the I1 cache it
 # reads from this CPU, e.g. 32 KB, 8-way, 64-byte lines) and per-instruction counts. Prints the
 # instructions and I1 misses per step, the hot code (every instruction executed at least once
-# per step on average, in 64-byte lines), the instruction mix per step (packed and scalar f64
-# arithmetic, f64 loads and stores, register moves and shuffles, compares and branches, other
-# integer work) and the functions that hold most of the hot code.
+# per step on average, in 64-byte lines), the instruction mix per step of hauv's own code
+# (packed and scalar f64 arithmetic, SSE/AVX loads and stores, register moves and shuffles,
+# other SSE/AVX work, compares and branches, other integer work) and the functions that hold
+# most of the hot code.
 # The step is bound by its code size as much as by its arithmetic (README, "Scale"): a change
 # that cuts instructions but grows the hot code can run slower, so compare both, then time the
 # two builds interleaved. Counts do not depend on the machine's load.
@@ -32,16 +33,25 @@ valgrind --tool=callgrind --cache-sim=yes --dump-instr=yes --callgrind-out-file=
 dt=$(sed -n '/^\[simulation\]/,/^\[/s/^dt *= *\([0-9.eE+-]*\).*/\1/p' scenarios/paper-trajectory.toml | head -n 1)
 objdump -d --no-show-raw-insn "$hauv" > "$tmp/asm"
 nm -C -S --defined-only "$hauv" > "$tmp/syms"
-python3 - "$tmp/cg" "$tmp/out/manifest.json" "$dt" "$runs" "$tmp/asm" "$tmp/syms" "$top" <<'PY'
-import bisect, collections, json, re, sys
+python3 - "$tmp/cg" "$tmp/out/manifest.json" "$dt" "$runs" "$tmp/asm" "$tmp/syms" "$top" "$hauv" <<'PY'
+import bisect, collections, json, os, re, sys
 
-cg, manifest, dt, runs, asm, syms, top = sys.argv[1:]
+cg, manifest, dt, runs, asm, syms, top, binary = sys.argv[1:]
+binary = os.path.realpath(binary)
 steps = round(json.load(open(manifest))["duration"] / float(dt)) * int(runs)
 events, totals, i1 = None, None, "?"
-counts = collections.Counter()
-addr, after_call = 0, False
+counts = collections.Counter()  # hauv's own instructions (callgrind gives a library's relative to it)
+addr, after_call, own, objects = 0, False, False, {}
 for line in open(cg):
-    if line.startswith("desc: I1 cache:"):
+    if line.startswith(("ob=", "cob=")):
+        # an object's name comes with its first mention, in either; `ob=` sets the object of
+        # the cost lines that follow
+        m = re.match(r"c?ob=\((\d+)\)\s*(.*)", line.strip())
+        if m and m.group(2):
+            objects[m.group(1)] = os.path.realpath(m.group(2))
+        if line.startswith("ob="):
+            own = bool(m) and objects.get(m.group(1)) == binary
+    elif line.startswith("desc: I1 cache:"):
         i1 = line.split(":", 2)[2].strip()
     elif line.startswith("events:"):
         events = line.split()[1:]
@@ -60,7 +70,7 @@ for line in open(cg):
             continue
         if after_call:
             after_call = False
-        elif len(parts) > 2:
+        elif len(parts) > 2 and own:
             counts[addr] += int(parts[2])  # positions "instr line", then Ir first
 if not events or not totals:
     sys.exit("step-code-size: callgrind wrote no totals")
@@ -71,21 +81,28 @@ for l in open(asm):
     if m:
         a = int(m.group(1), 16)
         known.add(a)
-        ops[a] = (m.group(2), "(" in m.group(3))
+        ops[a] = (m.group(2), m.group(3))
 
 
-def kind(op, memory):
-    """The class of an x86 instruction (its VEX form, `v...`, as the SSE one)."""
+PREFIXES = ("lock", "rep", "repz", "repnz", "repe", "repne", "notrack", "bnd", "data16", "cs", "ds")
+
+
+def kind(op, args):
+    """The class of an x86 instruction as objdump prints it (AT&T syntax; a VEX form `v...` as
+    its SSE form, FMA as arithmetic)."""
+    while op in PREFIXES and args:
+        op, _, args = args.partition(" ")
+    memory, simd = "(" in args, re.search(r"%[xyz]mm", args) is not None
     base = op[1:] if op.startswith("v") and op != "vzeroupper" else op
-    if re.fullmatch(r"(add|sub|mul|div|sqrt|min|max)p[sd]", base):
+    if re.fullmatch(r"(add|sub|mul|div|sqrt|min|max)p[sd]|f?n?m(add|sub)\d+p[sd]", base):
         return "packed f64 arithmetic"
-    if re.fullmatch(r"(add|sub|mul|div|sqrt|min|max)s[sd]", base):
+    if re.fullmatch(r"(add|sub|mul|div|sqrt|min|max)s[sd]|f?n?m(add|sub)\d+s[sd]", base):
         return "scalar f64 arithmetic"
-    if re.fullmatch(r"(and|andn|or|xor)p[sd]|cmp\w*[ps][sd]|u?comis[sd]", base):
-        return "f64 logic and compares"
-    if re.fullmatch(r"mov(apd|upd|aps|ups|sd|ss|q|d|hpd|lpd|hps|lps|ddup|hlps|lhps)|unpck[lh]p[sd]|shufp[sd]|pshufd|blendv?p[sd]|broadcasts[sd]|permilpd|insertf128|extractf128", base):
-        return "f64 loads and stores" if memory else "f64 register moves and shuffles"
-    if base.startswith(("j", "cmov", "set")) or base in ("call", "ret", "cmp", "test"):
+    if simd and re.fullmatch(r"(and|andn|or|xor)p[sd]|cmp\w*[ps][sd]|u?comis[sd]|cvt\w+|round[ps][sd]", base):
+        return "other SSE/AVX (logic, compares, conversions)"
+    if simd and re.fullmatch(r"mov(apd|upd|aps|ups|sd|ss|q|d|hpd|lpd|hps|lps|ddup|hlps|lhps)|unpck[lh]p[sd]|shufp[sd]|pshufd|blendv?p[sd]|broadcasts[sd]|permilpd|insertf128|extractf128", base):
+        return "SSE/AVX loads and stores" if memory else "SSE/AVX register moves and shuffles"
+    if base.startswith(("j", "cmov", "set", "cmp", "test")) or base in ("call", "ret"):
         return "branches and integer compares"
     return "other integer"
 hot = [a for a, c in counts.items() if c >= steps and a in known]
@@ -112,7 +129,8 @@ for a, c in counts.items():
     if a in ops:
         mix[kind(*ops[a])] += c
 executed = sum(mix.values())
-print("  mix per step: " + ", ".join(f"{k} {v / steps / 1000:.2f}k ({100 * v / executed:.1f}%)" for k, v in mix.most_common()))
+print("  mix per step: " + ", ".join(f"{k} {v / steps / 1000:.2f}k ({100 * v / executed:.1f}%)" for k, v in mix.most_common())
+      + f" (hauv's own code, {100 * executed / total['Ir']:.1f}% of the step's instructions; the rest is the C library's)")
 for name, ls in sorted(by_fn.items(), key=lambda kv: -len(kv[1]))[: int(top)]:
     print(f"  {len(ls) * 64 / 1024:5.1f} KB  {name[:120]}")
 PY

@@ -10,10 +10,13 @@
 use crate::base::math::{Matrix6, Vector6};
 
 /// A 6x6 matrix held 16-byte aligned, for the products a step takes most often (the body
-/// model's `M^-1`, `M`, `M_RB`, `M_A` and `D_L`). Its column pairs are then aligned, so the SSE2
-/// kernel loads them with aligned loads, which the compiler folds into the multiplications (an
-/// SSE2 instruction takes a memory operand only if it is aligned): 18 instructions fewer per
-/// product, the same operations in the same order (bit for bit [`mat6_vec6`]).
+/// model's `M^-1`, `M`, `M_RB` and `D_L`). Its column pairs are then aligned, so the SSE2 kernel
+/// loads them with aligned loads, which the compiler can fold into a multiplication (an SSE2
+/// instruction takes a memory operand only if it is aligned). It folds one of each column's
+/// three, the last product the column's broadcast serves (the other two keep the broadcast and
+/// load the matrix into a register of their own, as SSE2's two-operand multiplication
+/// overwrites one operand): 6 instructions fewer per product, the same operations in the same
+/// order (bit for bit [`mat6_vec6`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[repr(C, align(16))]
 pub struct AlignedMatrix6(pub Matrix6);

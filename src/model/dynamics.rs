@@ -49,8 +49,8 @@ pub struct BodyModel {
     pub r_g: Vector3,
     /// Centre of buoyancy from `O`, body axes, m.
     pub r_b: Vector3,
-    /// `M`, `M^-1` and aligned copies of `M_RB`, `M_A` and `D_L`, formed once (the model is
-    /// fixed during a run), for the products a step takes.
+    /// `M`, `M^-1` and aligned copies of `M_RB` and `D_L`, formed once (the model is fixed
+    /// during a run), for the products a step takes.
     k: KernelMatrices,
     /// `W - B` and `r_g W - r_b B`, formed once (the restoring force's pose-independent factors).
     restoring_terms: RestoringTerms,
@@ -65,7 +65,9 @@ pub struct BodyModel {
 }
 
 /// The matrices a [`BodyModel`] multiplies every step, 16-byte aligned ([`AlignedMatrix6`]: their
-/// products take fewer instructions, bit for bit the same).
+/// products take fewer instructions, bit for bit the same). `M_A` is not among them: a step
+/// takes its two products together ([`crate::base::mat6::mat6_vec6_pair`]), whose loads each
+/// serve both and so stay in registers whatever the alignment.
 #[derive(Debug, Clone)]
 struct KernelMatrices {
     /// `M = M_RB + M_A`.
@@ -74,8 +76,6 @@ struct KernelMatrices {
     m_inv: AlignedMatrix6,
     /// `M_RB` (a copy of [`BodyModel::m_rb`]).
     m_rb: AlignedMatrix6,
-    /// `M_A` (a copy of the model's `hydro.added_mass`).
-    added_mass: AlignedMatrix6,
     /// `D_L` (a copy of the model's `hydro.linear_damping`).
     linear_damping: AlignedMatrix6,
 }
@@ -190,7 +190,6 @@ impl BodyModel {
                 m_total: AlignedMatrix6(m_total),
                 m_inv: AlignedMatrix6(m_inv),
                 m_rb: AlignedMatrix6(m_rb),
-                added_mass: AlignedMatrix6(hydro.added_mass),
                 linear_damping: AlignedMatrix6(hydro.linear_damping),
             },
             restoring_terms: RestoringTerms::new(weight, buoyancy, &r_g, &r_b),
@@ -376,7 +375,7 @@ impl BodyModel {
         let r = rzyx(eta[3], eta[4], eta[5]);
         let (nu_r, omega_x_vc) = relative_velocity(&r, nu, current_ned);
         coriolis_force(&self.k.m_rb, nu)
-            + coriolis_force(&self.k.added_mass, &nu_r)
+            + coriolis_force(&self.hydro.added_mass, &nu_r)
             + self.damping_of(&nu_r)
             + g
             + self.hydro.added_mass * omega_x_vc
