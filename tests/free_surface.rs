@@ -149,3 +149,61 @@ fn a_steeply_pitched_body_below_the_surface_still_loses_the_thrusters_it_lifts_o
         rec.0
     );
 }
+
+/// Counts the records with and without a clearance; asks for `need`.
+struct ClearanceSpy {
+    need: hauv::record::ClearanceNeed,
+    with: usize,
+    without: usize,
+}
+
+impl hauv::record::Recorder for ClearanceSpy {
+    fn clearance_need(&self) -> hauv::record::ClearanceNeed {
+        self.need
+    }
+    fn record(&mut self, r: &hauv::record::StepRecord<'_>) -> Result<(), hauv::base::error::Error> {
+        if r.clearance.is_some() {
+            self.with += 1
+        } else {
+            self.without += 1
+        }
+        Ok(())
+    }
+}
+
+#[test]
+fn the_metrics_skip_the_clearance_of_steps_provably_deeper_and_measure_the_same() {
+    use hauv::record::ClearanceNeed;
+    // the paper mission (deepest 2 m below its start, so most steps are skipped), the literal
+    // one that breaks the surface, and sea state 4 (waves: the floor allows for the highest crest)
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios");
+    for (file, least_skipped) in [
+        ("paper-trajectory.toml", 0.5),
+        ("paper-trajectory-literal-surface.toml", 0.1),
+        ("paper-trajectory-sea-state-4.toml", 0.0),
+    ] {
+        let s = hauv::scenario::load(&dir.join(file)).unwrap();
+        let p = hauv::app::plant(&s, None).unwrap();
+        let (fleet, cfg) = (s.fleet().unwrap(), s.closed_loop().unwrap());
+        let metrics = |need: ClearanceNeed| {
+            let mut m = hauv::analysis::RunMetrics::new(hauv::app::run::metrics_spec(&s, cfg, fleet));
+            let mut d = hauv::app::run::closed_loop_driver(&s, cfg, fleet, &p, [0.0; 4], true).unwrap();
+            let mut spy = ClearanceSpy { need, with: 0, without: 0 };
+            simulate(&p, Some(fleet), hauv::app::run::clock(&s), &s.initial, &mut d, &mut (&mut m, &mut spy)).unwrap();
+            (m.finish().unwrap(), spy)
+        };
+        // the spy never asks (so the metrics decide), or asks for every step
+        let (skipping, spy) = metrics(ClearanceNeed::Below(f64::NEG_INFINITY));
+        let (every, all) = metrics(ClearanceNeed::Every);
+        assert_eq!(all.without, 0, "{file}: a step without its clearance although one was asked for");
+        let steps = spy.with + spy.without;
+        assert!(
+            spy.without as f64 >= least_skipped * steps as f64,
+            "{file}: {} of {steps} steps skipped, expected at least {least_skipped} of them",
+            spy.without
+        );
+        let (a, b) = (skipping.surface_clearance.as_ref().unwrap(), every.surface_clearance.as_ref().unwrap());
+        assert_eq!(format!("{a:?}"), format!("{b:?}"), "{file}: the least clearance moved");
+        assert_eq!(format!("{skipping:?}"), format!("{every:?}"), "{file}: the metrics moved");
+    }
+}

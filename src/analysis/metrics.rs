@@ -22,7 +22,7 @@ use serde::Serialize;
 use crate::base::dof::Axis;
 use crate::base::error::Error;
 use crate::fleet::{Connection, Rating};
-use crate::record::{DetailNeed, Recorder, StepRecord};
+use crate::record::{ClearanceNeed, DetailNeed, Recorder, StepRecord};
 
 /// One directional motion of one axis.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -497,6 +497,15 @@ impl Recorder for RunMetrics {
     fn detail_need(&self) -> DetailNeed {
         // the requirements judge the connection loads; no metric reads the vehicles' records
         if self.spec.connections.is_empty() { DetailNeed::Nothing } else { DetailNeed::ConnectionLoads }
+    }
+
+    /// Only a step that may be shallower than the least clearance so far: a deeper one cannot
+    /// change it (`record` keeps a clearance only when it is strictly less).
+    fn clearance_need(&self) -> ClearanceNeed {
+        match self.clearance {
+            Some((d, _, _)) => ClearanceNeed::Below(d),
+            None => ClearanceNeed::Every,
+        }
     }
 
     fn record(&mut self, r: &StepRecord<'_>) -> Result<(), Error> {

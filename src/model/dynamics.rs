@@ -710,6 +710,13 @@ impl BodyModel {
         Some(fs.clearance_in(eta, &att.rotation, &elevations[..n]))
     }
 
+    /// A lower bound on [`Self::clearance_in`] at pose `eta` with attitude `att` in water whose
+    /// surface rises at most `elevation_bound` m ([`FreeSurface::clearance_floor`]), if the model
+    /// has a free surface.
+    pub fn clearance_floor(&self, eta: &Vector6, att: &Attitude, elevation_bound: f64) -> Option<f64> {
+        self.free_surface.as_deref().map(|fs| fs.clearance_floor(eta[2], &att.rotation, elevation_bound))
+    }
+
     /// [`Self::state_derivative_in`] at a state whose pose's attitude `att` (`Attitude::of` its
     /// `eta`) is given: bit for bit the same, without its own trigonometry in a steady uniform
     /// current (an unsteady or non-uniform flow takes [`Self::state_derivative_in`]).

@@ -48,6 +48,30 @@ struct PartImmersion {
     quadratic_damping: Matrix6,
 }
 
+/// The box in body axes (`O`, m) that holds every part's hull: each hull's own box about its
+/// centre (a sphere's radius; a box's and a cylinder's half extents along the body axes, the
+/// cylinder's radius taken as its clipping polygon's, which is larger), `(low, high)` corners.
+fn hull_box(parts: &[PartImmersion]) -> ([f64; 3], [f64; 3]) {
+    use crate::model::submerged::{CYLINDER_POLYGON_SCALE, HullShape};
+    let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+    for p in parts {
+        let r = &p.rotation;
+        for i in 0..3 {
+            let half = match *p.hull.shape() {
+                HullShape::Sphere { radius } => radius,
+                HullShape::Box { dims } => 0.5 * (0..3).map(|j| r[(i, j)].abs() * dims[j]).sum::<f64>(),
+                HullShape::Cylinder { radius, length } => {
+                    let axial = r[(i, 0)];
+                    0.5 * length * axial.abs() + radius * CYLINDER_POLYGON_SCALE * (1.0 - axial * axial).max(0.0).sqrt()
+                }
+            };
+            lo[i] = lo[i].min(p.hull_center_o[i] - half);
+            hi[i] = hi[i].max(p.hull_center_o[i] + half);
+        }
+    }
+    (lo, hi)
+}
+
 /// The immersion of every part at one pose.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Immersion {
@@ -69,6 +93,9 @@ pub struct Immersion {
 pub struct FreeSurface {
     parts: Vec<PartImmersion>,
     surface: SurfacePlane,
+    /// The box in body axes (`O`, m) that holds every hull, `(low, high)` corners, for
+    /// [`Self::clearance_floor`].
+    hull_box: ([f64; 3], [f64; 3]),
 }
 
 impl FreeSurface {
@@ -99,7 +126,26 @@ impl FreeSurface {
                 quadratic_damping: h.quadratic_damping,
             });
         }
-        Ok(Self { parts: out, surface: SurfacePlane::calm() })
+        let hull_box = hull_box(&out);
+        Ok(Self { parts: out, surface: SurfacePlane::calm(), hull_box })
+    }
+
+    /// A lower bound, at a pose with `O` at depth `z` (m, NED) and body -> NED rotation `r`, on
+    /// [`Self::clearance`] and on [`Self::clearance_in`] with every elevation at most
+    /// `elevation_bound` m above the still surface: the highest point of the box that holds
+    /// every hull, less `elevation_bound` and a margin of 1e-9 of the magnitudes involved (far
+    /// more than the round-off of either clearance). A few flops: a step can skip the clearance
+    /// when this already lies deeper than a recorder asks (`Recorder::clearance_need`).
+    pub fn clearance_floor(&self, z: f64, r: &Matrix3, elevation_bound: f64) -> f64 {
+        let (lo, hi) = &self.hull_box;
+        let (mut top, mut scale) = (z - elevation_bound, 1.0 + z.abs() + elevation_bound.abs());
+        for i in 0..3 {
+            // the depth of a body point p is z + r_2 . p: its least over the box, axis by axis
+            let (a, b) = (r[(2, i)] * lo[i], r[(2, i)] * hi[i]);
+            top += a.min(b);
+            scale += lo[i].abs().max(hi[i].abs());
+        }
+        top - 1e-9 * scale
     }
 
     /// Number of parts.
@@ -260,9 +306,52 @@ mod tests {
     use super::*;
     use crate::model::kinematics::{rotation_from_rpy_deg, rzyx};
     use crate::model::part::{PartKind, Pose};
-    use crate::model::shapes::{DragOverrides, Fluid, cylinder, sphere};
+    use crate::model::shapes::{DragOverrides, Fluid, cuboid, cylinder, sphere};
 
     const ENV: Fluid = Fluid { rho: 1025.0, gravity: 9.81 };
+
+    #[test]
+    fn the_clearance_floor_is_below_every_clearance_and_close_to_it_when_level() {
+        // a sphere, a tilted cylinder and a box whose hull sits off its part's origin, each at a
+        // lever from O; poses from 4 m deep to through the surface, any attitude short of the
+        // Euler singularity, with and without waves
+        let mut s = sphere("s", PartKind::Payload, 0.3, 100.0, 0.4, ENV, DragOverrides::default());
+        s.pose = Pose { position: Vector3::new(0.5, -0.2, 0.1), rotation: Matrix3::identity() };
+        let mut c = cylinder("c", PartKind::Manipulator, 0.05, 0.8, 4.0, ENV, DragOverrides::default());
+        c.pose = Pose { position: Vector3::new(-0.4, 0.3, -0.6), rotation: rotation_from_rpy_deg([10.0, 35.0, 70.0]) };
+        let mut b = cuboid("b", PartKind::Vehicle, [1.2, 0.6, 0.4], 60.0, ENV, DragOverrides::default());
+        b.pose = Pose { position: Vector3::new(0.1, 1.5, -0.2), rotation: rotation_from_rpy_deg([-5.0, 15.0, 120.0]) };
+        let mut hull = b.hull.unwrap();
+        hull = Hull::new(*hull.shape(), Vector3::new(0.2, -0.1, 0.05)).unwrap();
+        b.hull = Some(hull);
+        let parts = [s, c, b];
+        let hydro: Vec<_> = parts.iter().map(|p| p.hydro).collect();
+        let fs = FreeSurface::new(&parts, &hydro).unwrap();
+        let mut state = 0x2545_F491_4F6C_DD1D_u64;
+        let mut unit = || {
+            state = state.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for k in 0..20_000 {
+            let level = k % 10 == 0;
+            let z = -2.0 + 6.0 * unit();
+            let (phi, theta) = if level { (0.0, 0.0) } else { (6.0 * unit() - 3.0, 2.8 * unit() - 1.4) };
+            let eta = Vector6::new(3.0 * unit(), -2.0 * unit(), z, phi, theta, 6.0 * unit() - 3.0);
+            let r = rzyx(eta[3], eta[4], eta[5]);
+            let (top, _) = fs.clearance(&eta, &r);
+            let floor = fs.clearance_floor(z, &r, 0.0);
+            assert!(floor <= top, "calm, eta {eta}: floor {floor} above the clearance {top}");
+            if level {
+                // upright, the box's top is a hull's top (the cylinder's polygon radius aside)
+                assert!(top - floor < 1e-3, "level, eta {eta}: floor {floor} far below {top}");
+            }
+            let bound = 0.8;
+            let elevations = [bound * (2.0 * unit() - 1.0), bound * (2.0 * unit() - 1.0), bound];
+            let (top, _) = fs.clearance_in(&eta, &r, &elevations);
+            let floor = fs.clearance_floor(z, &r, bound);
+            assert!(floor <= top, "waves, eta {eta}: floor {floor} above the clearance {top}");
+        }
+    }
 
     #[test]
     fn clearance_alone_is_bit_for_bit_the_immersions() {

@@ -84,7 +84,8 @@ pub struct StepRecord<'a> {
     /// fleet.
     pub detail: Option<Detail<'a>>,
     /// At a free surface: how deep the highest point of any part is (m, negative when it sticks
-    /// out) and which part (index in the composed body's part list).
+    /// out) and which part (index in the composed body's part list); `None` also at a step
+    /// whose clearance no recorder needs ([`Recorder::clearance_need`]).
     pub clearance: Option<(f64, usize)>,
     /// The water at `O`: the current (NED, m/s, without the waves' particle velocity) and the
     /// surface elevation above `O` (m, positive up; 0 under a calm surface).
@@ -170,11 +171,38 @@ pub enum DetailNeed {
     Full,
 }
 
+/// Which steps' [`StepRecord::clearance`] a recorder needs (at a free surface). The engine
+/// computes a step's clearance unless every recorder can do without it there.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ClearanceNeed {
+    /// Every step's (the default).
+    Every,
+    /// Only a step's whose clearance may be shallower than this depth (m): a step that the
+    /// engine shows to lie at least this deep (from a cheap lower bound on the clearance) may
+    /// record `None`. `f64::NEG_INFINITY`: never.
+    Below(f64),
+}
+
+impl ClearanceNeed {
+    /// What two recorders fed the same records need together.
+    pub fn and(self, other: Self) -> Self {
+        match (self, other) {
+            (Self::Below(a), Self::Below(b)) => Self::Below(a.max(b)),
+            _ => Self::Every,
+        }
+    }
+}
+
 /// A consumer of step records.
 pub trait Recorder {
     /// How much of [`StepRecord::detail`] (vehicle states, connection loads) the recorder needs.
     fn detail_need(&self) -> DetailNeed {
         DetailNeed::Nothing
+    }
+    /// Which steps' [`StepRecord::clearance`] the recorder needs: every step's unless it says
+    /// otherwise. Asked before each step.
+    fn clearance_need(&self) -> ClearanceNeed {
+        ClearanceNeed::Every
     }
     /// Receive one step. An error stops the run.
     fn record(&mut self, r: &StepRecord<'_>) -> Result<(), Error>;
@@ -187,6 +215,9 @@ pub trait Recorder {
 pub struct NoRecorder;
 
 impl Recorder for NoRecorder {
+    fn clearance_need(&self) -> ClearanceNeed {
+        ClearanceNeed::Below(f64::NEG_INFINITY)
+    }
     fn record(&mut self, _r: &StepRecord<'_>) -> Result<(), Error> {
         Ok(())
     }
@@ -195,6 +226,9 @@ impl Recorder for NoRecorder {
 impl<R: Recorder + ?Sized> Recorder for &mut R {
     fn detail_need(&self) -> DetailNeed {
         (**self).detail_need()
+    }
+    fn clearance_need(&self) -> ClearanceNeed {
+        (**self).clearance_need()
     }
     fn record(&mut self, r: &StepRecord<'_>) -> Result<(), Error> {
         (**self).record(r)
@@ -208,6 +242,9 @@ impl<R: Recorder + ?Sized> Recorder for &mut R {
 impl<A: Recorder, B: Recorder> Recorder for (A, B) {
     fn detail_need(&self) -> DetailNeed {
         self.0.detail_need().max(self.1.detail_need())
+    }
+    fn clearance_need(&self) -> ClearanceNeed {
+        self.0.clearance_need().and(self.1.clearance_need())
     }
     fn record(&mut self, r: &StepRecord<'_>) -> Result<(), Error> {
         self.0.record(r)?;

@@ -10,7 +10,9 @@ use crate::environment::Environment;
 use crate::fleet::Fleet;
 use crate::model::kinematics::Attitude;
 use crate::navigation::Measurement;
-use crate::record::{ControlRecord, Detail, DetailNeed, NavigationRecord, Recorder, RunEvent, StepRecord, WaterAtO};
+use crate::record::{
+    ClearanceNeed, ControlRecord, Detail, DetailNeed, NavigationRecord, Recorder, RunEvent, StepRecord, WaterAtO,
+};
 use crate::sim::plant::{DetailBuffers, Plant};
 use crate::sim::step::{DivergenceBounds, step_body_from};
 
@@ -138,6 +140,7 @@ pub fn simulate(
     };
     let bounds = DivergenceBounds::default();
     let thrusters_deep = fleet.and_then(|f| thrusters_deep_below(f, &plant.environment));
+    let elevation_bound = plant.environment.elevation_bound();
     let mut x = *x0;
     for k in 0..=clock.steps {
         let t = k as f64 * clock.dt;
@@ -164,7 +167,14 @@ pub fn simulate(
             if let Some(f) = fleet {
                 emerged_thrusters_off(&eta, &att.rotation, f, &plant.environment, thrusters_deep, t, &mut act);
             }
-            plant.model.clearance_in(&eta, &att, &plant.environment, t)
+            // a step provably at least as deep as every recorder asks takes no clearance
+            let skip = match recorder.clearance_need() {
+                ClearanceNeed::Every => false,
+                ClearanceNeed::Below(depth) => {
+                    plant.model.clearance_floor(&eta, &att, elevation_bound).is_some_and(|floor| floor >= depth)
+                }
+            };
+            if skip { None } else { plant.model.clearance_in(&eta, &att, &plant.environment, t) }
         } else {
             None
         };

@@ -6,7 +6,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::base::error::Error;
-use crate::record::{Recorder, StepRecord};
+use crate::record::{ClearanceNeed, Recorder, StepRecord};
 
 /// The error of one run per time bin.
 #[derive(Debug, Clone, PartialEq)]
@@ -48,6 +48,9 @@ impl RunBins {
 }
 
 impl Recorder for RunBins {
+    fn clearance_need(&self) -> ClearanceNeed {
+        ClearanceNeed::Below(f64::NEG_INFINITY)
+    }
     fn record(&mut self, r: &StepRecord<'_>) -> Result<(), Error> {
         let Some(c) = r.control else { return Ok(()) };
         if self.is_empty() {
