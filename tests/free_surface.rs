@@ -175,7 +175,7 @@ impl hauv::record::Recorder for ClearanceSpy {
 fn the_metrics_skip_the_clearance_of_steps_provably_deeper_and_measure_the_same() {
     use hauv::record::ClearanceNeed;
     // the paper mission (deepest 2 m below its start, so most steps are skipped), the literal
-    // one that breaks the surface, and sea state 4 (waves: the floor allows for the highest crest)
+    // one that breaks the surface, and sea state 4 (waves: the floor allows for the deepest trough)
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios");
     for (file, least_skipped) in [
         ("paper-trajectory.toml", 0.5),

@@ -711,8 +711,8 @@ impl BodyModel {
     }
 
     /// A lower bound on [`Self::clearance_in`] at pose `eta` with attitude `att` in water whose
-    /// surface rises at most `elevation_bound` m ([`FreeSurface::clearance_floor`]), if the model
-    /// has a free surface.
+    /// surface falls at most `elevation_bound` m below its still level anywhere
+    /// ([`FreeSurface::clearance_floor`]), if the model has a free surface.
     pub fn clearance_floor(&self, eta: &Vector6, att: &Attitude, elevation_bound: f64) -> Option<f64> {
         self.free_surface.as_deref().map(|fs| fs.clearance_floor(eta[2], &att.rotation, elevation_bound))
     }

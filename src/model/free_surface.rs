@@ -93,9 +93,11 @@ pub struct Immersion {
 pub struct FreeSurface {
     parts: Vec<PartImmersion>,
     surface: SurfacePlane,
-    /// The box in body axes (`O`, m) that holds every hull, `(low, high)` corners, for
+    /// The box in body axes (`O`, m) that holds every hull, `(low, high)` corners, and the
+    /// largest `|position| + |hull centre|` (1-norms, m) of a part, for
     /// [`Self::clearance_floor`].
     hull_box: ([f64; 3], [f64; 3]),
+    lever: f64,
 }
 
 impl FreeSurface {
@@ -127,18 +129,25 @@ impl FreeSurface {
             });
         }
         let hull_box = hull_box(&out);
-        Ok(Self { parts: out, surface: SurfacePlane::calm(), hull_box })
+        let lever = out
+            .iter()
+            .map(|p| p.position.iter().chain(p.hull.center().iter()).map(|x| x.abs()).sum::<f64>())
+            .fold(0.0, f64::max);
+        Ok(Self { parts: out, surface: SurfacePlane::calm(), hull_box, lever })
     }
 
     /// A lower bound, at a pose with `O` at depth `z` (m, NED) and body -> NED rotation `r`, on
-    /// [`Self::clearance`] and on [`Self::clearance_in`] with every elevation at most
-    /// `elevation_bound` m above the still surface: the highest point of the box that holds
-    /// every hull, less `elevation_bound` and a margin of 1e-9 of the magnitudes involved (far
-    /// more than the round-off of either clearance). A few flops: a step can skip the clearance
-    /// when this already lies deeper than a recorder asks (`Recorder::clearance_need`).
+    /// [`Self::clearance`] and on [`Self::clearance_in`] with no part's local surface more than
+    /// `elevation_bound` m below the still one (every elevation at least `-elevation_bound`: a
+    /// trough brings the surface down to the hulls, a crest takes it away;
+    /// `Environment::elevation_bound` bounds the elevation both ways): the highest point of the
+    /// box that holds every hull, less `elevation_bound` and a margin of 1e-9 of the magnitudes
+    /// the clearance is formed from (depth, box, part positions and hull centres; far more than
+    /// the round-off of either clearance). A few flops: a step can skip the clearance when this
+    /// already lies deeper than a recorder asks (`Recorder::clearance_need`).
     pub fn clearance_floor(&self, z: f64, r: &Matrix3, elevation_bound: f64) -> f64 {
         let (lo, hi) = &self.hull_box;
-        let (mut top, mut scale) = (z - elevation_bound, 1.0 + z.abs() + elevation_bound.abs());
+        let (mut top, mut scale) = (z - elevation_bound, 1.0 + z.abs() + elevation_bound.abs() + self.lever);
         for i in 0..3 {
             // the depth of a body point p is z + r_2 . p: its least over the box, axis by axis
             let (a, b) = (r[(2, i)] * lo[i], r[(2, i)] * hi[i]);

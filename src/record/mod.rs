@@ -179,15 +179,16 @@ pub enum ClearanceNeed {
     Every,
     /// Only a step's whose clearance may be shallower than this depth (m): a step that the
     /// engine shows to lie at least this deep (from a cheap lower bound on the clearance) may
-    /// record `None`. `f64::NEG_INFINITY`: never.
+    /// record `None`. `f64::NEG_INFINITY`: never; NaN: every step's, as [`Self::Every`].
     Below(f64),
 }
 
 impl ClearanceNeed {
-    /// What two recorders fed the same records need together.
+    /// What two recorders fed the same records need together: the deeper of two depths, and
+    /// every step's if either needs every step's (or gives NaN).
     pub fn and(self, other: Self) -> Self {
         match (self, other) {
-            (Self::Below(a), Self::Below(b)) => Self::Below(a.max(b)),
+            (Self::Below(a), Self::Below(b)) if !(a.is_nan() || b.is_nan()) => Self::Below(a.max(b)),
             _ => Self::Every,
         }
     }
@@ -253,5 +254,24 @@ impl<A: Recorder, B: Recorder> Recorder for (A, B) {
     fn event(&mut self, e: &RunEvent) {
         self.0.event(e);
         self.1.event(e);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::ClearanceNeed::{Below, Every};
+
+    #[test]
+    fn two_recorders_need_the_deeper_depth_or_every_step() {
+        assert_eq!(Below(-2.0).and(Below(1.5)), Below(1.5));
+        assert_eq!(Below(1.5).and(Below(f64::NEG_INFINITY)), Below(1.5));
+        assert_eq!(Below(f64::NEG_INFINITY).and(Below(f64::NEG_INFINITY)), Below(f64::NEG_INFINITY));
+        for one in [Below(3.0), Below(f64::NEG_INFINITY), Every] {
+            assert_eq!(one.and(Every), Every);
+            assert_eq!(Every.and(one), Every);
+            // a NaN depth asks for every step, whatever the other asks
+            assert_eq!(one.and(Below(f64::NAN)), Every);
+            assert_eq!(Below(f64::NAN).and(one), Every);
+        }
     }
 }
