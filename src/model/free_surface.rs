@@ -319,20 +319,29 @@ mod tests {
 
     const ENV: Fluid = Fluid { rho: 1025.0, gravity: 9.81 };
 
+    /// `part` placed at `position` (m, from `O`) turned by `rpy` (deg, zyx).
+    fn placed(mut part: Part, position: [f64; 3], rpy: [f64; 3]) -> Part {
+        part.pose = Pose { position: Vector3::from(position), rotation: rotation_from_rpy_deg(rpy) };
+        part
+    }
+
+    /// A sphere payload of radius 0.3 m and a cylinder arm of 0.8 m by 0.05 m, at the levers and
+    /// turns given.
+    fn sphere_and_arm(sphere_at: [f64; 3], arm_at: [f64; 3], arm_rpy: [f64; 3]) -> [Part; 2] {
+        let s = sphere("s", PartKind::Payload, 0.3, 100.0, 0.4, ENV, DragOverrides::default());
+        let c = cylinder("c", PartKind::Manipulator, 0.05, 0.8, 4.0, ENV, DragOverrides::default());
+        [placed(s, sphere_at, [0.0; 3]), placed(c, arm_at, arm_rpy)]
+    }
+
     #[test]
     fn the_clearance_floor_is_below_every_clearance_and_close_to_it_when_level() {
         // a sphere, a tilted cylinder and a box whose hull sits off its part's origin, each at a
         // lever from O; poses from 4 m deep to through the surface, any attitude short of the
         // Euler singularity, with and without waves
-        let mut s = sphere("s", PartKind::Payload, 0.3, 100.0, 0.4, ENV, DragOverrides::default());
-        s.pose = Pose { position: Vector3::new(0.5, -0.2, 0.1), rotation: Matrix3::identity() };
-        let mut c = cylinder("c", PartKind::Manipulator, 0.05, 0.8, 4.0, ENV, DragOverrides::default());
-        c.pose = Pose { position: Vector3::new(-0.4, 0.3, -0.6), rotation: rotation_from_rpy_deg([10.0, 35.0, 70.0]) };
-        let mut b = cuboid("b", PartKind::Vehicle, [1.2, 0.6, 0.4], 60.0, ENV, DragOverrides::default());
-        b.pose = Pose { position: Vector3::new(0.1, 1.5, -0.2), rotation: rotation_from_rpy_deg([-5.0, 15.0, 120.0]) };
-        let mut hull = b.hull.unwrap();
-        hull = Hull::new(*hull.shape(), Vector3::new(0.2, -0.1, 0.05)).unwrap();
-        b.hull = Some(hull);
+        let [s, c] = sphere_and_arm([0.5, -0.2, 0.1], [-0.4, 0.3, -0.6], [10.0, 35.0, 70.0]);
+        let b = cuboid("b", PartKind::Vehicle, [1.2, 0.6, 0.4], 60.0, ENV, DragOverrides::default());
+        let mut b = placed(b, [0.1, 1.5, -0.2], [-5.0, 15.0, 120.0]);
+        b.hull = Some(Hull::new(*b.hull.unwrap().shape(), Vector3::new(0.2, -0.1, 0.05)).unwrap());
         let parts = [s, c, b];
         let hydro: Vec<_> = parts.iter().map(|p| p.hydro).collect();
         let fs = FreeSurface::new(&parts, &hydro).unwrap();
@@ -364,11 +373,7 @@ mod tests {
 
     #[test]
     fn clearance_alone_is_bit_for_bit_the_immersions() {
-        let mut s = sphere("s", PartKind::Payload, 0.3, 100.0, 0.4, ENV, DragOverrides::default());
-        s.pose = Pose { position: Vector3::new(0.5, -0.2, 0.1), rotation: Matrix3::identity() };
-        let mut c = cylinder("c", PartKind::Manipulator, 0.05, 0.8, 4.0, ENV, DragOverrides::default());
-        c.pose = Pose { position: Vector3::new(-0.4, 0.3, -0.1), rotation: rotation_from_rpy_deg([10.0, 20.0, 90.0]) };
-        let parts = [s, c];
+        let parts = sphere_and_arm([0.5, -0.2, 0.1], [-0.4, 0.3, -0.1], [10.0, 20.0, 90.0]);
         let hydro: Vec<_> = parts.iter().map(|p| p.hydro).collect();
         let fs = FreeSurface::new(&parts, &hydro).unwrap();
         for (k, z) in [-0.5, -0.05, 0.0, 0.2, 0.35, 3.0].into_iter().enumerate() {
