@@ -51,7 +51,7 @@ pub struct BodyModel {
     pub r_b: Vector3,
     /// `M`, `M^-1` and aligned copies of `M_RB` and `D_L`, formed once (the model is fixed
     /// during a run), for the products a step takes.
-    k: KernelMatrices,
+    kernels: KernelMatrices,
     /// `W - B` and `r_g W - r_b B`, formed once (the restoring force's pose-independent factors).
     restoring_terms: RestoringTerms,
     /// How the quadratic drag is evaluated.
@@ -186,7 +186,7 @@ impl BodyModel {
             buoyancy,
             r_g,
             r_b,
-            k: KernelMatrices {
+            kernels: KernelMatrices {
                 m_total: AlignedMatrix6(m_total),
                 m_inv: AlignedMatrix6(m_inv),
                 m_rb: AlignedMatrix6(m_rb),
@@ -268,7 +268,7 @@ impl BodyModel {
                 .zip(&im.fractions[..im.count])
                 .fold(Vector6::zeros(), |acc, (p, f)| acc + p.force(&nu_r) * *f),
         };
-        let passive = coriolis_force(&self.k.m_rb, nu)
+        let passive = coriolis_force(&self.kernels.m_rb, nu)
             + coriolis_force(&ma, &nu_r)
             + dl * nu_r
             + quadratic
@@ -280,7 +280,7 @@ impl BodyModel {
     /// The mass matrix at pose `eta`: [`Self::mass_matrix`] unless a part is out of the water.
     pub fn mass_matrix_at(&self, eta: &Vector6) -> Matrix6 {
         match self.emerged(eta) {
-            None => self.k.m_total.0,
+            None => self.kernels.m_total.0,
             Some((fs, im)) => self.m_rb + fs.scaled_hydrodynamics(&im).0,
         }
     }
@@ -301,7 +301,7 @@ impl BodyModel {
     /// as it is summed (with [`QuadraticDrag::Parts`]; never with the matrix form).
     #[inline]
     fn damping_with(&self, nu_r: &Vector6, mut sink: impl FnMut(usize, &Vector6)) -> Vector6 {
-        let linear = mat6_vec6_aligned(&self.k.linear_damping, nu_r);
+        let linear = mat6_vec6_aligned(&self.kernels.linear_damping, nu_r);
         match &self.quadratic {
             QuadraticDrag::Matrix => linear + self.hydro.quadratic_damping * nu_r.map(|x| x.abs() * x),
             QuadraticDrag::Parts(parts) => {
@@ -317,12 +317,12 @@ impl BodyModel {
 
     /// `M = M_RB + M_A`.
     pub fn mass_matrix(&self) -> &Matrix6 {
-        &self.k.m_total.0
+        &self.kernels.m_total.0
     }
 
     /// `M^-1`.
     pub fn mass_matrix_inverse(&self) -> &Matrix6 {
-        &self.k.m_inv.0
+        &self.kernels.m_inv.0
     }
 
     /// `C_RB(nu)`.
@@ -337,12 +337,12 @@ impl BodyModel {
 
     /// `C(nu) = C_RB(nu) + C_A(nu)`.
     pub fn coriolis(&self, nu: &Vector6) -> Matrix6 {
-        coriolis(&self.k.m_total.0, nu)
+        coriolis(&self.kernels.m_total.0, nu)
     }
 
     /// `C(nu) nu`.
     pub fn coriolis_force(&self, nu: &Vector6) -> Vector6 {
-        coriolis_force(&self.k.m_total, nu)
+        coriolis_force(&self.kernels.m_total, nu)
     }
 
     /// `D(nu) = D_L + D_Q diag(|nu|)` with the matrix `hydro.quadratic_damping`. For a model with
@@ -374,7 +374,7 @@ impl BodyModel {
         }
         let r = rzyx(eta[3], eta[4], eta[5]);
         let (nu_r, omega_x_vc) = relative_velocity(&r, nu, current_ned);
-        coriolis_force(&self.k.m_rb, nu)
+        coriolis_force(&self.kernels.m_rb, nu)
             + coriolis_force(&self.hydro.added_mass, &nu_r)
             + self.damping_of(&nu_r)
             + g
@@ -398,7 +398,7 @@ impl BodyModel {
         {
             return (self.mass_matrix_at(eta), self.passive_forces(eta, nu, current_ned));
         }
-        (self.k.m_total.0, self.deep_passive_at(nu, current_ned, att))
+        (self.kernels.m_total.0, self.deep_passive_at(nu, current_ned, att))
     }
 
     /// [`Self::nu_dot`] with the pose's attitude terms given (see [`Self::mass_and_passive_at`]).
@@ -416,7 +416,7 @@ impl BodyModel {
         {
             return self.nu_dot(eta, nu, tau, current_ned);
         }
-        mat6_vec6_aligned(&self.k.m_inv, &(tau - self.deep_passive_at(nu, current_ned, att)))
+        mat6_vec6_aligned(&self.kernels.m_inv, &(tau - self.deep_passive_at(nu, current_ned, att)))
     }
 
     /// The passive forces of a body deep under any surface (the expression of
@@ -445,7 +445,7 @@ impl BodyModel {
         let RelativeVelocity { nu_r, omega_x_vc } = rel();
         // `M_A nu_r` (its Coriolis term's momentum) and `M_A (omega x v_c)` in one pass over `M_A`
         let (ma_nu_r, ma_omega_x_vc) = mat6_vec6_pair(&self.hydro.added_mass, &nu_r, &omega_x_vc);
-        coriolis_force(&self.k.m_rb, nu) + coriolis_force_of(&ma_nu_r, &nu_r) + damping(&nu_r) + g + ma_omega_x_vc
+        coriolis_force(&self.kernels.m_rb, nu) + coriolis_force_of(&ma_nu_r, &nu_r) + damping(&nu_r) + g + ma_omega_x_vc
     }
 
     /// `M(eta) nu_dot + C nu + D nu + g` as [`Self::mass_and_passive_at`] gives them, for a body
@@ -474,8 +474,8 @@ impl BodyModel {
             let (m, passive) = self.mass_and_passive_at(eta, nu, current_ned, att);
             return m * nu_dot + passive;
         }
-        let linear = &self.k.linear_damping;
-        mat6_vec6_aligned(&self.k.m_total, nu_dot)
+        let linear = &self.kernels.linear_damping;
+        mat6_vec6_aligned(&self.kernels.m_total, nu_dot)
             + self.deep_passive_with(nu, current_ned, att, || *rel, |nu_r| mat6_vec6_aligned(linear, nu_r) + drag)
     }
 
@@ -488,7 +488,7 @@ impl BodyModel {
             // factorisation (never seen) gives NaN, which the checked step reports with the state
             return solve_mass(&self.m_rb, &ma, &(tau - passive)).unwrap_or(Vector6::from_element(f64::NAN));
         }
-        mat6_vec6_aligned(&self.k.m_inv, &(tau - self.passive_forces(eta, nu, current_ned)))
+        mat6_vec6_aligned(&self.kernels.m_inv, &(tau - self.passive_forces(eta, nu, current_ned)))
     }
 
     /// State derivative `x_dot = [J(eta) nu; nu_dot]` for `x = [eta; nu]`.
@@ -549,18 +549,18 @@ impl BodyModel {
         // g(eta) with the same sines and cosines
         let g = self.restoring_terms.force((sph, cph), (sth, cth));
         let passive = if current_ned.iter().all(|c| *c == 0.0) {
-            coriolis_force(&self.k.m_total, &nu) + self.damping_with(&nu, |i, f| sink.take(i, f)) + g
+            coriolis_force(&self.kernels.m_total, &nu) + self.damping_with(&nu, |i, f| sink.take(i, f)) + g
         } else {
             let r = rzyx_sc((sph, cph), (sth, cth), (sps, cps));
             let (nu_r, omega_x_vc) = relative_velocity(&r, &nu, current_ned);
             let (ma_nu_r, ma_omega_x_vc) = mat6_vec6_pair(&self.hydro.added_mass, &nu_r, &omega_x_vc);
-            coriolis_force(&self.k.m_rb, &nu)
+            coriolis_force(&self.kernels.m_rb, &nu)
                 + coriolis_force_of(&ma_nu_r, &nu_r)
                 + self.damping_with(&nu_r, |i, f| sink.take(i, f))
                 + g
                 + ma_omega_x_vc
         };
-        let nd = mat6_vec6_aligned(&self.k.m_inv, &(tau - passive));
+        let nd = mat6_vec6_aligned(&self.kernels.m_inv, &(tau - passive));
         Vector12::from_column_slice(&[xd, yd, zd, phid, thd, psid, nd[0], nd[1], nd[2], nd[3], nd[4], nd[5]])
     }
 
@@ -610,7 +610,7 @@ impl BodyModel {
             }
         }
         let emerged = fractions[..n].iter().any(|f| *f < 1.0);
-        let mut passive = coriolis_force(&self.k.m_rb, nu) + restoring.unwrap_or_else(|| self.restoring(eta));
+        let mut passive = coriolis_force(&self.kernels.m_rb, nu) + restoring.unwrap_or_else(|| self.restoring(eta));
         let mut ma = Matrix6::zeros();
         for (i, (fp, flow)) in self.flow_parts.iter().zip(&flows[..n]).enumerate() {
             let f = fractions[i];
@@ -640,7 +640,7 @@ impl BodyModel {
         }
         let (passive, ma, _) = self.passive_in_flow(eta, nu, water, t);
         match ma {
-            None => mat6_vec6_aligned(&self.k.m_inv, &(tau - passive)),
+            None => mat6_vec6_aligned(&self.kernels.m_inv, &(tau - passive)),
             Some(ma) => solve_mass(&self.m_rb, &ma, &(tau - passive)).unwrap_or(Vector6::from_element(f64::NAN)),
         }
     }
@@ -661,7 +661,7 @@ impl BodyModel {
             return (self.mass_matrix_at(eta), self.passive_forces(eta, nu, &vc));
         }
         let (passive, ma, _) = self.passive_in_flow(eta, nu, water, t);
-        (ma.map_or(self.k.m_total.0, |ma| self.m_rb + ma), passive)
+        (ma.map_or(self.kernels.m_total.0, |ma| self.m_rb + ma), passive)
     }
 
     /// The mass matrix at pose `eta` in `water` at time `t` (the local wave surface decides which
@@ -672,7 +672,7 @@ impl BodyModel {
         }
         match self.passive_in_flow(eta, &Vector6::zeros(), water, t).1 {
             Some(ma) => self.m_rb + ma,
-            None => self.k.m_total.0,
+            None => self.kernels.m_total.0,
         }
     }
 
@@ -770,7 +770,7 @@ impl BodyModel {
 
     /// Kinetic energy `0.5 nu^T M nu`, J (rigid body plus fluid).
     pub fn kinetic_energy(&self, nu: &Vector6) -> f64 {
-        0.5 * nu.dot(&(self.k.m_total.0 * nu))
+        0.5 * nu.dot(&(self.kernels.m_total.0 * nu))
     }
 }
 

@@ -93,10 +93,11 @@ pub struct Immersion {
 pub struct FreeSurface {
     parts: Vec<PartImmersion>,
     surface: SurfacePlane,
-    /// The box in body axes (`O`, m) that holds every hull, `(low, high)` corners, and the
-    /// largest `|position| + |hull centre|` (1-norms, m) of a part, for
+    /// The box in body axes (`O`, m) that holds every hull, `(low, high)` corners, for
     /// [`Self::clearance_floor`].
     hull_box: ([f64; 3], [f64; 3]),
+    /// The largest `|position| + |hull centre|` (1-norms, m) of a part: the scale of the terms a
+    /// clearance is summed from, for [`Self::clearance_floor`]'s margin.
     lever: f64,
 }
 
