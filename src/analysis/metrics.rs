@@ -493,6 +493,25 @@ impl RunMetrics {
     }
 }
 
+/// `*acc = max(*acc, x)` for a running maximum that is never NaN: `x` replaces it only when
+/// strictly larger, so a NaN `x` (which the recorder also notes as non-finite) leaves it, and of
+/// two equal values (`0` and `-0`) the one already kept stays, as `f64::max` compiles here; a
+/// compare and a branch instead of `max` with its NaN fix-up (five SSE2 instructions).
+#[inline]
+fn raise(acc: &mut f64, x: f64) {
+    if x > *acc {
+        *acc = x;
+    }
+}
+
+/// `*acc = min(*acc, x)` for a running minimum that is never NaN (see [`raise`]).
+#[inline]
+fn lower(acc: &mut f64, x: f64) {
+    if x < *acc {
+        *acc = x;
+    }
+}
+
 impl Recorder for RunMetrics {
     fn detail_need(&self) -> DetailNeed {
         // the requirements judge the connection loads; no metric reads the vehicles' records
@@ -514,8 +533,8 @@ impl Recorder for RunMetrics {
             self.note_non_finite(|| format!("state component {i} at t = {t} s"));
         }
         self.samples += 1;
-        self.roll = self.roll.max(r.state[3].abs());
-        self.pitch = self.pitch.max(r.state[4].abs());
+        raise(&mut self.roll, r.state[3].abs());
+        raise(&mut self.pitch, r.state[4].abs());
         if let Some((d, p)) = r.clearance
             && self.clearance.is_none_or(|c| d < c.0)
         {
@@ -553,7 +572,7 @@ impl Recorder for RunMetrics {
                     let d = s.to - s.from;
                     let until = segs.get(j + 1).map(|n| n.t0).unwrap_or(f64::INFINITY);
                     if d != 0.0 && t >= s.t0 && t <= until {
-                        a.overshoot = a.overshoot.max((x - s.to) * d.signum() / d.abs() * 100.0);
+                        raise(&mut a.overshoot, (x - s.to) * d.signum() / d.abs() * 100.0);
                     }
                 }
             }
@@ -579,9 +598,9 @@ impl Recorder for RunMetrics {
             if !f.is_finite() && first_non_finite.is_none() {
                 first_non_finite = Some(i);
             }
-            acc.peak = acc.peak.max(f.abs());
-            acc.forward = acc.forward.max(*f);
-            acc.reverse = acc.reverse.min(*f);
+            raise(&mut acc.peak, f.abs());
+            raise(&mut acc.forward, *f);
+            lower(&mut acc.reverse, *f);
             let frac = if *f > 0.0 && acc.max > 0.0 {
                 f / acc.max
             } else if *f < 0.0 && acc.min < 0.0 {
@@ -589,7 +608,7 @@ impl Recorder for RunMetrics {
             } else {
                 0.0
             };
-            acc.fraction = acc.fraction.max(frac);
+            raise(&mut acc.fraction, frac);
             if frac >= 0.95 {
                 acc.near_limit += 1;
             }
@@ -625,9 +644,9 @@ impl Recorder for RunMetrics {
                     self.conn_peak_f[i] = f;
                     self.conn_t_peak_f[i] = t;
                 }
-                self.conn_peak_m[i] = self.conn_peak_m[i].max(m);
-                self.joint_peak_f[i] = self.joint_peak_f[i].max(fj);
-                self.joint_peak_m[i] = self.joint_peak_m[i].max(mj);
+                raise(&mut self.conn_peak_m[i], m);
+                raise(&mut self.joint_peak_f[i], fj);
+                raise(&mut self.joint_peak_m[i], mj);
                 let rating = self.spec.connections[i].rating;
                 for (end, (ff, mm)) in [(ArmEnd::Root, (f, m)), (ArmEnd::Joint, (fj, mj))] {
                     if let Some(u) = interaction(ff, mm, rating)
@@ -645,6 +664,28 @@ impl Recorder for RunMetrics {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn running_extremes_keep_the_first_of_equal_values_and_ignore_nan() {
+        let values = [0.0, -0.0, 1.5, -2.25, f64::INFINITY, f64::NEG_INFINITY, f64::NAN, 1e-300, -1e300];
+        for start in [0.0, -0.0, 3.0, -3.0, f64::NEG_INFINITY, f64::INFINITY] {
+            for x in values {
+                let (mut hi, mut lo) = (start, start);
+                raise(&mut hi, x);
+                lower(&mut lo, x);
+                // a NaN or an equal value leaves the kept one, bit for bit (the sign of a zero too)
+                let want_hi = if x > start { x } else { start };
+                let want_lo = if x < start { x } else { start };
+                assert_eq!(hi.to_bits(), want_hi.to_bits(), "raise({start}, {x})");
+                assert_eq!(lo.to_bits(), want_lo.to_bits(), "lower({start}, {x})");
+                // and apart from those two cases it is f64::max / f64::min
+                if !x.is_nan() && x != start {
+                    assert_eq!(hi, start.max(x));
+                    assert_eq!(lo, start.min(x));
+                }
+            }
+        }
+    }
     use crate::base::math::{Vector6, Vector12};
 
     fn spec() -> MetricsSpec {
