@@ -5,7 +5,7 @@
 //! value with its unit, status and source) was the largest part of a run's set-up, about 5 M
 //! instructions. [`parse_assembly_with`] is a pure function of the file's path, its text and
 //! the texts its reader returns for the files it imports (`models_from`), so an equal call gives
-//! an equal result: the memo keeps the last call's inputs and result and returns a clone when
+//! an equal result (and so does the check of its units): the memo keeps the last call's inputs and result and returns a clone when
 //! the path and the text are equal and every import reads back equal (each import is read again
 //! on every call, so an edited import is parsed afresh). Errors are never remembered. A miss
 //! costs one clone of the result and the texts more than the parse (a campaign whose overrides
@@ -33,8 +33,9 @@ thread_local! {
     static HITS: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };
 }
 
-/// [`parse_assembly_with`]`(file, text, read)`, remembered for the last call on this thread
-/// (see the module's documentation).
+/// [`parse_assembly_with`]`(file, text, read)` with its records' units checked (a unit that
+/// contradicts its key's, [`crate::scenario::param::ParamLog::unit_slip`], is refused with the
+/// file and key), remembered for the last call on this thread (see the module's documentation).
 pub(crate) fn remembered_assembly(
     file: &Path,
     text: &str,
@@ -60,6 +61,11 @@ pub(crate) fn remembered_assembly(
         Ok(t)
     };
     let assembly = parse_assembly_with(file, text, &recording)?;
+    // a unit that contradicts its key's is refused here, once per parse (a remembered assembly
+    // passed it)
+    if let Some((key, why)) = assembly.log.unit_slip() {
+        return Err(ConfigError::new(file, key, why));
+    }
     LAST.set(Some(Parsed {
         file: file.to_path_buf(),
         text: text.to_string(),

@@ -337,13 +337,11 @@ fn body_and_fleet(
         as_read.clone()
     };
     let reader = |p: &Path| read(origin, p, Some((file.as_path(), "models_from")));
+    // (its units checked when it was parsed: a slip is refused there, with the file and key)
     let mut assembly = crate::scenario::assembly_memo::remembered_assembly(&file, &ptext, &reader)?;
-    params.records.extend(assembly.log.records.iter().cloned());
+    params.extend_checked(&assembly.log);
     for w in assembly.warnings.drain(..) {
         c.warn_from(w);
-    }
-    if let Some((key, why)) = assembly.log.unit_slip() {
-        return Err(ConfigError::new(&file, key, why));
     }
     if let Some(n) = propulsion.and_then(|p| p.max_shaft_speed.as_ref()) {
         let v = c.positive("propulsion.max_shaft_speed", params.take("propulsion.max_shaft_speed (override)", n))?;

@@ -182,15 +182,31 @@ pub fn unit_mismatch(key: &str, unit: &str) -> Option<String> {
 pub struct ParamLog {
     /// Records in reading order.
     pub records: Vec<ParamRecord>,
+    /// The records whose units were already checked ([`Self::extend_checked`]): [`Self::unit_slip`]
+    /// skips them.
+    unit_checked: std::ops::Range<usize>,
 }
 
 impl ParamLog {
     /// The first record whose `unit` contradicts its key's unit: `(key, reason)`.
     pub fn unit_slip(&self) -> Option<(String, String)> {
-        self.records.iter().find_map(|r| {
+        let checked = &self.unit_checked;
+        let unchecked = self.records[..checked.start].iter().chain(&self.records[checked.end..]);
+        unchecked.into_iter().find_map(|r| {
             let u = r.provenance.unit.as_deref()?;
             unit_mismatch(&r.key, u).map(|why| (format!("{}.unit", r.key.trim_end_matches(" (override)")), why))
         })
+    }
+
+    /// Append `log`'s records, whose units [`Self::unit_slip`] of `log` found consistent (a
+    /// parameter file's, checked when it was parsed): later checks of this log skip them. At most
+    /// one such block per log (a second one's records are checked as any other's).
+    pub fn extend_checked(&mut self, log: &ParamLog) {
+        let start = self.records.len();
+        self.records.extend(log.records.iter().cloned());
+        if self.unit_checked.is_empty() {
+            self.unit_checked = start..self.records.len();
+        }
     }
 
     /// Log a value already shown as text (`value`, e.g. TOML syntax) under `key`.
