@@ -58,15 +58,26 @@ fn name_override(mut e: ConfigError, scenario: &Path, overrides: &Overrides) -> 
     e
 }
 
+/// The scenario file `text` (from `path`) with the scenario's overrides applied. With overrides,
+/// the values are read from the overridden table directly (what the overridden text, written
+/// and parsed again, would give); a table that does not read is read again from that text, for
+/// the error with its line.
+fn scenario_file(path: &Path, text: &str, overrides: &Overrides) -> Result<ScenarioFile, ConfigError> {
+    if !overrides.touches(Target::Scenario) {
+        return toml::from_str(text).map_err(|e| toml_error(path, text, &e));
+    }
+    let table = overrides.apply_to_table(Target::Scenario, path, text)?;
+    match toml::Value::Table(table).try_into::<ScenarioFile>() {
+        Ok(raw) => Ok(raw),
+        Err(_) => {
+            let applied = overrides.apply(Target::Scenario, path, text)?;
+            toml::from_str(&applied).map_err(|e| toml_error(path, &applied, &e))
+        }
+    }
+}
+
 fn build_unnamed(path: &Path, text: &str, origin: Origin<'_>, overrides: &Overrides) -> Result<Scenario, ConfigError> {
-    let applied;
-    let parsed = if overrides.touches(Target::Scenario) {
-        applied = overrides.apply(Target::Scenario, path, text)?;
-        applied.as_str()
-    } else {
-        text
-    };
-    let raw: ScenarioFile = toml::from_str(parsed).map_err(|e| toml_error(path, parsed, &e))?;
+    let raw = scenario_file(path, text, overrides)?;
     let c = Checker::new(path);
     let (duration, dt) = clock(&c, raw.simulation.duration, raw.simulation.dt)?;
     let mission = mission(&c, &raw, dt)?;
@@ -548,4 +559,48 @@ fn closed_loop(
             CurrentEstimateFile::Vector(v) => CurrentEstimate::Given(vec_checked(c, "control.current_estimate", v)?),
         },
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_overridden_scenario_reads_from_its_table_as_from_its_text() {
+        // every shipped scenario under overrides of each kind (a float, an integer into a float
+        // field, a new key, an array element, a string, a whole table, an unknown key, a wrong
+        // type): the table read gives the text read's values, or its error, exactly
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios");
+        let sets: [&[&str]; 8] = [
+            &["simulation.duration=12.5"],
+            &["simulation.dt=1"],
+            &["environment.current.speed=0.25", "environment.current.direction_deg=30"],
+            &["trajectory.waypoints[1].position=[1.5, -2.0, 3.25]"],
+            &["control.mode=\"open_loop\""],
+            &["body.perturbation={ added_mass = 1.1 }"],
+            &["simulation.no_such_key=1"],
+            &["simulation.duration=\"long\""],
+        ];
+        let mut read = 0;
+        for entry in std::fs::read_dir(&dir).unwrap() {
+            let path = entry.unwrap().path();
+            let text = std::fs::read_to_string(&path).unwrap();
+            for set in sets {
+                let overrides = Overrides::parse(set).unwrap();
+                let from_table = scenario_file(&path, &text, &overrides);
+                let from_text = overrides
+                    .apply(Target::Scenario, &path, &text)
+                    .and_then(|t| toml::from_str::<ScenarioFile>(&t).map_err(|e| toml_error(&path, &t, &e)));
+                match (&from_table, &from_text) {
+                    (Ok(a), Ok(b)) => {
+                        assert_eq!(format!("{a:?}"), format!("{b:?}"), "{} {set:?}", path.display());
+                        read += 1;
+                    }
+                    (Err(a), Err(b)) => assert_eq!(a.to_string(), b.to_string(), "{} {set:?}", path.display()),
+                    _ => panic!("{} {set:?}: {from_table:?} against {from_text:?}", path.display()),
+                }
+            }
+        }
+        assert!(read > 40, "only {read} overridden scenarios read");
+    }
 }

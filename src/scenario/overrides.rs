@@ -93,14 +93,21 @@ impl Overrides {
     /// Apply the overrides for `target` to `text` (the file `file`), returning the new text. The
     /// text is re-serialised, so its comments and layout are lost; the result is only parsed.
     pub fn apply(&self, target: Target, file: &Path, text: &str) -> Result<String, ConfigError> {
+        let table = self.apply_to_table(target, file, text)?;
+        toml::to_string(&table).map_err(|e| {
+            ConfigError::new(SET_OPTION, "", format!("cannot write the overridden {}: {e}", file.display()))
+        })
+    }
+
+    /// [`Self::apply`] as the TOML table the new text would parse to (the same values: the text
+    /// writes every float in its shortest round-trip form), without writing the text.
+    pub fn apply_to_table(&self, target: Target, file: &Path, text: &str) -> Result<toml::Table, ConfigError> {
         let mut table: toml::Table =
             toml::from_str(text).map_err(|e| crate::scenario::check::toml_error(file, text, &e))?;
         for o in self.list.iter().filter(|o| o.target == target) {
             set(&mut table, o)?;
         }
-        toml::to_string(&table).map_err(|e| {
-            ConfigError::new(SET_OPTION, "", format!("cannot write the overridden {}: {e}", file.display()))
-        })
+        Ok(table)
     }
 }
 
