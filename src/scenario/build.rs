@@ -350,7 +350,7 @@ fn body_and_fleet(
     let reader = |p: &Path| read(origin, p, Some((file.as_path(), "models_from")));
     // (its units checked when it was parsed: a slip is refused there, with the file and key)
     let mut assembly = crate::scenario::assembly_memo::remembered_assembly(&file, &ptext, &reader)?;
-    params.extend_checked(&assembly.log);
+    params.extend_checked(std::mem::take(&mut assembly.log));
     for w in assembly.warnings.drain(..) {
         c.warn_from(w);
     }

@@ -198,12 +198,13 @@ impl ParamLog {
         })
     }
 
-    /// Append `log`'s records, whose units [`Self::unit_slip`] of `log` found consistent (a
-    /// parameter file's, checked when it was parsed): later checks of this log skip them. At most
-    /// one such block per log (a second one's records are checked as any other's).
-    pub fn extend_checked(&mut self, log: &ParamLog) {
+    /// Move `log`'s records, whose units [`Self::unit_slip`] of `log` found consistent (a
+    /// parameter file's, checked when it was parsed), to the end of this log: later checks of
+    /// this log skip them. At most one such block per log (a second one's records are checked as
+    /// any other's).
+    pub fn extend_checked(&mut self, log: ParamLog) {
         let start = self.records.len();
-        self.records.extend(log.records.iter().cloned());
+        self.records.extend(log.records);
         if self.unit_checked.is_empty() {
             self.unit_checked = start..self.records.len();
         }
