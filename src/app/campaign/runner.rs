@@ -133,7 +133,7 @@ fn flat_draws(spec: &CampaignSpec, at: RunIndex, draws: &[Vec<DrawValue>]) -> Ve
         .collect();
     flat.extend(draws.iter().flatten().cloned());
     // a run whose draw failed still fills every column
-    flat.resize(spec.draw_columns().len(), DrawValue::Missing);
+    flat.resize(spec.draw_column_count(), DrawValue::Missing);
     flat
 }
 

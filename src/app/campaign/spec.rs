@@ -82,6 +82,8 @@ pub struct CampaignSpec {
     pub stop: Option<StopRule>,
     /// SHA-256 over the campaign file, the scenario and the parameter file texts.
     pub inputs_sha256: String,
+    /// `draw_columns().len()`, counted once (a run's record has that many drawn values).
+    draw_column_count: usize,
 }
 
 /// Where an index falls: its grid point and its Monte Carlo run within the point.
@@ -208,7 +210,9 @@ impl CampaignSpec {
             record,
             stop,
             inputs_sha256: crate::app::provenance::sha256_hex(&hashed),
+            draw_column_count: 0,
         };
+        let spec = Self { draw_column_count: spec.draw_columns().len(), ..spec };
         spec.check_against_scenario()?;
         Ok(spec)
     }
@@ -247,6 +251,11 @@ impl CampaignSpec {
             v.extend(d.columns());
         }
         v
+    }
+
+    /// How many columns [`Self::draw_columns`] has (without forming their names).
+    pub fn draw_column_count(&self) -> usize {
+        self.draw_column_count
     }
 
     /// The draws of Monte Carlo run `mc` (identical at every grid point: common random
