@@ -159,8 +159,9 @@ pub fn compose(parts: Vec<Part>, coupling: Coupling) -> Result<ComposedBody, Mod
     let mut hydro = Hydrodynamics::zero();
     let (mut w, mut b) = (0.0, 0.0);
     let (mut wg, mut bb) = (Vector3::zeros(), Vector3::zeros());
-    for p in &parts {
-        let h = part_hydrodynamics_at_o(p);
+    // each part's hydrodynamics at `O`, carried once for the sums and the flow parts
+    let at_o: Vec<Hydrodynamics> = parts.iter().map(part_hydrodynamics_at_o).collect();
+    for (p, h) in parts.iter().zip(&at_o) {
         hydro.added_mass += h.added_mass;
         hydro.linear_damping += h.linear_damping;
         hydro.quadratic_damping += h.quadratic_damping;
@@ -182,8 +183,8 @@ pub fn compose(parts: Vec<Part>, coupling: Coupling) -> Result<ComposedBody, Mod
         model = model.with_part_drag(parts.iter().map(PartDrag::new).collect());
     }
     // a non-uniform or unsteady flow acts on each part at its own place
-    let model =
-        model.with_flow_parts(parts.iter().map(|p| FlowPart::of_part(p, &part_hydro(p, coupling))).collect())?;
+    let model = model
+        .with_flow_parts(parts.iter().zip(at_o).map(|(p, h)| FlowPart::of_part(p, &reduced(h, coupling))).collect())?;
     Ok(ComposedBody { parts, mass_properties: mp, coupling, model })
 }
 
@@ -197,7 +198,11 @@ pub fn free_surface_of(parts: &[Part], coupling: Coupling) -> Result<crate::mode
 /// A part's hydrodynamics carried to `O`, reduced to the diagonals for [`Coupling::Diagonal`]
 /// (the share of the composed body's matrices that the part contributes).
 fn part_hydro(p: &Part, coupling: Coupling) -> Hydrodynamics {
-    let h = part_hydrodynamics_at_o(p);
+    reduced(part_hydrodynamics_at_o(p), coupling)
+}
+
+/// A part's hydrodynamics at `O`, `h`, reduced to the diagonals for [`Coupling::Diagonal`].
+fn reduced(h: Hydrodynamics, coupling: Coupling) -> Hydrodynamics {
     match coupling {
         Coupling::Full => h,
         Coupling::Diagonal => Hydrodynamics {
