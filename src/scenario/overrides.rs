@@ -102,13 +102,30 @@ impl Overrides {
     /// [`Self::apply`] as the TOML table the new text would parse to (the same values: the text
     /// writes every float in its shortest round-trip form), without writing the text.
     pub fn apply_to_table(&self, target: Target, file: &Path, text: &str) -> Result<toml::Table, ConfigError> {
-        let mut table: toml::Table =
-            toml::from_str(text).map_err(|e| crate::scenario::check::toml_error(file, text, &e))?;
+        let mut table = parsed_table(file, text)?;
         for o in self.list.iter().filter(|o| o.target == target) {
             set(&mut table, o)?;
         }
         Ok(table)
     }
+}
+
+thread_local! {
+    /// The last text [`parsed_table`] parsed on this thread, with its table.
+    static LAST_TABLE: std::cell::RefCell<Option<(String, toml::Table)>> = const { std::cell::RefCell::new(None) };
+}
+
+/// `text` (the file `file`) parsed as a TOML table: a copy of the last parse on this thread when
+/// the text is the same (a campaign applies each run's overrides to the same scenario text;
+/// parsing is a pure function of the text, and errors are never remembered).
+fn parsed_table(file: &Path, text: &str) -> Result<toml::Table, ConfigError> {
+    let hit = LAST_TABLE.with_borrow(|last| last.as_ref().filter(|(t, _)| t == text).map(|(_, table)| table.clone()));
+    if let Some(table) = hit {
+        return Ok(table);
+    }
+    let table: toml::Table = toml::from_str(text).map_err(|e| crate::scenario::check::toml_error(file, text, &e))?;
+    LAST_TABLE.set(Some((text.to_string(), table.clone())));
+    Ok(table)
 }
 
 /// Most characters of one `--set` argument.
