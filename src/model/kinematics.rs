@@ -156,7 +156,9 @@ pub fn eta_dot(eta: &Vector6, nu: &Vector6) -> Vector6 {
 #[inline]
 pub fn wrap_to_pi(a: f64) -> f64 {
     let two_pi = std::f64::consts::TAU;
-    let mut w = a.rem_euclid(two_pi);
+    // within one turn `a % 2 pi` is `a` exactly, so `rem_euclid` is `a`, or `a + 2 pi` when
+    // negative: the same operations without the call to `fmod` (the heading error of every step)
+    let mut w = if a.abs() < two_pi { if a < 0.0 { a + two_pi } else { a } } else { a.rem_euclid(two_pi) };
     if w > std::f64::consts::PI {
         w -= two_pi;
     }
@@ -236,6 +238,29 @@ mod tests {
         assert!((wrap_to_pi(-PI) - PI).abs() < 1e-12);
         assert!((wrap_to_pi(0.5) - 0.5).abs() < 1e-15);
         assert!((wrap_to_pi(-7.0) - (-7.0 + 2.0 * PI)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn wrap_is_bit_for_bit_the_rem_euclid_form() {
+        use std::f64::consts::{PI, TAU};
+        // the reference: the form without the one-turn shortcut
+        let reference = |a: f64| {
+            let mut w = a.rem_euclid(TAU);
+            if w > PI {
+                w -= TAU;
+            }
+            w
+        };
+        let mut a = vec![0.0, -0.0, PI, -PI, TAU, -TAU, 1e-300, -1e-300, -1e-20, 7.0, -7.0, 1e6, -1e6];
+        a.extend([f64::INFINITY, f64::NEG_INFINITY, f64::NAN]);
+        // both sides of every boundary, and a sweep over three turns each way
+        for b in [PI, -PI, TAU, -TAU, 0.0] {
+            a.extend([b.next_up(), b.next_down(), b.next_up().next_up(), b.next_down().next_down()]);
+        }
+        a.extend((-3000..=3000).map(|k| k as f64 * 0.00628318 + 1e-7 * (k % 7) as f64));
+        for x in a {
+            assert_eq!(wrap_to_pi(x).to_bits(), reference(x).to_bits(), "wrap_to_pi({x:e})");
+        }
     }
 
     #[test]
