@@ -203,8 +203,14 @@ impl Dispersion {
                 let n = if *shared { 1 } else { keys.len() };
                 (0..n).map(|_| dist.draw(g)).collect::<Result<_, _>>()?
             }
-            Dispersion::Hydrodynamics { relative, .. } => {
-                (0..self.columns().len()).map(|_| uniform(g, 1.0 - relative, 1.0 + relative)).collect()
+            Dispersion::Hydrodynamics { relative, per, entries, parts } => {
+                // as many as `columns` names, counted without forming the names
+                let n = match per {
+                    HydroPer::Coefficient => entries.len(),
+                    HydroPer::Part => parts.len(),
+                    HydroPer::Shared => 1,
+                };
+                (0..n).map(|_| uniform(g, 1.0 - relative, 1.0 + relative)).collect()
             }
             Dispersion::Payload { mass, cg_offset } => {
                 let mut v = Vec::new();
@@ -231,8 +237,9 @@ impl Dispersion {
             Dispersion::InitialState { half_range } => {
                 half_range.iter().filter(|h| **h > 0.0).map(|h| uniform(g, -h, *h)).collect()
             }
-            Dispersion::Seeds { .. } => {
-                (0..self.columns().len()).map(|_| DrawValue::Integer(g.next_u64() % (MAX_SEED + 1))).collect()
+            Dispersion::Seeds { navigation, communication, waves } => {
+                let n = [navigation, communication, waves].iter().filter(|on| ***on).count();
+                (0..n).map(|_| DrawValue::Integer(g.next_u64() % (MAX_SEED + 1))).collect()
             }
         })
     }
@@ -341,6 +348,34 @@ impl Dispersion {
             Dispersion::ThrusterGain { .. } => "families.thruster_gain".into(),
             Dispersion::InitialState { .. } => "families.initial_state".into(),
             Dispersion::Seeds { .. } => "families.seeds".into(),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn each_draw_has_one_value_per_column() {
+        let entries: Vec<HydroEntry> =
+            (0..7).map(|k| HydroEntry { part: k % 3, matrix: k % 3, i: k % 6, j: (k + 2) % 6 }).collect();
+        let parts: Vec<String> = ["v1", "v2", "payload"].iter().map(|p| p.to_string()).collect();
+        let mut kinds: Vec<Dispersion> = [HydroPer::Coefficient, HydroPer::Part, HydroPer::Shared]
+            .into_iter()
+            .map(|per| Dispersion::Hydrodynamics { relative: 0.2, per, entries: entries.clone(), parts: parts.clone() })
+            .collect();
+        for k in 0..8u8 {
+            kinds.push(Dispersion::Seeds { navigation: k & 1 != 0, communication: k & 2 != 0, waves: k & 4 != 0 });
+        }
+        kinds.push(Dispersion::Payload { mass: 0.1, cg_offset: [0.0, 0.02, 0.01] });
+        kinds.push(Dispersion::Current { speed: [0.0, 0.3], direction_deg: [0.0, 360.0] });
+        kinds.push(Dispersion::InitialState {
+            half_range: [0.1, 0.0, 0.2, 0.0, 0.0, 0.01, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+        });
+        let mut g = SplitMix64::new(5);
+        for d in &kinds {
+            assert_eq!(d.draw(&mut g).unwrap().len(), d.columns().len(), "{d:?}");
         }
     }
 }
