@@ -666,25 +666,26 @@ mod tests {
     use super::*;
 
     #[test]
-    fn running_extremes_keep_the_first_of_equal_values_and_ignore_nan() {
+    fn running_extremes_are_max_and_min_keeping_the_first_of_equal_values_and_ignoring_nan() {
         let values = [0.0, -0.0, 1.5, -2.25, f64::INFINITY, f64::NEG_INFINITY, f64::NAN, 1e-300, -1e300];
         for start in [0.0, -0.0, 3.0, -3.0, f64::NEG_INFINITY, f64::INFINITY] {
             for x in values {
                 let (mut hi, mut lo) = (start, start);
                 raise(&mut hi, x);
                 lower(&mut lo, x);
-                // a NaN or an equal value leaves the kept one, bit for bit (the sign of a zero too)
-                let want_hi = if x > start { x } else { start };
-                let want_lo = if x < start { x } else { start };
-                assert_eq!(hi.to_bits(), want_hi.to_bits(), "raise({start}, {x})");
-                assert_eq!(lo.to_bits(), want_lo.to_bits(), "lower({start}, {x})");
-                // and apart from those two cases it is f64::max / f64::min
-                if !x.is_nan() && x != start {
-                    assert_eq!(hi, start.max(x));
-                    assert_eq!(lo, start.min(x));
+                if x.is_nan() || x == start {
+                    // a NaN, or a value equal to the kept one (0 and -0 too), leaves it bit for bit
+                    assert_eq!((hi.to_bits(), lo.to_bits()), (start.to_bits(), start.to_bits()), "({start}, {x})");
+                } else {
+                    assert_eq!((hi, lo), (start.max(x), start.min(x)), "({start}, {x})");
                 }
             }
         }
+        // the signs of equal zeros, spelled out
+        let (mut a, mut b) = (0.0, -0.0);
+        raise(&mut a, -0.0);
+        lower(&mut b, 0.0);
+        assert!(a.is_sign_positive() && b.is_sign_negative());
     }
     use crate::base::math::{Vector6, Vector12};
 

@@ -184,14 +184,16 @@ pub struct ParamLog {
     pub records: Vec<ParamRecord>,
     /// The records whose units were already checked ([`Self::extend_checked`]): [`Self::unit_slip`]
     /// skips them.
-    unit_checked: std::ops::Range<usize>,
+    unit_checked: Option<std::ops::Range<usize>>,
 }
 
 impl ParamLog {
-    /// The first record whose `unit` contradicts its key's unit: `(key, reason)`.
+    /// The first record whose `unit` contradicts its key's unit: `(key, reason)`, in reading
+    /// order, skipping the block [`Self::extend_checked`] added (checked with its file).
     pub fn unit_slip(&self) -> Option<(String, String)> {
-        let checked = &self.unit_checked;
-        let unchecked = self.records[..checked.start].iter().chain(&self.records[checked.end..]);
+        let n = self.records.len();
+        let (from, to) = self.unit_checked.as_ref().map_or((n, n), |c| (c.start.min(n), c.end.min(n)));
+        let unchecked = self.records[..from].iter().chain(&self.records[to..]);
         unchecked.into_iter().find_map(|r| {
             let u = r.provenance.unit.as_deref()?;
             unit_mismatch(&r.key, u).map(|why| (format!("{}.unit", r.key.trim_end_matches(" (override)")), why))
@@ -205,8 +207,8 @@ impl ParamLog {
     pub fn extend_checked(&mut self, log: ParamLog) {
         let start = self.records.len();
         self.records.extend(log.records);
-        if self.unit_checked.is_empty() {
-            self.unit_checked = start..self.records.len();
+        if self.unit_checked.is_none() {
+            self.unit_checked = Some(start..self.records.len());
         }
     }
 

@@ -195,6 +195,33 @@ impl Dispersion {
         }
     }
 
+    /// `columns().len()`, without forming the names.
+    pub fn column_count(&self) -> usize {
+        match self {
+            Dispersion::Keys { keys, shared, .. } => {
+                if *shared {
+                    1
+                } else {
+                    keys.len()
+                }
+            }
+            Dispersion::Hydrodynamics { per, entries, parts, .. } => match per {
+                HydroPer::Coefficient => entries.len(),
+                HydroPer::Part => parts.len(),
+                HydroPer::Shared => 1,
+            },
+            Dispersion::Payload { mass, cg_offset } => {
+                usize::from(*mass > 0.0) + cg_offset.iter().filter(|c| **c > 0.0).count()
+            }
+            Dispersion::Current { .. } | Dispersion::ThrusterFailure { .. } => 2,
+            Dispersion::ThrusterGain { thrusters, .. } => thrusters.len(),
+            Dispersion::InitialState { half_range } => half_range.iter().filter(|h| **h > 0.0).count(),
+            Dispersion::Seeds { navigation, communication, waves } => {
+                [navigation, communication, waves].iter().filter(|on| ***on).count()
+            }
+        }
+    }
+
     /// Draw this dispersion's values of one run from `g` (one per column).
     pub fn draw(&self, g: &mut SplitMix64) -> Result<Vec<DrawValue>, String> {
         let uniform = |g: &mut SplitMix64, lo: f64, hi: f64| DrawValue::Number(g.range(lo, hi));
@@ -203,14 +230,8 @@ impl Dispersion {
                 let n = if *shared { 1 } else { keys.len() };
                 (0..n).map(|_| dist.draw(g)).collect::<Result<_, _>>()?
             }
-            Dispersion::Hydrodynamics { relative, per, entries, parts } => {
-                // as many as `columns` names, counted without forming the names
-                let n = match per {
-                    HydroPer::Coefficient => entries.len(),
-                    HydroPer::Part => parts.len(),
-                    HydroPer::Shared => 1,
-                };
-                (0..n).map(|_| uniform(g, 1.0 - relative, 1.0 + relative)).collect()
+            Dispersion::Hydrodynamics { relative, .. } => {
+                (0..self.column_count()).map(|_| uniform(g, 1.0 - relative, 1.0 + relative)).collect()
             }
             Dispersion::Payload { mass, cg_offset } => {
                 let mut v = Vec::new();
@@ -237,9 +258,8 @@ impl Dispersion {
             Dispersion::InitialState { half_range } => {
                 half_range.iter().filter(|h| **h > 0.0).map(|h| uniform(g, -h, *h)).collect()
             }
-            Dispersion::Seeds { navigation, communication, waves } => {
-                let n = [navigation, communication, waves].iter().filter(|on| ***on).count();
-                (0..n).map(|_| DrawValue::Integer(g.next_u64() % (MAX_SEED + 1))).collect()
+            Dispersion::Seeds { .. } => {
+                (0..self.column_count()).map(|_| DrawValue::Integer(g.next_u64() % (MAX_SEED + 1))).collect()
             }
         })
     }
@@ -357,7 +377,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn each_draw_has_one_value_per_column() {
+    fn each_draw_has_one_value_per_column_and_the_count_is_the_columns() {
         let entries: Vec<HydroEntry> =
             (0..7).map(|k| HydroEntry { part: k % 3, matrix: k % 3, i: k % 6, j: (k + 2) % 6 }).collect();
         let parts: Vec<String> = ["v1", "v2", "payload"].iter().map(|p| p.to_string()).collect();
@@ -373,8 +393,18 @@ mod tests {
         kinds.push(Dispersion::InitialState {
             half_range: [0.1, 0.0, 0.2, 0.0, 0.0, 0.01, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
         });
+        kinds.push(Dispersion::Payload { mass: 0.0, cg_offset: [0.0; 3] });
+        let thrusters: Vec<String> = ["a.t0", "a.t1", "b.t0"].iter().map(|t| t.to_string()).collect();
+        kinds.push(Dispersion::ThrusterFailure { time: [1.0, 5.0], thrusters: thrusters.clone() });
+        kinds.push(Dispersion::ThrusterGain { loss: 0.3, thrusters });
+        for shared in [false, true] {
+            let keys = vec!["simulation.dt".to_string(), "control.tolerance".to_string()];
+            let dist = Distribution::Uniform { min: 0.0, max: 1.0 };
+            kinds.push(Dispersion::Keys { keys, dist, shared });
+        }
         let mut g = SplitMix64::new(5);
         for d in &kinds {
+            assert_eq!(d.column_count(), d.columns().len(), "{d:?}");
             assert_eq!(d.draw(&mut g).unwrap().len(), d.columns().len(), "{d:?}");
         }
     }

@@ -82,8 +82,6 @@ pub struct CampaignSpec {
     pub stop: Option<StopRule>,
     /// SHA-256 over the campaign file, the scenario and the parameter file texts.
     pub inputs_sha256: String,
-    /// `draw_columns().len()`, counted once (a run's record has that many drawn values).
-    draw_column_count: usize,
 }
 
 /// Where an index falls: its grid point and its Monte Carlo run within the point.
@@ -210,9 +208,7 @@ impl CampaignSpec {
             record,
             stop,
             inputs_sha256: crate::app::provenance::sha256_hex(&hashed),
-            draw_column_count: 0,
         };
-        let spec = Self { draw_column_count: spec.draw_columns().len(), ..spec };
         spec.check_against_scenario()?;
         Ok(spec)
     }
@@ -255,7 +251,7 @@ impl CampaignSpec {
 
     /// How many columns [`Self::draw_columns`] has (without forming their names).
     pub fn draw_column_count(&self) -> usize {
-        self.draw_column_count
+        self.sweeps.len() + self.dispersions.iter().map(Dispersion::column_count).sum::<usize>()
     }
 
     /// The draws of Monte Carlo run `mc` (identical at every grid point: common random
