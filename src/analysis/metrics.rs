@@ -495,8 +495,9 @@ impl RunMetrics {
 
 /// `*acc = max(*acc, x)` for a running maximum that is never NaN: `x` replaces it only when
 /// strictly larger, so a NaN `x` (which the recorder also notes as non-finite) leaves it, and of
-/// two equal values (`0` and `-0`) the one already kept stays, as `f64::max` compiles here; a
-/// compare and a branch instead of `max` with its NaN fix-up (five SSE2 instructions).
+/// two equal values (`0` and `-0`) the one already kept stays, on every platform (`f64::max`
+/// leaves the sign of an equal zero unspecified); a compare and a branch instead of `max` with
+/// its NaN fix-up (five SSE2 instructions).
 #[inline]
 fn raise(acc: &mut f64, x: f64) {
     if x > *acc {

@@ -5,9 +5,10 @@
 //! value with its unit, status and source) was the largest part of a run's set-up, about 5 M
 //! instructions. [`parse_assembly_with`] is a pure function of the file's path, its text and
 //! the texts its reader returns for the files it imports (`models_from`), so an equal call gives
-//! an equal result (and so does the check of its units): the memo keeps the last call's inputs and result and returns a clone when
-//! the path and the text are equal and every import reads back equal (each import is read again
-//! on every call, so an edited import is parsed afresh). Errors are never remembered. A miss
+//! an equal result (and so does the check of its units): the memo keeps the last call's inputs
+//! and result and returns a clone when the path and the text are equal and every import reads
+//! back equal (each import is read again on every call, so an edited import is parsed afresh).
+//! Errors are never remembered, and a file whose units do not check is an error. A miss
 //! costs one clone of the result and the texts more than the parse (a campaign whose overrides
 //! change the parameter file misses on every run).
 
