@@ -7,13 +7,16 @@ README's "Campaigns" section.
 
 Runs campaigns/paper-robustness.toml (1000 paper-mission runs) on 1 and 2 threads and a
 larger campaign of the same file (`--large` runs, 2 threads), each under /usr/bin/time for its
-peak memory, and reads the criterion estimates of benches/campaign.rs if they exist. With
---calibrate, times the Performance table's reference row before and after the campaigns
-(scripts/reference-speed.sh; set REF_TARGET_DIR to reuse its build) and adds each rate at the
-table's machine speed, which the issue's target (>= 250 runs/s per core) is judged at. With
---cpu-build, also builds hauv for x86-64-v3 CPUs (scripts/cpu-build.sh), runs the 1-thread
-campaign with it too (the two builds alternate, best of --rounds each) and checks that its
-runs.csv is the default build's byte for byte. With --write, replaces the block between `<!-- BEGIN generated: campaign-scale -->` and
+peak memory, and reads the criterion estimates of benches/campaign.rs if they exist. The
+1-thread campaign runs --rounds times. With --calibrate, times the Performance table's
+reference row (scripts/reference-speed.sh; set REF_TARGET_DIR to reuse its build) before each
+round of the 1-thread campaign, after the last one and after the larger campaigns, and gives
+each rate at the table's machine speed, which the issue's target (>= 250 runs/s per core) is
+judged at: a 1-thread round scaled by the mean of the two timings around it (the machine's speed
+drifts over minutes on a shared VM), the median and range of the rounds' scaled rates. With
+--cpu-build, also builds hauv for x86-64-v3 CPUs (scripts/cpu-build.sh) and runs the 1-thread
+campaign with it in each round too, checking that its runs.csv is the default build's byte for
+byte. With --write, replaces the block between `<!-- BEGIN generated: campaign-scale -->` and
 `<!-- END generated: campaign-scale -->` in README.md.
 """
 
@@ -22,6 +25,7 @@ import json
 import os
 import pathlib
 import re
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -70,7 +74,8 @@ def main():
     ap.add_argument("--cpu-build", action="store_true",
                     help="also run the 1-thread campaign with the x86-64-v3 build (scripts/cpu-build.sh)")
     ap.add_argument("--rounds", type=int, default=3,
-                    help="with --cpu-build: the 1-thread campaign's rounds per build, alternating (best kept)")
+                    help="rounds of the 1-thread campaign (each build's, alternating, with --cpu-build); "
+                         "with --calibrate each round is timed against the reference row around it")
     a = ap.parse_args()
     if a.rounds < 1:
         ap.error(f"--rounds must be at least 1, got {a.rounds}")
@@ -83,23 +88,37 @@ def main():
         if p.returncode != 0:
             sys.exit(f"scripts/cpu-build.sh failed: {p.stderr}")
         v3 = ROOT / p.stdout.strip().splitlines()[-1]
-    factors = [reference_factor()] if a.calibrate else []
+    # the reference row's timings (factor, ms), in the order taken
+    factors = []
+    # per 1-thread build: each round's rate at the table's speed (with --calibrate)
+    scaled = {1: [], "v3": []}
+    builds = ((1, HAUV),) if v3 is None else ((1, HAUV), ("v3", v3))
     with tempfile.TemporaryDirectory() as t:
         t = pathlib.Path(t)
         results = {}
-        if v3 is None:
-            results[1] = run(CAMPAIGN, 1, t / "t1")
-        else:
-            # the two builds alternate on one thread; each keeps its fastest round, and every
-            # round's records must be the default build's first ones, byte for byte
-            for k in range(a.rounds):
-                for key, binary in ((1, HAUV), ("v3", v3)):
-                    out = t / f"t1-{key}-{k}"
-                    r = run(CAMPAIGN, 1, out, binary)
-                    if key not in results or r[0]["elapsed_s"] < results[key][0]["elapsed_s"]:
-                        results[key] = r
-                    if (out / "runs.csv").read_bytes() != (t / "t1-1-0" / "runs.csv").read_bytes():
-                        sys.exit(f"the {key} build's runs.csv of round {k} differs from the default build's")
+        # the 1-thread rounds (the two builds alternating in each); each build keeps its fastest
+        # round, and every round's records must be the default build's first ones, byte for byte
+        round_rates = []
+        for k in range(a.rounds):
+            if a.calibrate:
+                factors.append(reference_factor())
+            rates = {}
+            for key, binary in builds:
+                out = t / f"t1-{key}-{k}"
+                r = run(CAMPAIGN, 1, out, binary)
+                rates[key] = r[0]["runs_per_second"]
+                if key not in results or r[0]["elapsed_s"] < results[key][0]["elapsed_s"]:
+                    results[key] = r
+                if (out / "runs.csv").read_bytes() != (t / "t1-1-0" / "runs.csv").read_bytes():
+                    sys.exit(f"the {key} build's runs.csv of round {k} differs from the default build's")
+            round_rates.append(rates)
+        if a.calibrate:
+            # each round at the mean speed of the timings before and after it
+            factors.append(reference_factor())
+            for k, rates in enumerate(round_rates):
+                f_round = (factors[k][0] + factors[k + 1][0]) / 2
+                for key, rate in rates.items():
+                    scaled[key].append(rate * f_round)
         results[2] = run(CAMPAIGN, 2, t / "t2")
         large = CAMPAIGN.read_text().replace("runs = 1000", f"runs = {a.large}")
         large_file = ROOT / "campaigns" / f".scale-{os.getpid()}.toml"
@@ -110,19 +129,26 @@ def main():
             large_file.unlink()
     if a.calibrate:
         factors.append(reference_factor())
-    # the machine factor: the mean of the reference timed before and after the campaigns
-    f = sum(x for x, _ in factors) / len(factors) if factors else None
+    # the 2-thread campaigns at the mean speed of the timings before and after them; a 1-thread
+    # build at the median of its rounds' scaled rates
+    f = (factors[-2][0] + factors[-1][0]) / 2 if factors else None
+    median = {key: statistics.median(v) for key, v in scaled.items() if v}
     load = os.getloadavg()[0]
-    labels = [(1, "1000 runs, 1 thread")]
+    rounds = f"best of {a.rounds}" if a.rounds > 1 else "1 round"
+    labels = [(1, f"1000 runs, 1 thread ({rounds})")]
     if v3 is not None:
-        labels = [(1, f"1000 runs, 1 thread (best of {a.rounds})"), ("v3", f"1000 runs, 1 thread, **x86-64-v3 build** (best of {a.rounds})")]
+        labels.append(("v3", f"1000 runs, 1 thread, **x86-64-v3 build** ({rounds})"))
     labels += [(2, "1000 runs, 2 threads"), ("large", f"{a.large} runs, 2 threads")]
     for key, label in labels:
         timing, stats, rss = results[key]
         per_core = timing["runs_per_second"] / timing["threads"]
         row = (f"| `paper-robustness`, {label} | {timing['elapsed_s']:.1f} s | {timing['runs_per_second']:.0f} runs/s "
                f"({per_core:.0f} per thread) | {rss / 1024:.0f} MB |")
-        if f is not None:
+        if f is not None and key in median:
+            lo, hi = min(scaled[key]), max(scaled[key])
+            spread = f" (rounds {lo:.0f}-{hi:.0f})" if a.rounds > 1 else ""
+            row += f" **{median[key]:.0f}**{spread} |"
+        elif f is not None:
             row += f" **{per_core * f:.0f}** |"
         rows.append(row)
     _, s1000, _ = results[2]
@@ -134,9 +160,8 @@ def main():
         *rows,
     ]
     if f is not None:
-        (f0, r0), (f1, r1) = factors
-        per_core = results[1][0]["runs_per_second"] * f
-        v3_core = results["v3"][0]["runs_per_second"] * f if v3 is not None else None
+        per_core = median[1]
+        v3_core = median.get("v3")
         # the target is judged on the default build; the x86-64-v3 build is an option for CPUs that have it
         if per_core >= 250:
             verdict = "**met**"
@@ -145,20 +170,23 @@ def main():
         else:
             verdict = "**not met**"
         lines.append("")
-        lines.append(f"Machine speed (`scripts/reference-speed.sh`): the Performance table's reference row (the paper mission, "
-                     f"3.95 ms when the table was measured) ran {r0:.2f} ms before and {r1:.2f} ms after these campaigns: "
-                     f"this machine ran {f0:.2f}x and {f1:.2f}x slower, {f:.2f}x on average, and each rate times {f:.2f} "
-                     f"is that rate at the table's speed. The target, >= 250 runs/s per core, is "
-                     f"{verdict} ({per_core:.0f} runs/s on one thread"
+        timings = ", ".join(f"{ms:.2f}" for _, ms in factors)
+        slow = [x for x, _ in factors]
+        lines.append(f"Machine speed (`scripts/reference-speed.sh`, best of 3 each time): the Performance table's reference "
+                     f"row (the paper mission, 3.95 ms when the table was measured) ran {timings} ms, timed before each "
+                     f"1-thread round, after the last one and after the 2-thread campaigns: this machine's factor, "
+                     f"its time now over the table's, was {min(slow):.2f} to {max(slow):.2f}. A 1-thread round's rate times the mean of the two "
+                     f"factors around it is its rate at the table's speed, and its row gives the median over the rounds "
+                     f"(and their range); the 2-thread rows are scaled by the mean of the last two factors, {f:.2f}. "
+                     f"The target, >= 250 runs/s per core, is {verdict} ({per_core:.0f} runs/s on one thread"
                      + (f", {v3_core:.0f} with the x86-64-v3 build" if v3_core is not None else "")
                      + ").")
-        drift = abs(f1 - f0) / min(f0, f1)
+        drift = (max(slow) - min(slow)) / min(slow)
         if drift > 0.10:
-            # the machine's speed moved during the campaigns: one mean factor cannot serve every row
+            # the machine's speed moved during the campaigns: the scaled rates carry that uncertainty
             lines.append("")
-            lines.append(f"**The machine's speed moved by {100 * drift:.0f}% between the two timings**: the rows were "
-                         f"measured at different speeds, so each scaled rate is uncertain by about that much; "
-                         f"the instruction counts below do not depend on the load.")
+            lines.append(f"**The machine's speed moved by {100 * drift:.0f}% over these timings**: each scaled rate is "
+                         f"uncertain by up to about that much; the instruction counts below do not depend on the load.")
     bench = [(n, criterion(f"paper_robustness_{n}")) for n in ("run", "simulate", "scenario", "draws")]
     if all(v is not None for _, v in bench):
         b = dict(bench)
