@@ -21,7 +21,7 @@ start=$(date +%s)
 python3 -m venv "$venv"
 py="$venv/bin/python"
 "$py" -m pip install --quiet --upgrade pip
-"$py" -m pip install --quiet maturin numpy pandas matplotlib pytest nbclient nbformat ipykernel 'dask[distributed]' scipy pytest-benchmark
+"$py" -m pip install --quiet maturin numpy pandas matplotlib pytest nbclient nbformat ipykernel 'dask[distributed]' scipy pytest-benchmark pyarrow
 echo "test-python: dependencies installed ($(( $(date +%s) - start )) s)"
 # the command-line binary the tests compare against
 cargo build --release --quiet

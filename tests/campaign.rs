@@ -13,7 +13,7 @@ use hauv::app::{RunOptions, run_scenario};
 const CAMPAIGN: &str = "tests/data/campaign/short.toml";
 
 /// The files that must be identical between equivalent campaign directories.
-const RESULTS: [&str; 5] = ["runs.csv", "series.csv", "envelope.csv", "campaign.json", "manifest.json"];
+const RESULTS: [&str; 6] = ["runs.csv", "runs.parquet", "series.csv", "envelope.csv", "campaign.json", "manifest.json"];
 
 fn hauv(args: &[&str]) -> std::process::Output {
     Command::new(env!("CARGO_BIN_EXE_hauv")).args(args).output().unwrap()
@@ -29,8 +29,9 @@ fn read(p: &Path) -> String {
 }
 
 fn same(a: &Path, b: &Path) {
+    let bytes = |p: &Path| std::fs::read(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
     for f in RESULTS {
-        assert!(read(&a.join(f)) == read(&b.join(f)), "{f} differs between {} and {}", a.display(), b.display());
+        assert!(bytes(&a.join(f)) == bytes(&b.join(f)), "{f} differs between {} and {}", a.display(), b.display());
     }
 }
 
@@ -72,6 +73,50 @@ fn shards_merged_equal_the_unsharded_run_and_threads_change_nothing() {
     let out =
         hauv(&["campaign", "merge", s(&shards[0]), s(&shards[0]), s(&shards[1]), "--out", s(&t.path().join("m3"))]);
     assert!(String::from_utf8_lossy(&out.stderr).contains("given twice"));
+}
+
+#[test]
+fn runs_parquet_holds_every_cell_of_runs_csv_typed() {
+    use parquet::file::reader::{FileReader, SerializedFileReader};
+    use parquet::record::Field;
+    let t = tempfile::tempdir().unwrap();
+    let dir = t.path().join("c");
+    ok(&["campaign", CAMPAIGN, "--out", s(&dir), "--threads", "2", "-q", "--no-report"]);
+    let runs = read(&dir.join("runs.csv"));
+    let header = split_csv(runs.lines().next().unwrap());
+    let rows: Vec<Vec<String>> = runs.lines().skip(1).map(split_csv).collect();
+    let file = std::fs::File::open(dir.join("runs.parquet")).unwrap();
+    let reader = SerializedFileReader::new(file).unwrap();
+    let meta = reader.metadata().file_metadata();
+    assert_eq!(meta.num_rows(), 24);
+    let names: Vec<&str> = meta.schema_descr().columns().iter().map(|c| c.name()).collect();
+    assert_eq!(names, header.iter().map(String::as_str).collect::<Vec<_>>(), "the columns, in runs.csv's order");
+    let mut kinds = std::collections::HashSet::new();
+    for (k, row) in reader.get_row_iter(None).unwrap().enumerate() {
+        let row = row.unwrap();
+        let fields: Vec<&Field> = row.get_column_iter().map(|(_, f)| f).collect();
+        assert_eq!(fields.len(), header.len());
+        for ((field, cell), name) in fields.iter().zip(&rows[k]).zip(&header) {
+            let at = format!("row {k}, column {name}: {field:?} against `{cell}`");
+            match field {
+                Field::Null => assert!(cell.is_empty(), "{at}"),
+                Field::Bool(b) => assert_eq!(cell, if *b { "1" } else { "0" }, "{at}"),
+                Field::Long(i) => assert_eq!(cell, &i.to_string(), "{at}"),
+                // the same f64, bit for bit
+                Field::Double(x) => assert_eq!(x.to_bits(), cell.parse::<f64>().unwrap().to_bits(), "{at}"),
+                Field::Str(v) => assert_eq!(v, cell, "{at}"),
+                other => panic!("{at}: unexpected {other:?}"),
+            }
+            kinds.insert(std::mem::discriminant(*field));
+        }
+        // the typed columns: counts, the chosen method as text, metrics as numbers, flags
+        assert!(matches!(fields[0], Field::Long(i) if *i == k as i64));
+        let method = header.iter().position(|h| h == "allocation.method").unwrap();
+        assert!(matches!(fields[method], Field::Str(_)), "{:?}", fields[method]);
+        let pass = header.iter().position(|h| h == "pass").unwrap();
+        assert!(matches!(fields[pass], Field::Bool(_)));
+    }
+    assert_eq!(kinds.len(), 5, "nulls, flags, counts, numbers and text all occur");
 }
 
 #[test]

@@ -148,16 +148,26 @@ def _shard_text(shard: Any) -> str | None:
     return f"{int(k)}/{int(n)}"
 
 
-def read_runs(directory: str | os.PathLike) -> "pandas.DataFrame":  # noqa: F821
-    """The ``runs.csv`` of a campaign directory as a pandas DataFrame (every number read back to
-    the same float64), with ``attrs["dir"]`` and, when present,
-    ``attrs["stats"]`` (``campaign.json``) and ``attrs["manifest"]`` (``manifest.json``)."""
+def read_runs(directory: str | os.PathLike, *, source: str = "csv") -> "pandas.DataFrame":  # noqa: F821
+    """The runs table of a campaign directory as a pandas DataFrame, with ``attrs["dir"]`` and,
+    when present, ``attrs["stats"]`` (``campaign.json``) and ``attrs["manifest"]``
+    (``manifest.json``).
+
+    ``source="csv"`` reads ``runs.csv`` (every number read back to the same float64; an empty
+    cell is NaN). ``source="parquet"`` reads ``runs.parquet``, the same table typed (needs
+    ``pyarrow``): ``index`` and ``grid_point`` int64, numbers float64, ``pass`` and the
+    ``req.*`` columns booleans, an empty cell null."""
     import pandas as pd
 
     d = os.fspath(directory)
-    # pandas 3 parses round-trip by default (and deprecates the argument); pandas 2 needs it
-    exact = {} if int(pd.__version__.split(".")[0]) >= 3 else {"float_precision": "round_trip"}
-    df = pd.read_csv(os.path.join(d, "runs.csv"), keep_default_na=False, na_values=[""], **exact)
+    if source == "parquet":
+        df = pd.read_parquet(os.path.join(d, "runs.parquet"))
+    elif source == "csv":
+        # pandas 3 parses round-trip by default (and deprecates the argument); pandas 2 needs it
+        exact = {} if int(pd.__version__.split(".")[0]) >= 3 else {"float_precision": "round_trip"}
+        df = pd.read_csv(os.path.join(d, "runs.csv"), keep_default_na=False, na_values=[""], **exact)
+    else:
+        raise ValueError(f"source must be \"csv\" or \"parquet\", got {source!r}")
     df.attrs["dir"] = d
     for key, name in (("stats", "campaign.json"), ("manifest", "manifest.json")):
         p = os.path.join(d, name)

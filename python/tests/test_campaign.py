@@ -34,6 +34,32 @@ def test_campaign_table_equals_the_cli_runs_csv(cli, data, tmp_path):
     assert (tmp_path / "py" / "report.html").exists()
 
 
+def test_runs_parquet_read_by_arrow_is_the_runs_csv_table_typed(data, tmp_path):
+    # pyarrow's reader (Arrow's C++ Parquet implementation), not the writer's own crate
+    f = data / "small-campaign.toml"
+    hauv.campaign(f, tmp_path / "c", threads=2, report=False)
+    text = hauv.read_runs(tmp_path / "c")
+    typed = hauv.read_runs(tmp_path / "c", source="parquet")
+    assert list(typed.columns) == list(text.columns) and len(typed) == len(text) == 6
+    assert typed.attrs["stats"] == text.attrs["stats"]
+    assert typed["index"].dtype == np.int64 and typed["grid_point"].dtype == np.int64
+    assert typed["pass"].dtype == bool
+    for col in text.columns:
+        a, b = text[col], typed[col]
+        if col == "pass" or col.startswith("req."):
+            # 1 / 0 (NaN: not judged) in the text, booleans (None) in the table
+            assert [None if pd.isna(x) else bool(x) for x in a] == [None if pd.isna(x) else bool(x) for x in b], col
+        elif a.dtype == object or b.dtype == object:
+            assert [None if pd.isna(x) else str(x) for x in a] == [None if pd.isna(x) else str(x) for x in b], col
+        else:
+            # the same float64, bit for bit (NaN where the cell is empty)
+            x, y = a.to_numpy(dtype=np.float64), b.to_numpy(dtype=np.float64)
+            assert np.array_equal(np.isnan(x), np.isnan(y)), col
+            assert np.array_equal(x.view(np.int64)[~np.isnan(x)], y.view(np.int64)[~np.isnan(y)]), col
+    with pytest.raises(ValueError, match="source must be"):
+        hauv.read_runs(tmp_path / "c", source="xlsx")
+
+
 def test_shards_merge_to_the_single_process_table(data, tmp_path):
     f = data / "small-campaign.toml"
     one = hauv.campaign(f, tmp_path / "one", threads=1, report=False)

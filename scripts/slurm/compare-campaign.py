@@ -15,7 +15,7 @@ Slurm shards. They must hold the same records:
   lists, output paths). hauv keeps those in timing.json, which is not compared, so today no key
   of campaign.json is ignored; each ignored key that occurs is listed on stderr, so nothing is
   ignored silently.
-- manifest.json, envelope.csv, series.csv: byte for byte, when the reference has them (then the
+- manifest.json, envelope.csv, series.csv, runs.parquet: byte for byte, when the reference has them (then the
   other must have them too).
 
 Exit status: 0 identical, 1 different (every difference listed, up to 40), 2 a file is missing or
@@ -43,7 +43,7 @@ MAX_REPORTED = 40
 
 # Compared byte for byte when the reference directory has them (timing.json is not compared: it
 # holds the wall time and rate of the run).
-BYTE_EXACT = ["manifest.json", "envelope.csv", "series.csv"]
+BYTE_EXACT = ["manifest.json", "envelope.csv", "series.csv", "runs.parquet"]
 
 
 def die(message):

@@ -13,6 +13,8 @@ use crate::base::error::{Error, Result};
 pub const RUNS_PART: &str = "runs.csv.part";
 /// The complete run table.
 pub const RUNS: &str = "runs.csv";
+/// `runs.csv` as a typed Parquet table ([`crate::app::campaign::runs_parquet`]).
+pub const RUNS_PARQUET: &str = "runs.parquet";
 /// `series.csv` while the campaign runs.
 pub const SERIES_PART: &str = "series.csv.part";
 /// The kept decimated series.
@@ -34,9 +36,19 @@ pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<()> {
         Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
         _ => PathBuf::from("."),
     };
-    let mut tmp =
-        tempfile::Builder::new().prefix(".hauv-").suffix(".tmp").tempfile_in(&dir).map_err(|e| Error::io(path, e))?;
+    let mut tmp = temporary_in(&dir, path)?;
     tmp.as_file_mut().write_all(contents).and_then(|_| tmp.as_file_mut().flush()).map_err(|e| Error::io(path, e))?;
+    persist(tmp, path)
+}
+
+/// A fresh temporary file in `dir` (`.hauv-*.tmp`) that will become `path` ([`persist`]).
+pub fn temporary_in(dir: &Path, path: &Path) -> Result<tempfile::NamedTempFile> {
+    tempfile::Builder::new().prefix(".hauv-").suffix(".tmp").tempfile_in(dir).map_err(|e| Error::io(path, e))
+}
+
+/// Rename the complete temporary `tmp` to `path`, readable by everyone as the other results are
+/// (a temporary file is created readable by its owner only).
+pub fn persist(tmp: tempfile::NamedTempFile, path: &Path) -> Result<()> {
     #[cfg(unix)]
     {
         use std::os::unix::fs::PermissionsExt as _;

@@ -122,6 +122,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<(Manifest, CampaignStats)> 
     files::write_atomic(&out.join(files::ENVELOPE), envelope.csv(manifest.duration).as_bytes())?;
     series_out.finish()?;
     runs_out.finish()?;
+    crate::app::campaign::runs_parquet::write_runs_parquet(out, &manifest)?;
     let stats = campaign_statistics(out, &manifest)?;
     files::write_json(&out.join(files::CAMPAIGN_JSON), &stats)?;
     Ok((manifest, stats))
@@ -137,11 +138,7 @@ struct Staged {
 impl Staged {
     fn new(dir: &Path, name: &str) -> Result<Self> {
         let path = dir.join(name);
-        let tmp = tempfile::Builder::new()
-            .prefix(".hauv-")
-            .suffix(".tmp")
-            .tempfile_in(dir)
-            .map_err(|e| Error::io(&path, e))?;
+        let tmp = files::temporary_in(dir, &path)?;
         let out = std::io::BufWriter::new(tmp.reopen().map_err(|e| Error::io(&path, e))?);
         Ok(Self { tmp, path, out })
     }
@@ -152,12 +149,8 @@ impl Staged {
 
     fn finish(mut self) -> Result<()> {
         self.out.flush().map_err(|e| Error::io(&self.path, e))?;
-        #[cfg(unix)]
-        {
-            use std::os::unix::fs::PermissionsExt as _;
-            let _ = std::fs::set_permissions(self.tmp.path(), std::fs::Permissions::from_mode(0o644));
-        }
-        self.tmp.persist(&self.path).map(|_| ()).map_err(|e| Error::io(&self.path, e.error))
+        drop(self.out);
+        files::persist(self.tmp, &self.path)
     }
 }
 

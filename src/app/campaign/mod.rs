@@ -8,6 +8,7 @@
 //!                                        + plant / failure / initial-state changes -> scenario -> simulate_run
 //!   record.rs rows -> runs.csv.part       series.rs error bins -> envelope, kept series
 //!   statistics.rs over runs.csv           campaign.json
+//!   runs_parquet.rs runs.csv ->           runs.parquet
 //! merge::merge(dirs, out)                 shards -> one directory, identical to the unsharded run
 //! ```
 //!
@@ -23,6 +24,7 @@ pub mod manifest;
 pub mod merge;
 pub mod record;
 pub mod runner;
+pub mod runs_parquet;
 pub mod series;
 pub mod shard;
 pub mod spec;

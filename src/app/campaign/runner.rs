@@ -383,6 +383,7 @@ pub fn run_campaign(
     std::fs::rename(&series_part, dir.join(files::SERIES)).map_err(|e| Error::io(&series_part, e))?;
     std::fs::rename(&part_path, &runs_path).map_err(|e| Error::io(&part_path, e))?;
     let _ = std::fs::remove_file(&check_path);
+    crate::app::campaign::runs_parquet::write_runs_parquet(&dir, &manifest)?;
     let stats = campaign_statistics(&dir, &manifest)?;
     files::write_json(&dir.join(files::CAMPAIGN_JSON), &stats)?;
     let here = cp.rows - done_before;

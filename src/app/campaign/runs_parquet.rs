@@ -1,0 +1,369 @@
+//! `runs.parquet`: `runs.csv` as a typed Parquet table, written from the finished `runs.csv`
+//! (whose rows stream to disk as the runs end), in row groups of [`ROW_GROUP`] rows, so that
+//! memory stays flat however many runs the campaign has.
+//!
+//! The columns are `runs.csv`'s, in its order and under its names, each typed:
+//!
+//! | column | Parquet type | null |
+//! |---|---|---|
+//! | `index`, `grid_point` | INT64 | never |
+//! | a drawn value | DOUBLE, or a UTF-8 string when any of its values is not a number (a choice among words) | a value the run did not draw |
+//! | a metric | DOUBLE | a run that ended in an error |
+//! | `req.<name>` | BOOLEAN | a requirement not judged |
+//! | `pass` | BOOLEAN | never |
+//! | `first_failing`, `error` | UTF-8 string | a run that passed / had no error |
+//!
+//! A number is the `f64` that its `runs.csv` text reads back to, bit for bit (the text is the
+//! shortest one that does). The file is uncompressed (no codec is built in) and written under a
+//! temporary name, then renamed.
+
+use std::fs::File;
+use std::io::{BufRead as _, BufReader};
+use std::path::Path;
+use std::sync::Arc;
+
+use parquet::basic::{LogicalType, Repetition, Type as PhysicalType};
+use parquet::column::writer::ColumnWriter;
+use parquet::data_type::ByteArray;
+use parquet::file::properties::WriterProperties;
+use parquet::file::writer::SerializedFileWriter;
+use parquet::schema::types::Type;
+
+use crate::app::campaign::files;
+use crate::app::campaign::manifest::Manifest;
+use crate::app::campaign::record::{METRICS, REQUIREMENTS, csv_header, split_csv};
+use crate::base::error::Error;
+
+/// Rows per row group (a reader's unit of work; the writer holds one group at a time).
+pub const ROW_GROUP: usize = 8192;
+
+/// How one column is typed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Kind {
+    /// INT64, never null.
+    Count,
+    /// DOUBLE, null when empty.
+    Number,
+    /// BOOLEAN from `1` / `0`, null when empty.
+    Flag,
+    /// BOOLEAN from `1` / `0`, never null.
+    RequiredFlag,
+    /// UTF-8 string, null when empty.
+    Text,
+}
+
+/// One row group's values of one column, with the definition levels of a nullable one (1: a
+/// value, 0: null).
+enum Buffer {
+    Count(Vec<i64>),
+    Number(Vec<f64>, Vec<i16>),
+    Flag(Vec<bool>, Vec<i16>),
+    RequiredFlag(Vec<bool>),
+    Text(Vec<ByteArray>, Vec<i16>),
+}
+
+impl Buffer {
+    fn new(kind: Kind) -> Self {
+        match kind {
+            Kind::Count => Self::Count(Vec::new()),
+            Kind::Number => Self::Number(Vec::new(), Vec::new()),
+            Kind::Flag => Self::Flag(Vec::new(), Vec::new()),
+            Kind::RequiredFlag => Self::RequiredFlag(Vec::new()),
+            Kind::Text => Self::Text(Vec::new(), Vec::new()),
+        }
+    }
+
+    /// Append the cell `s`; `Err` says why it does not fit the column.
+    fn push(&mut self, s: &str) -> Result<(), String> {
+        let flag = |s: &str| match s {
+            "1" => Ok(true),
+            "0" => Ok(false),
+            _ => Err(format!("`{s}` is not 1 or 0")),
+        };
+        match self {
+            Self::Count(v) => v.push(s.parse().map_err(|_| format!("`{s}` is not an integer"))?),
+            Self::RequiredFlag(v) => v.push(flag(s)?),
+            Self::Number(_, d) | Self::Flag(_, d) | Self::Text(_, d) if s.is_empty() => d.push(0),
+            Self::Number(v, d) => {
+                v.push(s.parse().map_err(|_| format!("`{s}` is not a number"))?);
+                d.push(1);
+            }
+            Self::Flag(v, d) => {
+                v.push(flag(s)?);
+                d.push(1);
+            }
+            Self::Text(v, d) => {
+                v.push(ByteArray::from(s));
+                d.push(1);
+            }
+        }
+        Ok(())
+    }
+
+    /// Write the group's values to `w` (a writer of this column's type) and empty the buffer.
+    fn write_to(&mut self, w: &mut ColumnWriter<'_>) -> parquet::errors::Result<()> {
+        match (self, w) {
+            (Self::Count(v), ColumnWriter::Int64ColumnWriter(w)) => {
+                w.write_batch(v, None, None)?;
+                v.clear();
+            }
+            (Self::Number(v, d), ColumnWriter::DoubleColumnWriter(w)) => {
+                w.write_batch(v, Some(d), None)?;
+                v.clear();
+                d.clear();
+            }
+            (Self::Flag(v, d), ColumnWriter::BoolColumnWriter(w)) => {
+                w.write_batch(v, Some(d), None)?;
+                v.clear();
+                d.clear();
+            }
+            (Self::RequiredFlag(v), ColumnWriter::BoolColumnWriter(w)) => {
+                w.write_batch(v, None, None)?;
+                v.clear();
+            }
+            (Self::Text(v, d), ColumnWriter::ByteArrayColumnWriter(w)) => {
+                w.write_batch(v, Some(d), None)?;
+                v.clear();
+                d.clear();
+            }
+            _ => {
+                return Err(parquet::errors::ParquetError::General(
+                    "a column's buffer and its writer disagree on its type".into(),
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The column's Parquet type.
+fn column_type(name: &str, kind: Kind) -> parquet::errors::Result<Type> {
+    let (physical, repetition, logical) = match kind {
+        Kind::Count => (PhysicalType::INT64, Repetition::REQUIRED, None),
+        Kind::Number => (PhysicalType::DOUBLE, Repetition::OPTIONAL, None),
+        Kind::Flag => (PhysicalType::BOOLEAN, Repetition::OPTIONAL, None),
+        Kind::RequiredFlag => (PhysicalType::BOOLEAN, Repetition::REQUIRED, None),
+        Kind::Text => (PhysicalType::BYTE_ARRAY, Repetition::OPTIONAL, Some(LogicalType::String)),
+    };
+    Type::primitive_type_builder(name, physical).with_repetition(repetition).with_logical_type(logical).build()
+}
+
+/// Each `runs.csv` column's name and kind; a drawn column is a number unless a value of it in
+/// `runs` (the file's lines after the header) is not.
+fn columns(m: &Manifest, runs: impl Iterator<Item = Result<String, Error>>) -> Result<Vec<(String, Kind)>, Error> {
+    let nd = m.columns.len();
+    let mut numeric = vec![true; nd];
+    for line in runs {
+        let f = split_csv(&line?);
+        for (k, n) in numeric.iter_mut().enumerate() {
+            if *n && let Some(s) = f.get(2 + k) {
+                *n = s.is_empty() || s.parse::<f64>().is_ok();
+            }
+        }
+    }
+    let mut cols = vec![("index".to_string(), Kind::Count), ("grid_point".to_string(), Kind::Count)];
+    cols.extend(m.columns.iter().zip(numeric).map(|(c, n)| (c.clone(), if n { Kind::Number } else { Kind::Text })));
+    cols.extend(METRICS.iter().map(|(n, _)| (n.to_string(), Kind::Number)));
+    cols.extend(REQUIREMENTS.iter().map(|n| (format!("req.{n}"), Kind::Flag)));
+    cols.extend([
+        ("pass".to_string(), Kind::RequiredFlag),
+        ("first_failing".to_string(), Kind::Text),
+        ("error".to_string(), Kind::Text),
+    ]);
+    Ok(cols)
+}
+
+/// The lines of `path` after its header, which must be `m`'s `runs.csv` header.
+fn rows(path: &Path, m: &Manifest) -> Result<impl Iterator<Item = Result<String, Error>>, Error> {
+    let f = File::open(path).map_err(|e| Error::io(path, e))?;
+    let owned = path.to_path_buf();
+    let mut lines = BufReader::new(f).lines().map(move |l| l.map_err(|e| Error::io(&owned, e)));
+    let header = lines.next().transpose()?.unwrap_or_default();
+    if header != csv_header(&m.columns).trim_end() {
+        return Err(Error::Refused(format!("{}: line 1: the header is not this campaign's", path.display())));
+    }
+    Ok(lines)
+}
+
+/// Write `dir/runs.parquet` from `dir/runs.csv`, whose columns `m` describes.
+pub fn write_runs_parquet(dir: &Path, m: &Manifest) -> Result<(), Error> {
+    let csv = dir.join(files::RUNS);
+    let out = dir.join(files::RUNS_PARQUET);
+    let cols = columns(m, rows(&csv, m)?)?;
+    let failed = |why: String| Error::Output { what: out.display().to_string(), reason: why };
+    let fields = cols
+        .iter()
+        .map(|(name, kind)| column_type(name, *kind).map(Arc::new))
+        .collect::<parquet::errors::Result<Vec<_>>>()
+        .map_err(|e| failed(e.to_string()))?;
+    let schema = Type::group_type_builder("runs").with_fields(fields).build().map_err(|e| failed(e.to_string()))?;
+    let props = WriterProperties::builder()
+        .set_created_by(format!("hauv-transport {}", env!("CARGO_PKG_VERSION")))
+        .set_max_row_group_size(ROW_GROUP)
+        .build();
+    let tmp = files::temporary_in(dir, &out)?;
+    let file = tmp.reopen().map_err(|e| Error::io(&out, e))?;
+    let mut writer =
+        SerializedFileWriter::new(file, Arc::new(schema), Arc::new(props)).map_err(|e| failed(e.to_string()))?;
+    let mut buffers: Vec<Buffer> = cols.iter().map(|(_, k)| Buffer::new(*k)).collect();
+    let flush = |buffers: &mut [Buffer], writer: &mut SerializedFileWriter<File>| -> parquet::errors::Result<()> {
+        let mut group = writer.next_row_group()?;
+        for b in buffers.iter_mut() {
+            let Some(mut column) = group.next_column()? else {
+                return Err(parquet::errors::ParquetError::General("fewer columns than the schema".into()));
+            };
+            b.write_to(column.untyped())?;
+            column.close()?;
+        }
+        group.close()?;
+        Ok(())
+    };
+    let mut in_group = 0;
+    for (ln, line) in rows(&csv, m)?.enumerate() {
+        let line = line?;
+        let f = split_csv(&line);
+        if f.len() != cols.len() {
+            return Err(Error::Refused(format!(
+                "{}: line {}: {} fields, the header has {}",
+                csv.display(),
+                ln + 2,
+                f.len(),
+                cols.len()
+            )));
+        }
+        for ((b, cell), (name, _)) in buffers.iter_mut().zip(&f).zip(&cols) {
+            b.push(cell)
+                .map_err(|why| Error::Refused(format!("{}: line {}: column `{name}`: {why}", csv.display(), ln + 2)))?;
+        }
+        in_group += 1;
+        if in_group == ROW_GROUP {
+            flush(&mut buffers, &mut writer).map_err(|e| failed(e.to_string()))?;
+            in_group = 0;
+        }
+    }
+    if in_group > 0 {
+        flush(&mut buffers, &mut writer).map_err(|e| failed(e.to_string()))?;
+    }
+    writer.close().map_err(|e| failed(e.to_string()))?;
+    files::persist(tmp, &out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::app::campaign::manifest::RecordSettingsFile;
+    use parquet::file::reader::{FileReader, SerializedFileReader};
+    use parquet::record::Field;
+
+    fn manifest(columns: &[&str]) -> Manifest {
+        Manifest {
+            format: 1,
+            hauv_version: "test".into(),
+            campaign: "t".into(),
+            campaign_file: "t.toml".into(),
+            inputs_sha256: String::new(),
+            seed: 1,
+            runs_per_point: 1,
+            grid_points: 1,
+            total_runs: 1,
+            shard: None,
+            first: 0,
+            end: 1,
+            columns: columns.iter().map(|c| c.to_string()).collect(),
+            sweeps: 0,
+            duration: 1.0,
+            record: RecordSettingsFile { series_every: 0, series_failures: 0, series_samples: 1, worst: 0 },
+        }
+    }
+
+    /// A `runs.csv` row: run `i` draws `a` (a number, or nothing) and `b` (a word); every third
+    /// run ends in an error (no metrics, no judgement), the others pass or fail.
+    fn row(i: usize) -> String {
+        let a = if i % 5 == 4 { String::new() } else { format!("{}", 0.1 * i as f64 + 1e-17) };
+        let b = ["low", "high, with a comma"][i % 2];
+        let mut cells = vec![i.to_string(), (i % 2).to_string(), a, crate::app::campaign::record::csv_field(b)];
+        let error = i % 3 == 2;
+        for k in 0..METRICS.len() {
+            cells.push(if error { String::new() } else { format!("{}", (i * 7 + k) as f64 / 3.0) });
+        }
+        for k in 0..REQUIREMENTS.len() {
+            cells.push(if error { String::new() } else { ((i + k) % 2).to_string() });
+        }
+        let pass = !error && i % 2 == 0;
+        cells.push(if pass { "1" } else { "0" }.into());
+        cells.push(if error {
+            "error".into()
+        } else if pass {
+            String::new()
+        } else {
+            REQUIREMENTS[0].into()
+        });
+        cells.push(if error { "diverged at t = 1 s".into() } else { String::new() });
+        cells.join(",") + "\n"
+    }
+
+    fn write_csv(dir: &Path, m: &Manifest, rows: impl Iterator<Item = String>) {
+        let mut text = csv_header(&m.columns);
+        text.extend(rows);
+        std::fs::write(dir.join(files::RUNS), text).unwrap();
+    }
+
+    #[test]
+    fn a_table_longer_than_a_row_group_reads_back_cell_for_cell() {
+        let t = tempfile::tempdir().unwrap();
+        let m = manifest(&["a", "b"]);
+        let n = ROW_GROUP + 3;
+        write_csv(t.path(), &m, (0..n).map(row));
+        write_runs_parquet(t.path(), &m).unwrap();
+        let reader = SerializedFileReader::new(File::open(t.path().join(files::RUNS_PARQUET)).unwrap()).unwrap();
+        assert_eq!(reader.metadata().num_row_groups(), 2, "two row groups");
+        assert_eq!(reader.metadata().file_metadata().num_rows(), n as i64);
+        for (i, r) in reader.get_row_iter(None).unwrap().enumerate() {
+            let r = r.unwrap();
+            let cells = split_csv(row(i).trim_end());
+            let f: Vec<&Field> = r.get_column_iter().map(|(_, f)| f).collect();
+            assert_eq!(f.len(), cells.len());
+            assert_eq!(f[0], &Field::Long(i as i64));
+            match &cells[2] {
+                a if a.is_empty() => assert_eq!(f[2], &Field::Null, "row {i}"),
+                a => assert_eq!(f[2], &Field::Double(a.parse().unwrap()), "row {i}"),
+            }
+            assert_eq!(f[3], &Field::Str(cells[3].clone()), "row {i}: a word with a comma, unquoted");
+            let error = i % 3 == 2;
+            assert_eq!(f[4] == &Field::Null, error, "row {i}: a metric is null exactly for an error");
+            let last = f.len() - 1;
+            assert_eq!(f[last - 2], &Field::Bool(!error && i % 2 == 0), "row {i}: pass");
+            assert_eq!(f[last] == &Field::Null, !error, "row {i}: the error text");
+        }
+        let mode = std::fs::metadata(t.path().join(files::RUNS_PARQUET)).unwrap().permissions();
+        #[cfg(unix)]
+        assert_eq!(std::os::unix::fs::PermissionsExt::mode(&mode) & 0o777, 0o644);
+        let _ = mode;
+    }
+
+    #[test]
+    fn a_bad_cell_a_short_row_or_another_header_is_refused_with_its_line_and_column() {
+        let t = tempfile::tempdir().unwrap();
+        let m = manifest(&["a", "b"]);
+        let bad_metric = row(1).replacen(",2.6666666666666665,", ",abc,", 1);
+        assert_ne!(bad_metric, row(1), "the edit applies");
+        // row 0's word needs no quotes: its cells join back with commas
+        let mut cells = split_csv(row(0).trim_end());
+        cells[4 + METRICS.len()] = "yes".into();
+        let bad_flag = cells.join(",") + "\n";
+        let cases = [
+            (vec![row(0), bad_metric], "line 3: column `max_error_y`: `abc` is not a number"),
+            (vec![row(0), "1,0,2\n".into()], "line 3: 3 fields"),
+            (vec![bad_flag], "column `req.connection_intact`: `yes` is not 1 or 0"),
+        ];
+        for (rows, expect) in cases {
+            write_csv(t.path(), &m, rows.into_iter());
+            let e = write_runs_parquet(t.path(), &m).unwrap_err().to_string();
+            assert!(e.contains("runs.csv") && e.contains(expect), "{e}");
+            assert!(!t.path().join(files::RUNS_PARQUET).exists(), "no table after a refusal");
+        }
+        write_csv(t.path(), &manifest(&["a"]), std::iter::once(row(0)));
+        let e = write_runs_parquet(t.path(), &m).unwrap_err().to_string();
+        assert!(e.contains("line 1: the header is not this campaign's"), "{e}");
+    }
+}
