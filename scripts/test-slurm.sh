@@ -5,8 +5,9 @@
 #   scripts/test-slurm.sh [--smoke] [--keep]
 #
 #   (default)  the real campaign scripts/slurm/test-campaign.toml: 4 shards through Slurm, merged,
-#              compared with a single-process `hauv campaign` of the same file (runs.csv and
-#              campaign.json identical, wall-clock fields aside; scripts/slurm/compare-campaign.py)
+#              compared with a single-process `hauv campaign` of the same file (runs.csv,
+#              runs.parquet and campaign.json identical, wall-clock fields aside;
+#              scripts/slurm/compare-campaign.py)
 #   --smoke    the same Slurm jobs with a stand-in for the hauv binary that records the arguments
 #              each task received; checks the shard/threads/out arguments of every task and that
 #              the merge saw every shard in order (tests the daemons and the sbatch scripts

@@ -91,6 +91,23 @@ fn runs_parquet_holds_every_cell_of_runs_csv_typed() {
     assert_eq!(meta.num_rows(), 24);
     let names: Vec<&str> = meta.schema_descr().columns().iter().map(|c| c.name()).collect();
     assert_eq!(names, header.iter().map(String::as_str).collect::<Vec<_>>(), "the columns, in runs.csv's order");
+    // every column's type and whether it may be null
+    use parquet::basic::Type as P;
+    let first_metric = header.iter().position(|h| h == "max_error_x").unwrap();
+    let first_req = header.iter().position(|h| h.starts_with("req.")).unwrap();
+    for (k, c) in meta.schema_descr().columns().iter().enumerate() {
+        let name = c.name();
+        let want = match name {
+            "index" | "grid_point" => (P::INT64, false),
+            "allocation.method" | "first_failing" | "error" => (P::BYTE_ARRAY, true),
+            "pass" => (P::BOOLEAN, false),
+            _ if k >= first_req => (P::BOOLEAN, true),
+            // the drawn numbers and the metrics
+            _ if k >= 2 && k < first_req => (P::DOUBLE, true),
+            _ => panic!("unexpected column {name}"),
+        };
+        assert_eq!((c.physical_type(), c.self_type().is_optional()), want, "column {name}");
+    }
     let mut kinds = std::collections::HashSet::new();
     for (k, row) in reader.get_row_iter(None).unwrap().enumerate() {
         let row = row.unwrap();
@@ -98,6 +115,7 @@ fn runs_parquet_holds_every_cell_of_runs_csv_typed() {
         assert_eq!(fields.len(), header.len());
         for ((field, cell), name) in fields.iter().zip(&rows[k]).zip(&header) {
             let at = format!("row {k}, column {name}: {field:?} against `{cell}`");
+            assert_eq!(cell.is_empty(), matches!(field, Field::Null), "{at}: an empty cell is null, and only it");
             match field {
                 Field::Null => assert!(cell.is_empty(), "{at}"),
                 Field::Bool(b) => assert_eq!(cell, if *b { "1" } else { "0" }, "{at}"),
@@ -117,6 +135,12 @@ fn runs_parquet_holds_every_cell_of_runs_csv_typed() {
         assert!(matches!(fields[pass], Field::Bool(_)));
     }
     assert_eq!(kinds.len(), 5, "nulls, flags, counts, numbers and text all occur");
+    assert!(first_metric > 2);
+    // a complete directory without the table (an earlier version's) gets it on --resume
+    let table = std::fs::read(dir.join("runs.parquet")).unwrap();
+    std::fs::remove_file(dir.join("runs.parquet")).unwrap();
+    ok(&["campaign", CAMPAIGN, "--out", s(&dir), "--resume", "-q", "--no-report"]);
+    assert!(std::fs::read(dir.join("runs.parquet")).unwrap() == table, "the same table, byte for byte");
 }
 
 #[test]

@@ -155,8 +155,10 @@ def read_runs(directory: str | os.PathLike, *, source: str = "csv") -> "pandas.D
 
     ``source="csv"`` reads ``runs.csv`` (every number read back to the same float64; an empty
     cell is NaN). ``source="parquet"`` reads ``runs.parquet``, the same table typed (needs
-    ``pyarrow``): ``index`` and ``grid_point`` int64, numbers float64, ``pass`` and the
-    ``req.*`` columns booleans, an empty cell null."""
+    ``pyarrow``, the ``parquet`` extra), as pandas converts it: ``index``, ``grid_point`` and
+    integer draws int64 (float64 with NaN when a value is missing), numbers float64 (NaN where
+    empty), ``pass`` bool, a ``req.*`` column bool (object with None where not judged), words
+    strings (None where empty)."""
     import pandas as pd
 
     d = os.fspath(directory)

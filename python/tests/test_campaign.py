@@ -36,26 +36,44 @@ def test_campaign_table_equals_the_cli_runs_csv(cli, data, tmp_path):
 
 def test_runs_parquet_read_by_arrow_is_the_runs_csv_table_typed(data, tmp_path):
     # pyarrow's reader (Arrow's C++ Parquet implementation), not the writer's own crate
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
     f = data / "small-campaign.toml"
     hauv.campaign(f, tmp_path / "c", threads=2, report=False)
-    text = hauv.read_runs(tmp_path / "c")
-    typed = hauv.read_runs(tmp_path / "c", source="parquet")
-    assert list(typed.columns) == list(text.columns) and len(typed) == len(text) == 6
-    assert typed.attrs["stats"] == text.attrs["stats"]
-    assert typed["index"].dtype == np.int64 and typed["grid_point"].dtype == np.int64
-    assert typed["pass"].dtype == bool
-    for col in text.columns:
-        a, b = text[col], typed[col]
-        if col == "pass" or col.startswith("req."):
-            # 1 / 0 (NaN: not judged) in the text, booleans (None) in the table
-            assert [None if pd.isna(x) else bool(x) for x in a] == [None if pd.isna(x) else bool(x) for x in b], col
-        elif a.dtype == object or b.dtype == object:
-            assert [None if pd.isna(x) else str(x) for x in a] == [None if pd.isna(x) else str(x) for x in b], col
+    with open(tmp_path / "c" / "runs.csv", newline="") as fh:
+        rows = list(csv.DictReader(fh))
+    table = pq.read_table(tmp_path / "c" / "runs.parquet")
+    assert table.column_names == list(rows[0]) and table.num_rows == len(rows) == 6
+    texts = {"first_failing", "error"}
+    for name in table.column_names:
+        typ = table.schema.field(name).type
+        if name in ("index", "grid_point"):
+            assert typ == pa.int64() and not table.schema.field(name).nullable, name
+        elif name == "pass" or name.startswith("req."):
+            assert typ == pa.bool_(), (name, typ)
+        elif name in texts:
+            assert typ == pa.string(), (name, typ)
         else:
-            # the same float64, bit for bit (NaN where the cell is empty)
-            x, y = a.to_numpy(dtype=np.float64), b.to_numpy(dtype=np.float64)
-            assert np.array_equal(np.isnan(x), np.isnan(y)), col
-            assert np.array_equal(x.view(np.int64)[~np.isnan(x)], y.view(np.int64)[~np.isnan(y)]), col
+            assert typ == pa.float64(), (name, typ)
+        for k, value in enumerate(table.column(name).to_pylist()):
+            cell = rows[k][name]
+            if cell == "":
+                assert value is None, (name, k, value)
+            elif typ == pa.bool_():
+                assert value == (cell == "1"), (name, k)
+            elif typ == pa.string():
+                assert value == cell, (name, k)
+            elif typ == pa.int64():
+                assert value == int(cell), (name, k)
+            else:
+                # the float Python's correctly rounded float() reads from the text, bit for bit
+                assert value == float(cell) and np.float64(value).tobytes() == np.float64(float(cell)).tobytes()
+    # through pandas: the same table (numbers float64, index int64)
+    df = hauv.read_runs(tmp_path / "c", source="parquet")
+    assert list(df.columns) == table.column_names and df["index"].dtype == np.int64
+    assert df["max_error_x"].tolist() == hauv.read_runs(tmp_path / "c")["max_error_x"].tolist()
+    assert df.attrs["stats"]["runs"] == 6
     with pytest.raises(ValueError, match="source must be"):
         hauv.read_runs(tmp_path / "c", source="xlsx")
 

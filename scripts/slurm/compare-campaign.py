@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Compare two `hauv campaign` output directories: runs.csv and campaign.json.
+"""Compare two `hauv campaign` output directories: runs.csv, campaign.json and the other results.
 
     python3 scripts/slurm/compare-campaign.py REFERENCE_DIR OTHER_DIR
 
@@ -147,7 +147,8 @@ def main():
         if not b.exists():
             differences.append(f"{name}: only in {ref_dir}")
         elif a.read_bytes() != b.read_bytes():
-            differences.append(f"{name}: the files differ (diff {a} {b})")
+            hint = f"cmp {a} {b}" if name.endswith(".parquet") else f"diff {a} {b}"
+            differences.append(f"{name}: the files differ ({hint})")
         else:
             compared.append(name)
     if ignored:

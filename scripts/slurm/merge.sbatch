@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Merge the shards of a `hauv campaign` that ran as a Slurm job array (scripts/slurm/campaign.sbatch)
-# into "$OUT/merged" (runs.csv + campaign.json). Submit it after the array:
+# into "$OUT/merged" (runs.csv, runs.parquet, campaign.json). Submit it after the array:
 #
 #   sbatch --dependency=afterok:<array job id> --export=ALL,OUT=...,SHARDS=N scripts/slurm/merge.sbatch
 #

@@ -10,7 +10,7 @@
 //! coefficient, `initial_state` offsets the initial state from the mission's start, `seeds`
 //! gives each run its own sensor, link or wave realisation.
 
-use crate::app::campaign::distribution::{Distribution, DrawValue};
+use crate::app::campaign::distribution::{ColumnType, Distribution, DrawValue};
 use crate::base::random::SplitMix64;
 
 /// How the hydrodynamic family draws its factors.
@@ -192,6 +192,20 @@ impl Dispersion {
                 }
                 v
             }
+        }
+    }
+
+    /// The type of each of its columns (the order of [`Self::columns`]).
+    pub fn column_types(&self) -> Vec<ColumnType> {
+        match self {
+            Dispersion::Keys { dist, .. } => vec![dist.column_type(); self.column_count()],
+            Dispersion::ThrusterFailure { .. } => vec![ColumnType::Integer, ColumnType::Number],
+            Dispersion::Seeds { .. } => vec![ColumnType::Integer; self.column_count()],
+            Dispersion::Hydrodynamics { .. }
+            | Dispersion::Payload { .. }
+            | Dispersion::Current { .. }
+            | Dispersion::ThrusterGain { .. }
+            | Dispersion::InitialState { .. } => vec![ColumnType::Number; self.column_count()],
         }
     }
 
@@ -397,15 +411,62 @@ mod tests {
         let thrusters: Vec<String> = ["a.t0", "a.t1", "b.t0"].iter().map(|t| t.to_string()).collect();
         kinds.push(Dispersion::ThrusterFailure { time: [1.0, 5.0], thrusters: thrusters.clone() });
         kinds.push(Dispersion::ThrusterGain { loss: 0.3, thrusters });
-        for shared in [false, true] {
-            let keys = vec!["simulation.dt".to_string(), "control.tolerance".to_string()];
-            let dist = Distribution::Uniform { min: 0.0, max: 1.0 };
-            kinds.push(Dispersion::Keys { keys, dist, shared });
+        use toml::Value;
+        let choices = [
+            vec![Value::Integer(1), Value::Integer(3)],
+            vec![Value::Integer(1), Value::Float(2.5)],
+            vec![Value::String("constrained".into()), Value::String("pseudo_inverse".into())],
+            // a word that reads as a number is still a word
+            vec![Value::String("inf".into()), Value::Float(1.0)],
+            vec![Value::Boolean(true)],
+        ];
+        let dists = [Distribution::Uniform { min: 0.0, max: 1.0 }]
+            .into_iter()
+            .chain(choices.into_iter().map(|values| Distribution::Choice { values }));
+        for dist in dists {
+            for shared in [false, true] {
+                let keys = vec!["simulation.dt".to_string(), "control.tolerance".to_string()];
+                kinds.push(Dispersion::Keys { keys, dist: dist.clone(), shared });
+            }
         }
         let mut g = SplitMix64::new(5);
         for d in &kinds {
             assert_eq!(d.column_count(), d.columns().len(), "{d:?}");
-            assert_eq!(d.draw(&mut g).unwrap().len(), d.columns().len(), "{d:?}");
+            assert_eq!(d.column_types().len(), d.columns().len(), "{d:?}");
+            for _ in 0..20 {
+                let drawn = d.draw(&mut g).unwrap();
+                assert_eq!(drawn.len(), d.columns().len(), "{d:?}");
+                // each value drawn fits its column's type: a number or an integer a number
+                // column, an integer an integer column, anything a text column
+                for (v, t) in drawn.iter().zip(d.column_types()) {
+                    let own = match v {
+                        DrawValue::Number(_) => ColumnType::Number,
+                        DrawValue::Integer(_) => ColumnType::Integer,
+                        DrawValue::Missing => t,
+                        DrawValue::Choice { value, .. } => ColumnType::of_values(std::slice::from_ref(value)),
+                    };
+                    let fits =
+                        own == t || t == ColumnType::Text || (t, own) == (ColumnType::Number, ColumnType::Integer);
+                    assert!(fits, "{d:?}: {v:?} in a {t:?} column");
+                }
+            }
         }
+        // and each kind's types, as the campaign file says them
+        use ColumnType::{Integer, Number, Text};
+        let types = |d: &Dispersion| d.column_types();
+        let choice = |values: Vec<Value>| Dispersion::Keys {
+            keys: vec!["a".into()],
+            dist: Distribution::Choice { values },
+            shared: true,
+        };
+        assert_eq!(types(&choice(vec![Value::Integer(1), Value::Integer(3)])), [Integer]);
+        assert_eq!(types(&choice(vec![Value::Integer(1), Value::Float(2.5)])), [Number]);
+        assert_eq!(types(&choice(vec![Value::String("inf".into()), Value::Float(1.0)])), [Text]);
+        assert_eq!(types(&choice(vec![Value::Boolean(false)])), [Text]);
+        let failure = kinds.iter().find(|d| matches!(d, Dispersion::ThrusterFailure { .. })).unwrap();
+        assert_eq!(types(failure), [Integer, Number]);
+        let seeds = Dispersion::Seeds { navigation: true, communication: false, waves: true };
+        assert_eq!(types(&seeds), [Integer, Integer]);
+        assert!(types(&kinds[0]).iter().all(|t| *t == Number), "the hydrodynamic factors");
     }
 }

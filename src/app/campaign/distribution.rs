@@ -1,7 +1,7 @@
 //! The distributions a dispersion draws from, checked when the campaign file is read, and how a
 //! draw is made from a run's stream.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::base::random::SplitMix64;
 
@@ -97,7 +97,43 @@ impl DrawValue {
     }
 }
 
+/// How a drawn column's values are typed in `runs.parquet`, known from the campaign file before
+/// any run draws (so every shard of a campaign types its columns alike).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ColumnType {
+    /// A real number (a continuous distribution, a choice among numbers with a float).
+    Number,
+    /// An integer (seeds, thruster indices, a choice among integers).
+    Integer,
+    /// Text (a choice with a word, a boolean or a table among its values).
+    Text,
+}
+
+impl ColumnType {
+    /// The type of a column whose values are among `values`: integers if they all are, numbers
+    /// if they are all integers or floats, else text.
+    pub fn of_values(values: &[toml::Value]) -> Self {
+        use toml::Value::{Float, Integer};
+        if values.iter().all(|v| matches!(v, Integer(_))) {
+            Self::Integer
+        } else if values.iter().all(|v| matches!(v, Integer(_) | Float(_))) {
+            Self::Number
+        } else {
+            Self::Text
+        }
+    }
+}
+
 impl Distribution {
+    /// The type of the values it draws.
+    pub fn column_type(&self) -> ColumnType {
+        match self {
+            Self::Uniform { .. } | Self::Normal { .. } | Self::LogUniform { .. } => ColumnType::Number,
+            Self::Choice { values } => ColumnType::of_values(values),
+        }
+    }
+
     /// Check the parameters: `None` when usable, else what is wrong and the key at fault
     /// (relative to the dispersion's table).
     pub fn problem(&self) -> Option<(&'static str, String)> {

@@ -1,8 +1,8 @@
 //! The files of a campaign directory, written so that a reader never sees a half-written
 //! result: `runs.csv.part` and `series.csv.part` grow one complete row per `write` while the
 //! campaign runs and are renamed to `runs.csv` and `series.csv` when it is complete; every other
-//! file (`manifest.json`, `checkpoint.json`, `envelope.csv`, `campaign.json`) is written to a
-//! fresh temporary beside it and renamed into place.
+//! file (`manifest.json`, `checkpoint.json`, `envelope.csv`, `runs.parquet`, `campaign.json`) is
+//! written to a fresh temporary beside it and renamed into place.
 
 use std::io::Write as _;
 use std::path::{Path, PathBuf};

@@ -4,6 +4,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::app::campaign::distribution::ColumnType;
 use crate::app::campaign::shard::Shard;
 use crate::app::campaign::spec::{CampaignSpec, RecordSettings};
 
@@ -39,6 +40,10 @@ pub struct Manifest {
     pub end: u64,
     /// The drawn columns of `runs.csv` (the first [`Self::sweeps`] are the sweep keys).
     pub columns: Vec<String>,
+    /// The type of each of [`Self::columns`] (for `runs.parquet`); empty in a manifest written
+    /// before it was recorded, whose table then types a column by its values.
+    #[serde(default)]
+    pub column_types: Vec<ColumnType>,
     /// Number of sweep axes.
     pub sweeps: usize,
     /// Duration of one run, s (the time axis of the series).
@@ -91,6 +96,7 @@ impl Manifest {
             first,
             end,
             columns: spec.draw_columns(),
+            column_types: spec.draw_column_types(),
             sweeps: spec.sweeps.len(),
             duration: spec.base.duration,
             record: spec.record.into(),

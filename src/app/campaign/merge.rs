@@ -1,6 +1,6 @@
 //! `hauv campaign merge`: join the shard directories of one campaign into one directory,
 //! identical to the directory of the same campaign run in one process (`runs.csv`,
-//! `series.csv`, `envelope.csv`, `campaign.json`, `manifest.json`).
+//! `runs.parquet`, `series.csv`, `envelope.csv`, `campaign.json`, `manifest.json`).
 //!
 //! The shards must be of the same campaign (same inputs, seed, runs, columns), complete, and
 //! cover every shard index of their count exactly once. `runs.csv` is the shards' rows in
@@ -122,7 +122,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<(Manifest, CampaignStats)> 
     files::write_atomic(&out.join(files::ENVELOPE), envelope.csv(manifest.duration).as_bytes())?;
     series_out.finish()?;
     runs_out.finish()?;
-    crate::app::campaign::runs_parquet::write_runs_parquet(out, &manifest)?;
+    crate::app::campaign::runs_parquet::write_runs_parquet(&out.join(files::RUNS), out, &manifest)?;
     let stats = campaign_statistics(out, &manifest)?;
     files::write_json(&out.join(files::CAMPAIGN_JSON), &stats)?;
     Ok((manifest, stats))

@@ -226,7 +226,11 @@ pub fn run_campaign(
             )));
         }
         if runs_path.exists() {
-            // already complete: the statistics again
+            // already complete: the statistics again, and the typed table if it is missing (a
+            // directory of an earlier version)
+            if !dir.join(files::RUNS_PARQUET).exists() {
+                crate::app::campaign::runs_parquet::write_runs_parquet(&runs_path, &dir, &manifest)?;
+            }
             let stats = campaign_statistics(&dir, &manifest)?;
             files::write_json(&dir.join(files::CAMPAIGN_JSON), &stats)?;
             let timing = Timing { runs: 0, threads: 0, elapsed_s: 0.0, runs_per_second: 0.0 };
@@ -379,11 +383,13 @@ pub fn run_campaign(
     if !cp.stopped && cp.rows < total {
         return Err(Error::Refused(format!("{}: only {} of {total} runs were written", dir.display(), cp.rows)));
     }
+    // the typed table before the renames: if it cannot be written, the checkpoint stays and
+    // `--resume` writes it again
+    crate::app::campaign::runs_parquet::write_runs_parquet(&part_path, &dir, &manifest)?;
     files::write_atomic(&dir.join(files::ENVELOPE), cp.envelope.csv(duration).as_bytes())?;
     std::fs::rename(&series_part, dir.join(files::SERIES)).map_err(|e| Error::io(&series_part, e))?;
     std::fs::rename(&part_path, &runs_path).map_err(|e| Error::io(&part_path, e))?;
     let _ = std::fs::remove_file(&check_path);
-    crate::app::campaign::runs_parquet::write_runs_parquet(&dir, &manifest)?;
     let stats = campaign_statistics(&dir, &manifest)?;
     files::write_json(&dir.join(files::CAMPAIGN_JSON), &stats)?;
     let here = cp.rows - done_before;

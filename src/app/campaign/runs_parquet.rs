@@ -1,21 +1,23 @@
-//! `runs.parquet`: `runs.csv` as a typed Parquet table, written from the finished `runs.csv`
-//! (whose rows stream to disk as the runs end), in row groups of [`ROW_GROUP`] rows, so that
-//! memory stays flat however many runs the campaign has.
+//! `runs.parquet`: `runs.csv` as a typed Parquet table, written from the complete rows of
+//! `runs.csv` (which stream to disk as the runs end), in row groups of [`ROW_GROUP`] rows, so
+//! that memory stays flat however many runs the campaign has.
 //!
 //! The columns are `runs.csv`'s, in its order and under its names, each typed:
 //!
 //! | column | Parquet type | null |
 //! |---|---|---|
 //! | `index`, `grid_point` | INT64 | never |
-//! | a drawn value | DOUBLE, or a UTF-8 string when any of its values is not a number (a choice among words) | a value the run did not draw |
-//! | a metric | DOUBLE | a run that ended in an error |
+//! | a drawn value | its [`ColumnType`] from the campaign file (the manifest's `column_types`): DOUBLE, INT64 (seeds, thruster indices, a choice among integers) or a UTF-8 string (a choice with a word) | a value the run did not draw |
+//! | a metric | DOUBLE | a run that ended in an error, or a metric that does not apply (no rated connection, no free surface, no thrusters) |
 //! | `req.<name>` | BOOLEAN | a requirement not judged |
 //! | `pass` | BOOLEAN | never |
 //! | `first_failing`, `error` | UTF-8 string | a run that passed / had no error |
 //!
-//! A number is the `f64` that its `runs.csv` text reads back to, bit for bit (the text is the
-//! shortest one that does). The file is uncompressed (no codec is built in) and written under a
-//! temporary name, then renamed.
+//! A manifest written before the types were recorded has none: its drawn columns are then
+//! DOUBLE when every value reads as a number, else text. A number is the `f64` that its
+//! `runs.csv` text reads back to, bit for bit (the text is the shortest one that does). The
+//! file is uncompressed (no codec is built in) and written under a temporary name, then
+//! renamed.
 
 use std::fs::File;
 use std::io::{BufRead as _, BufReader};
@@ -29,6 +31,7 @@ use parquet::file::properties::WriterProperties;
 use parquet::file::writer::SerializedFileWriter;
 use parquet::schema::types::Type;
 
+use crate::app::campaign::distribution::ColumnType;
 use crate::app::campaign::files;
 use crate::app::campaign::manifest::Manifest;
 use crate::app::campaign::record::{METRICS, REQUIREMENTS, csv_header, split_csv};
@@ -44,6 +47,8 @@ enum Kind {
     Count,
     /// DOUBLE, null when empty.
     Number,
+    /// INT64, null when empty.
+    Integer,
     /// BOOLEAN from `1` / `0`, null when empty.
     Flag,
     /// BOOLEAN from `1` / `0`, never null.
@@ -57,6 +62,7 @@ enum Kind {
 enum Buffer {
     Count(Vec<i64>),
     Number(Vec<f64>, Vec<i16>),
+    Integer(Vec<i64>, Vec<i16>),
     Flag(Vec<bool>, Vec<i16>),
     RequiredFlag(Vec<bool>),
     Text(Vec<ByteArray>, Vec<i16>),
@@ -67,6 +73,7 @@ impl Buffer {
         match kind {
             Kind::Count => Self::Count(Vec::new()),
             Kind::Number => Self::Number(Vec::new(), Vec::new()),
+            Kind::Integer => Self::Integer(Vec::new(), Vec::new()),
             Kind::Flag => Self::Flag(Vec::new(), Vec::new()),
             Kind::RequiredFlag => Self::RequiredFlag(Vec::new()),
             Kind::Text => Self::Text(Vec::new(), Vec::new()),
@@ -83,9 +90,13 @@ impl Buffer {
         match self {
             Self::Count(v) => v.push(s.parse().map_err(|_| format!("`{s}` is not an integer"))?),
             Self::RequiredFlag(v) => v.push(flag(s)?),
-            Self::Number(_, d) | Self::Flag(_, d) | Self::Text(_, d) if s.is_empty() => d.push(0),
+            Self::Number(_, d) | Self::Integer(_, d) | Self::Flag(_, d) | Self::Text(_, d) if s.is_empty() => d.push(0),
             Self::Number(v, d) => {
                 v.push(s.parse().map_err(|_| format!("`{s}` is not a number"))?);
+                d.push(1);
+            }
+            Self::Integer(v, d) => {
+                v.push(s.parse().map_err(|_| format!("`{s}` is not an integer"))?);
                 d.push(1);
             }
             Self::Flag(v, d) => {
@@ -106,6 +117,11 @@ impl Buffer {
             (Self::Count(v), ColumnWriter::Int64ColumnWriter(w)) => {
                 w.write_batch(v, None, None)?;
                 v.clear();
+            }
+            (Self::Integer(v, d), ColumnWriter::Int64ColumnWriter(w)) => {
+                w.write_batch(v, Some(d), None)?;
+                v.clear();
+                d.clear();
             }
             (Self::Number(v, d), ColumnWriter::DoubleColumnWriter(w)) => {
                 w.write_batch(v, Some(d), None)?;
@@ -141,6 +157,7 @@ fn column_type(name: &str, kind: Kind) -> parquet::errors::Result<Type> {
     let (physical, repetition, logical) = match kind {
         Kind::Count => (PhysicalType::INT64, Repetition::REQUIRED, None),
         Kind::Number => (PhysicalType::DOUBLE, Repetition::OPTIONAL, None),
+        Kind::Integer => (PhysicalType::INT64, Repetition::OPTIONAL, None),
         Kind::Flag => (PhysicalType::BOOLEAN, Repetition::OPTIONAL, None),
         Kind::RequiredFlag => (PhysicalType::BOOLEAN, Repetition::REQUIRED, None),
         Kind::Text => (PhysicalType::BYTE_ARRAY, Repetition::OPTIONAL, Some(LogicalType::String)),
@@ -148,21 +165,38 @@ fn column_type(name: &str, kind: Kind) -> parquet::errors::Result<Type> {
     Type::primitive_type_builder(name, physical).with_repetition(repetition).with_logical_type(logical).build()
 }
 
-/// Each `runs.csv` column's name and kind; a drawn column is a number unless a value of it in
-/// `runs` (the file's lines after the header) is not.
-fn columns(m: &Manifest, runs: impl Iterator<Item = Result<String, Error>>) -> Result<Vec<(String, Kind)>, Error> {
+/// Each `runs.csv` column's name and kind: a drawn column's from the manifest's types, or, for
+/// a manifest without them, a number unless a value of it in `csv` (read only then) is not.
+fn columns(m: &Manifest, csv: &Path) -> Result<Vec<(String, Kind)>, Error> {
     let nd = m.columns.len();
-    let mut numeric = vec![true; nd];
-    for line in runs {
-        let f = split_csv(&line?);
-        for (k, n) in numeric.iter_mut().enumerate() {
-            if *n && let Some(s) = f.get(2 + k) {
-                *n = s.is_empty() || s.parse::<f64>().is_ok();
+    let drawn: Vec<Kind> = if m.column_types.is_empty() {
+        let mut numeric = vec![true; nd];
+        for line in rows(csv, m)? {
+            let f = split_csv(&line?);
+            for (k, n) in numeric.iter_mut().enumerate() {
+                if *n && let Some(s) = f.get(2 + k) {
+                    *n = s.is_empty() || s.parse::<f64>().is_ok();
+                }
             }
         }
-    }
+        numeric.into_iter().map(|n| if n { Kind::Number } else { Kind::Text }).collect()
+    } else if m.column_types.len() == nd {
+        m.column_types
+            .iter()
+            .map(|t| match t {
+                ColumnType::Number => Kind::Number,
+                ColumnType::Integer => Kind::Integer,
+                ColumnType::Text => Kind::Text,
+            })
+            .collect()
+    } else {
+        return Err(Error::Refused(format!(
+            "manifest.json: {} column types for {nd} drawn columns",
+            m.column_types.len()
+        )));
+    };
     let mut cols = vec![("index".to_string(), Kind::Count), ("grid_point".to_string(), Kind::Count)];
-    cols.extend(m.columns.iter().zip(numeric).map(|(c, n)| (c.clone(), if n { Kind::Number } else { Kind::Text })));
+    cols.extend(m.columns.iter().cloned().zip(drawn));
     cols.extend(METRICS.iter().map(|(n, _)| (n.to_string(), Kind::Number)));
     cols.extend(REQUIREMENTS.iter().map(|n| (format!("req.{n}"), Kind::Flag)));
     cols.extend([
@@ -185,11 +219,11 @@ fn rows(path: &Path, m: &Manifest) -> Result<impl Iterator<Item = Result<String,
     Ok(lines)
 }
 
-/// Write `dir/runs.parquet` from `dir/runs.csv`, whose columns `m` describes.
-pub fn write_runs_parquet(dir: &Path, m: &Manifest) -> Result<(), Error> {
-    let csv = dir.join(files::RUNS);
+/// Write `dir/runs.parquet` from the complete `runs.csv` rows in `csv` (the file, or the
+/// campaign's `runs.csv.part` before it is renamed), whose columns `m` describes.
+pub fn write_runs_parquet(csv: &Path, dir: &Path, m: &Manifest) -> Result<(), Error> {
     let out = dir.join(files::RUNS_PARQUET);
-    let cols = columns(m, rows(&csv, m)?)?;
+    let cols = columns(m, csv)?;
     let failed = |why: String| Error::Output { what: out.display().to_string(), reason: why };
     let fields = cols
         .iter()
@@ -197,10 +231,9 @@ pub fn write_runs_parquet(dir: &Path, m: &Manifest) -> Result<(), Error> {
         .collect::<parquet::errors::Result<Vec<_>>>()
         .map_err(|e| failed(e.to_string()))?;
     let schema = Type::group_type_builder("runs").with_fields(fields).build().map_err(|e| failed(e.to_string()))?;
-    let props = WriterProperties::builder()
-        .set_created_by(format!("hauv-transport {}", env!("CARGO_PKG_VERSION")))
-        .set_max_row_group_size(ROW_GROUP)
-        .build();
+    // (the row groups are the flushes below: this writer takes no group size of its own)
+    let props =
+        WriterProperties::builder().set_created_by(format!("hauv-transport {}", env!("CARGO_PKG_VERSION"))).build();
     let tmp = files::temporary_in(dir, &out)?;
     let file = tmp.reopen().map_err(|e| Error::io(&out, e))?;
     let mut writer =
@@ -219,7 +252,7 @@ pub fn write_runs_parquet(dir: &Path, m: &Manifest) -> Result<(), Error> {
         Ok(())
     };
     let mut in_group = 0;
-    for (ln, line) in rows(&csv, m)?.enumerate() {
+    for (ln, line) in rows(csv, m)?.enumerate() {
         let line = line?;
         let f = split_csv(&line);
         if f.len() != cols.len() {
@@ -252,10 +285,13 @@ pub fn write_runs_parquet(dir: &Path, m: &Manifest) -> Result<(), Error> {
 mod tests {
     use super::*;
     use crate::app::campaign::manifest::RecordSettingsFile;
+    use parquet::basic::Type as Physical;
     use parquet::file::reader::{FileReader, SerializedFileReader};
     use parquet::record::Field;
 
-    fn manifest(columns: &[&str]) -> Manifest {
+    /// A manifest of the drawn columns `a` (a number), `b` (a word) and `k` (an integer); with
+    /// `typed` false, one written before the types were recorded.
+    fn manifest(typed: bool) -> Manifest {
         Manifest {
             format: 1,
             hauv_version: "test".into(),
@@ -269,19 +305,26 @@ mod tests {
             shard: None,
             first: 0,
             end: 1,
-            columns: columns.iter().map(|c| c.to_string()).collect(),
+            columns: ["a", "b", "k"].map(String::from).to_vec(),
+            column_types: if typed {
+                vec![ColumnType::Number, ColumnType::Text, ColumnType::Integer]
+            } else {
+                Vec::new()
+            },
             sweeps: 0,
             duration: 1.0,
             record: RecordSettingsFile { series_every: 0, series_failures: 0, series_samples: 1, worst: 0 },
         }
     }
 
-    /// A `runs.csv` row: run `i` draws `a` (a number, or nothing) and `b` (a word); every third
-    /// run ends in an error (no metrics, no judgement), the others pass or fail.
+    /// A `runs.csv` row: run `i` draws `a` (a number, or nothing), `b` (a word; one that reads as
+    /// a number from row 10 on) and `k` (an integer, or nothing); every third run ends in an
+    /// error (no metrics, no judgement), the others pass or fail.
     fn row(i: usize) -> String {
         let a = if i % 5 == 4 { String::new() } else { format!("{}", 0.1 * i as f64 + 1e-17) };
-        let b = ["low", "high, with a comma"][i % 2];
-        let mut cells = vec![i.to_string(), (i % 2).to_string(), a, crate::app::campaign::record::csv_field(b)];
+        let b = if i >= 10 && i % 7 == 0 { "inf" } else { ["low", "high, with a comma"][i % 2] };
+        let k = if i % 4 == 3 { String::new() } else { (i % 6).to_string() };
+        let mut cells = vec![i.to_string(), (i % 2).to_string(), a, crate::app::campaign::record::csv_field(b), k];
         let error = i % 3 == 2;
         for k in 0..METRICS.len() {
             cells.push(if error { String::new() } else { format!("{}", (i * 7 + k) as f64 / 3.0) });
@@ -308,32 +351,59 @@ mod tests {
         std::fs::write(dir.join(files::RUNS), text).unwrap();
     }
 
+    fn reader(dir: &Path) -> SerializedFileReader<File> {
+        SerializedFileReader::new(File::open(dir.join(files::RUNS_PARQUET)).unwrap()).unwrap()
+    }
+
+    /// Each column's (name, physical type, nullable).
+    fn schema(r: &SerializedFileReader<File>) -> Vec<(String, Physical, bool)> {
+        let d = r.metadata().file_metadata().schema_descr_ptr();
+        d.columns().iter().map(|c| (c.name().to_string(), c.physical_type(), c.self_type().is_optional())).collect()
+    }
+
     #[test]
-    fn a_table_longer_than_a_row_group_reads_back_cell_for_cell() {
+    fn a_table_longer_than_a_row_group_reads_back_cell_for_cell_with_each_column_typed() {
         let t = tempfile::tempdir().unwrap();
-        let m = manifest(&["a", "b"]);
+        let m = manifest(true);
         let n = ROW_GROUP + 3;
         write_csv(t.path(), &m, (0..n).map(row));
-        write_runs_parquet(t.path(), &m).unwrap();
-        let reader = SerializedFileReader::new(File::open(t.path().join(files::RUNS_PARQUET)).unwrap()).unwrap();
-        assert_eq!(reader.metadata().num_row_groups(), 2, "two row groups");
-        assert_eq!(reader.metadata().file_metadata().num_rows(), n as i64);
-        for (i, r) in reader.get_row_iter(None).unwrap().enumerate() {
-            let r = r.unwrap();
+        write_runs_parquet(&t.path().join(files::RUNS), t.path(), &m).unwrap();
+        let r = reader(t.path());
+        assert_eq!(r.metadata().num_row_groups(), 2, "two row groups");
+        assert_eq!(r.metadata().file_metadata().num_rows(), n as i64);
+        let mut want = vec![
+            ("index".to_string(), Physical::INT64, false),
+            ("grid_point".to_string(), Physical::INT64, false),
+            ("a".to_string(), Physical::DOUBLE, true),
+            ("b".to_string(), Physical::BYTE_ARRAY, true),
+            ("k".to_string(), Physical::INT64, true),
+        ];
+        want.extend(METRICS.iter().map(|(c, _)| (c.to_string(), Physical::DOUBLE, true)));
+        want.extend(REQUIREMENTS.iter().map(|c| (format!("req.{c}"), Physical::BOOLEAN, true)));
+        want.push(("pass".into(), Physical::BOOLEAN, false));
+        want.push(("first_failing".into(), Physical::BYTE_ARRAY, true));
+        want.push(("error".into(), Physical::BYTE_ARRAY, true));
+        assert_eq!(schema(&r), want);
+        for (i, got) in r.get_row_iter(None).unwrap().enumerate() {
+            let got = got.unwrap();
             let cells = split_csv(row(i).trim_end());
-            let f: Vec<&Field> = r.get_column_iter().map(|(_, f)| f).collect();
+            let f: Vec<&Field> = got.get_column_iter().map(|(_, f)| f).collect();
             assert_eq!(f.len(), cells.len());
-            assert_eq!(f[0], &Field::Long(i as i64));
-            match &cells[2] {
-                a if a.is_empty() => assert_eq!(f[2], &Field::Null, "row {i}"),
-                a => assert_eq!(f[2], &Field::Double(a.parse().unwrap()), "row {i}"),
+            for ((field, cell), (name, physical, _)) in f.iter().zip(&cells).zip(&want) {
+                let at = format!("row {i}, column {name}: {field:?} against `{cell}`");
+                let expect = match physical {
+                    _ if cell.is_empty() => Field::Null,
+                    Physical::INT64 => Field::Long(cell.parse().unwrap()),
+                    // the same f64, bit for bit (`Field`'s equality compares the values)
+                    Physical::DOUBLE => Field::Double(cell.parse().unwrap()),
+                    Physical::BOOLEAN => Field::Bool(cell == "1"),
+                    _ => Field::Str(cell.clone()),
+                };
+                assert_eq!(**field, expect, "{at}");
+                if let (Field::Double(x), Field::Double(y)) = (*field, &expect) {
+                    assert_eq!(x.to_bits(), y.to_bits(), "{at}");
+                }
             }
-            assert_eq!(f[3], &Field::Str(cells[3].clone()), "row {i}: a word with a comma, unquoted");
-            let error = i % 3 == 2;
-            assert_eq!(f[4] == &Field::Null, error, "row {i}: a metric is null exactly for an error");
-            let last = f.len() - 1;
-            assert_eq!(f[last - 2], &Field::Bool(!error && i % 2 == 0), "row {i}: pass");
-            assert_eq!(f[last] == &Field::Null, !error, "row {i}: the error text");
         }
         let mode = std::fs::metadata(t.path().join(files::RUNS_PARQUET)).unwrap().permissions();
         #[cfg(unix)]
@@ -342,28 +412,62 @@ mod tests {
     }
 
     #[test]
+    fn without_recorded_types_a_column_is_a_number_unless_a_value_is_not_and_no_rows_is_an_empty_table() {
+        let t = tempfile::tempdir().unwrap();
+        let m = manifest(false);
+        // the word `inf` reads as a number: a column of it alone would be DOUBLE (why the types
+        // are recorded); with the other words it is text
+        write_csv(t.path(), &m, (0..30).map(row));
+        write_runs_parquet(&t.path().join(files::RUNS), t.path(), &m).unwrap();
+        let types: Vec<Physical> = schema(&reader(t.path()))[2..5].iter().map(|c| c.1).collect();
+        assert_eq!(types, [Physical::DOUBLE, Physical::BYTE_ARRAY, Physical::DOUBLE]);
+        // a campaign shard can hold no run: a table with its columns and no row group
+        write_csv(t.path(), &manifest(true), std::iter::empty());
+        write_runs_parquet(&t.path().join(files::RUNS), t.path(), &manifest(true)).unwrap();
+        let r = reader(t.path());
+        assert_eq!((r.metadata().num_row_groups(), r.metadata().file_metadata().num_rows()), (0, 0));
+        assert_eq!(schema(&r).len(), 5 + METRICS.len() + REQUIREMENTS.len() + 3);
+    }
+
+    #[test]
     fn a_bad_cell_a_short_row_or_another_header_is_refused_with_its_line_and_column() {
         let t = tempfile::tempdir().unwrap();
-        let m = manifest(&["a", "b"]);
-        let bad_metric = row(1).replacen(",2.6666666666666665,", ",abc,", 1);
-        assert_ne!(bad_metric, row(1), "the edit applies");
-        // row 0's word needs no quotes: its cells join back with commas
-        let mut cells = split_csv(row(0).trim_end());
-        cells[4 + METRICS.len()] = "yes".into();
-        let bad_flag = cells.join(",") + "\n";
+        let m = manifest(true);
+        let edit = |i: usize, column: usize, to: &str| {
+            // rows 0 and 4 have words that need no quotes: their cells join back with commas
+            let mut cells = split_csv(row(i).trim_end());
+            cells[column] = to.into();
+            cells.join(",") + "\n"
+        };
         let cases = [
-            (vec![row(0), bad_metric], "line 3: column `max_error_y`: `abc` is not a number"),
+            (vec![row(0), edit(4, 6, "abc")], "line 3: column `max_error_y`: `abc` is not a number"),
             (vec![row(0), "1,0,2\n".into()], "line 3: 3 fields"),
-            (vec![bad_flag], "column `req.connection_intact`: `yes` is not 1 or 0"),
+            (vec![edit(0, 5 + METRICS.len(), "yes")], "line 2: column `req.connection_intact`: `yes` is not 1 or 0"),
+            (vec![edit(0, 4, "2.5")], "line 2: column `k`: `2.5` is not an integer"),
         ];
+        let leftovers = |d: &Path| {
+            std::fs::read_dir(d)
+                .unwrap()
+                .filter(|e| e.as_ref().unwrap().file_name().to_string_lossy().ends_with(".tmp"))
+                .count()
+        };
         for (rows, expect) in cases {
             write_csv(t.path(), &m, rows.into_iter());
-            let e = write_runs_parquet(t.path(), &m).unwrap_err().to_string();
+            let e = write_runs_parquet(&t.path().join(files::RUNS), t.path(), &m).unwrap_err().to_string();
             assert!(e.contains("runs.csv") && e.contains(expect), "{e}");
             assert!(!t.path().join(files::RUNS_PARQUET).exists(), "no table after a refusal");
+            assert_eq!(leftovers(t.path()), 0, "no temporary left behind");
         }
-        write_csv(t.path(), &manifest(&["a"]), std::iter::once(row(0)));
-        let e = write_runs_parquet(t.path(), &m).unwrap_err().to_string();
+        let mut other = manifest(true);
+        other.columns.pop();
+        other.column_types.pop();
+        write_csv(t.path(), &other, std::iter::once(row(0)));
+        let e = write_runs_parquet(&t.path().join(files::RUNS), t.path(), &m).unwrap_err().to_string();
         assert!(e.contains("line 1: the header is not this campaign's"), "{e}");
+        let mut short = manifest(true);
+        short.column_types.pop();
+        write_csv(t.path(), &short, std::iter::once(row(0)));
+        let e = write_runs_parquet(&t.path().join(files::RUNS), t.path(), &short).unwrap_err().to_string();
+        assert!(e.contains("2 column types for 3 drawn columns"), "{e}");
     }
 }

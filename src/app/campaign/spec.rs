@@ -249,6 +249,16 @@ impl CampaignSpec {
         v
     }
 
+    /// The type of each of [`Self::draw_columns`].
+    pub fn draw_column_types(&self) -> Vec<crate::app::campaign::distribution::ColumnType> {
+        use crate::app::campaign::distribution::ColumnType;
+        let mut v: Vec<ColumnType> = self.sweeps.iter().map(|s| ColumnType::of_values(&s.values)).collect();
+        for d in &self.dispersions {
+            v.extend(d.column_types());
+        }
+        v
+    }
+
     /// How many columns [`Self::draw_columns`] has (without forming their names).
     pub fn draw_column_count(&self) -> usize {
         self.sweeps.len() + self.dispersions.iter().map(Dispersion::column_count).sum::<usize>()
