@@ -113,42 +113,43 @@ impl Buffer {
 
     /// Write the group's values to `w` (a writer of this column's type) and empty the buffer.
     fn write_to(&mut self, w: &mut ColumnWriter<'_>) -> parquet::errors::Result<()> {
-        match (self, w) {
-            (Self::Count(v), ColumnWriter::Int64ColumnWriter(w)) => {
-                w.write_batch(v, None, None)?;
-                v.clear();
-            }
-            (Self::Integer(v, d), ColumnWriter::Int64ColumnWriter(w)) => {
-                w.write_batch(v, Some(d), None)?;
-                v.clear();
-                d.clear();
-            }
-            (Self::Number(v, d), ColumnWriter::DoubleColumnWriter(w)) => {
-                w.write_batch(v, Some(d), None)?;
-                v.clear();
-                d.clear();
-            }
-            (Self::Flag(v, d), ColumnWriter::BoolColumnWriter(w)) => {
-                w.write_batch(v, Some(d), None)?;
-                v.clear();
-                d.clear();
-            }
-            (Self::RequiredFlag(v), ColumnWriter::BoolColumnWriter(w)) => {
-                w.write_batch(v, None, None)?;
-                v.clear();
-            }
-            (Self::Text(v, d), ColumnWriter::ByteArrayColumnWriter(w)) => {
-                w.write_batch(v, Some(d), None)?;
+        match (&*self, w) {
+            (Self::Count(v), ColumnWriter::Int64ColumnWriter(w)) => w.write_batch(v, None, None),
+            (Self::Integer(v, d), ColumnWriter::Int64ColumnWriter(w)) => w.write_batch(v, Some(d), None),
+            (Self::Number(v, d), ColumnWriter::DoubleColumnWriter(w)) => w.write_batch(v, Some(d), None),
+            (Self::Flag(v, d), ColumnWriter::BoolColumnWriter(w)) => w.write_batch(v, Some(d), None),
+            (Self::RequiredFlag(v), ColumnWriter::BoolColumnWriter(w)) => w.write_batch(v, None, None),
+            (Self::Text(v, d), ColumnWriter::ByteArrayColumnWriter(w)) => w.write_batch(v, Some(d), None),
+            _ => Err(parquet::errors::ParquetError::General(
+                "a column's buffer and its writer disagree on its type".into(),
+            )),
+        }?;
+        self.clear();
+        Ok(())
+    }
+
+    /// Empty the buffer for the next row group (its definition levels too).
+    fn clear(&mut self) {
+        match self {
+            Self::Count(v) => v.clear(),
+            Self::RequiredFlag(v) => v.clear(),
+            Self::Number(v, d) => {
                 v.clear();
                 d.clear();
             }
-            _ => {
-                return Err(parquet::errors::ParquetError::General(
-                    "a column's buffer and its writer disagree on its type".into(),
-                ));
+            Self::Integer(v, d) => {
+                v.clear();
+                d.clear();
+            }
+            Self::Flag(v, d) => {
+                v.clear();
+                d.clear();
+            }
+            Self::Text(v, d) => {
+                v.clear();
+                d.clear();
             }
         }
-        Ok(())
     }
 }
 
