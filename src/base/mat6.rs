@@ -180,6 +180,134 @@ unsafe fn sse2_pair(m: &Matrix6, a: &Vector6, b: &Vector6) -> (Vector6, Vector6)
     (store(acc_a), store(acc_b))
 }
 
+/// A 6x6 matrix whose entries `(i, j)` with `i + j` odd are all zero, held for
+/// [`kernel_vec6`]: rows `0, 2, 4` read only columns `0, 2, 4` and rows `1, 3, 5` only columns
+/// `1, 3, 5` (surge, heave, pitch against sway, roll, yaw: the linear terms of a body symmetric
+/// about its x-z plane, every built-in part and the paper's fleet, whose `M`, `M^-1`, `M_RB`,
+/// `M_A` and `D_L` all have this pattern). Stored as the three row pairs' three column pairs,
+/// `c[p][k] = (m[2p][2k], m[2p + 1][2k + 1])`, 16-byte aligned: each row pair is then three
+/// products of a pair of the matrix with a pair of `v` as it lies in memory, no broadcasts.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[repr(C, align(16))]
+struct SplitMatrix6 {
+    c: [[[f64; 2]; 3]; 3],
+}
+
+impl SplitMatrix6 {
+    /// `m` split, or `None` when an entry with `i + j` odd is not zero.
+    fn of(m: &Matrix6) -> Option<Self> {
+        if (0..6).any(|i| (0..6).any(|j| (i + j) % 2 == 1 && m[(i, j)] != 0.0)) {
+            return None;
+        }
+        let mut c = [[[0.0; 2]; 3]; 3];
+        for (p, row) in c.iter_mut().enumerate() {
+            for (k, pair) in row.iter_mut().enumerate() {
+                *pair = [m[(2 * p, 2 * k)], m[(2 * p + 1, 2 * k + 1)]];
+            }
+        }
+        Some(Self { c })
+    }
+}
+
+/// A 6x6 matrix as the body model multiplies it every step: the matrix, 16-byte aligned, and
+/// its split form when its entries with `i + j` odd are all zero.
+///
+/// [`kernel_vec6`] of a split matrix sums each row's three terms in nalgebra's order and skips
+/// the three zero entries' products `0 * v_j`. A zero added to a sum leaves it unchanged unless
+/// the sum is itself zero, so the product is bit for bit nalgebra's except in two cases that no
+/// result of the crate depends on (checked: every shipped scenario's time series and the
+/// campaign pin are byte for byte those of the dense products):
+/// - a row whose three kept terms are all zero (the velocities of its group exactly zero, as
+///   at rest) is a zero whose sign can differ: nalgebra's sum is `-0` only if all six terms are;
+/// - a non-finite `v_j` makes the rows of its own group non-finite, as nalgebra does, but not
+///   the rows of the other group (nalgebra's `0 * inf` makes them NaN); the step that took such
+///   a product is refused as diverged either way.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Matrix6Kernel {
+    /// The matrix.
+    pub dense: AlignedMatrix6,
+    split: Option<SplitMatrix6>,
+}
+
+impl Matrix6Kernel {
+    /// The kernel of `m` (split when its pattern allows).
+    pub fn new(m: Matrix6) -> Self {
+        Self { dense: AlignedMatrix6(m), split: SplitMatrix6::of(&m) }
+    }
+
+    /// Whether products take the split form.
+    pub fn is_split(&self) -> bool {
+        self.split.is_some()
+    }
+
+    /// The kernel of `m` without its split form (for tests that compare the two).
+    #[cfg(test)]
+    pub(crate) fn dense_only(m: Matrix6) -> Self {
+        Self { dense: AlignedMatrix6(m), split: None }
+    }
+}
+
+impl Mat6Times for Matrix6Kernel {
+    #[inline]
+    fn times(&self, v: &Vector6) -> Vector6 {
+        kernel_vec6(self, v)
+    }
+}
+
+/// `m * v`: the split product when `m` has one (see [`Matrix6Kernel`]; on x86_64), else
+/// [`mat6_vec6_aligned`]. Not inlined, for the reason [`mat6_vec6`] gives.
+#[inline(never)]
+pub fn kernel_vec6(m: &Matrix6Kernel, v: &Vector6) -> Vector6 {
+    #[cfg(target_arch = "x86_64")]
+    if let Some(s) = &m.split {
+        // SAFETY: SSE2 is part of every x86_64 CPU (the baseline of the target)
+        return unsafe { split_sse2(s, [v]) }[0];
+    }
+    mat6_vec6_aligned(&m.dense, v)
+}
+
+/// `(m * a, m * b)` as [`kernel_vec6`] gives each (the split matrix's pairs loaded once for
+/// both), else [`mat6_vec6_pair`].
+#[inline(never)]
+pub fn kernel_vec6_pair(m: &Matrix6Kernel, a: &Vector6, b: &Vector6) -> (Vector6, Vector6) {
+    #[cfg(target_arch = "x86_64")]
+    if let Some(s) = &m.split {
+        // SAFETY: SSE2 is part of every x86_64 CPU
+        let [pa, pb] = unsafe { split_sse2(s, [a, b]) };
+        return (pa, pb);
+    }
+    mat6_vec6_pair(&m.dense.0, a, b)
+}
+
+/// `s * v` for each `v` in `vs`: row pair `p` is `(c[p][0] (v_0, v_1) + c[p][1] (v_2, v_3)) +
+/// c[p][2] (v_4, v_5)`, lane 0 row `2p`'s sum over columns `0, 2, 4` and lane 1 row `2p + 1`'s
+/// over columns `1, 3, 5`, each left to right as nalgebra sums it.
+///
+/// # Safety
+/// The CPU must support SSE2 (every x86_64 CPU does).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "sse2")]
+#[inline]
+unsafe fn split_sse2<const N: usize>(s: &SplitMatrix6, vs: [&Vector6; N]) -> [Vector6; N] {
+    use std::arch::x86_64::{__m128d, _mm_add_pd, _mm_load_pd, _mm_mul_pd, _mm_storeu_pd};
+    let x: [[__m128d; 3]; N] = vs.map(|v| {
+        let v = v.as_slice();
+        // SAFETY: `v` holds six f64; unaligned loads of its pairs
+        std::array::from_fn(|k| unsafe { load_pair::<false>(&v[2 * k..2 * k + 2]) })
+    });
+    let mut out = [[0.0; 6]; N];
+    for (p, row) in s.c.iter().enumerate() {
+        // SAFETY: the struct is 16-byte aligned and each pair is 16 bytes, so every pair is aligned
+        let c: [__m128d; 3] = std::array::from_fn(|k| unsafe { _mm_load_pd(row[k].as_ptr()) });
+        for (o, x) in out.iter_mut().zip(&x) {
+            let acc = _mm_add_pd(_mm_add_pd(_mm_mul_pd(c[0], x[0]), _mm_mul_pd(c[1], x[1])), _mm_mul_pd(c[2], x[2]));
+            // SAFETY: `o[2p..2p + 2]` holds two f64; unaligned store
+            unsafe { _mm_storeu_pd(o[2 * p..2 * p + 2].as_mut_ptr(), acc) };
+        }
+    }
+    out.map(Vector6::from)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -275,5 +403,92 @@ mod tests {
         assert_eq!(mat6_vec6(&m, &v)[0], 1e16);
         assert_eq!(mat6_vec6_aligned(&AlignedMatrix6(m), &v)[0], 1e16);
         assert_eq!((m * v)[0], 1e16);
+    }
+
+    /// A matrix with the split pattern (entries with `i + j` odd zero, of either sign) and
+    /// entries drawn by `draw`.
+    fn patterned(draw: &mut impl FnMut() -> f64, signed_zeros: bool) -> Matrix6 {
+        Matrix6::from_fn(
+            |i, j| {
+                if (i + j) % 2 == 1 { if signed_zeros && draw() < 0.0 { -0.0 } else { 0.0 } } else { draw() }
+            },
+        )
+    }
+
+    #[test]
+    fn split_products_are_nalgebras_except_the_sign_of_a_zero_row() {
+        let mut state = 0x2545_F491_4F6C_DD1D_u64;
+        let mut next = move || {
+            state = state.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
+            state
+        };
+        let mut draw = move || {
+            let r = next();
+            // zeros of both signs in a tenth of the draws (rows whose kept terms all vanish)
+            match r % 20 {
+                0 => 0.0,
+                1 => -0.0,
+                _ => ((r >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 10f64.powi(((r >> 3) % 9) as i32 - 4),
+            }
+        };
+        let (mut exact, mut zero_rows) = (0, 0);
+        for round in 0..20_000 {
+            let m = patterned(&mut draw, round % 2 == 0);
+            let k = Matrix6Kernel::new(m);
+            assert!(k.is_split(), "round {round}: {m}");
+            let (a, b) = (Vector6::from_fn(|_, _| draw()), Vector6::from_fn(|_, _| draw()));
+            let (pa, pb) = kernel_vec6_pair(&k, &a, &b);
+            for (v, got) in [(a, kernel_vec6(&k, &a)), (a, pa), (b, pb)] {
+                let want = m * v;
+                for r in 0..6 {
+                    if want[r] == 0.0 {
+                        // the documented exception: a zero, its sign free
+                        assert_eq!(got[r], 0.0, "round {round}, row {r}: {m} {v}");
+                        zero_rows += 1;
+                    } else {
+                        assert_eq!(got[r].to_bits(), want[r].to_bits(), "round {round}, row {r}: {m} {v}");
+                        exact += 1;
+                    }
+                }
+            }
+        }
+        // both cases were exercised
+        assert!(exact > 300_000 && zero_rows > 1_000, "{exact} exact rows, {zero_rows} zero rows");
+    }
+
+    #[test]
+    fn a_split_zero_row_takes_the_sign_of_its_own_terms() {
+        // row 0 keeps (-1) (+0) three times: -0; nalgebra adds the zero entries' +0 products: +0
+        let mut m = Matrix6::identity();
+        m[(0, 0)] = -1.0;
+        m[(0, 2)] = -1.0;
+        m[(0, 4)] = -1.0;
+        let v = Vector6::zeros();
+        let (split, dense) = (kernel_vec6(&Matrix6Kernel::new(m), &v), m * v);
+        assert_eq!((split[0].to_bits(), dense[0].to_bits()), ((-0.0f64).to_bits(), 0.0f64.to_bits()));
+        // a non-finite velocity: its own group's rows non-finite, as nalgebra's; the other group's
+        // finite where nalgebra's `0 * inf` gives NaN
+        let v = Vector6::new(f64::INFINITY, 1.0, 1.0, 1.0, 1.0, 1.0);
+        let (split, dense) = (kernel_vec6(&Matrix6Kernel::new(m), &v), m * v);
+        assert!(!split[0].is_finite() && !dense[0].is_finite());
+        assert!(split[1].is_finite() && dense[1].is_nan());
+    }
+
+    #[test]
+    fn a_matrix_off_the_pattern_is_multiplied_dense() {
+        for (i, j) in [(0, 1), (5, 0), (2, 3)] {
+            let mut m = Matrix6::identity() * 2.0;
+            m[(i, j)] = 1e-300;
+            let k = Matrix6Kernel::new(m);
+            assert!(!k.is_split(), "entry ({i}, {j})");
+            let v = Vector6::new(0.0, -0.0, 1.5, -2.0, 0.25, -0.0);
+            assert_eq!(kernel_vec6(&k, &v).map(f64::to_bits), (m * v).map(f64::to_bits));
+            let (p, q) = kernel_vec6_pair(&k, &v, &(v * 3.0));
+            assert_eq!(
+                (p.map(f64::to_bits), q.map(f64::to_bits)),
+                ((m * v).map(f64::to_bits), (m * (v * 3.0)).map(f64::to_bits))
+            );
+        }
+        assert!(Matrix6Kernel::new(Matrix6::zeros()).is_split(), "an all-zero matrix has the pattern");
     }
 }

@@ -17,7 +17,7 @@
 
 use nalgebra::Cholesky;
 
-use crate::base::mat6::{AlignedMatrix6, mat6_vec6_aligned, mat6_vec6_pair};
+use crate::base::mat6::{Mat6Times, Matrix6Kernel, kernel_vec6_pair};
 use crate::base::math::{Matrix3, Matrix6, Vector3, Vector6, Vector12, all_finite};
 use crate::environment::{FlowSample, Water};
 use crate::model::flow_forces::FlowPart;
@@ -64,20 +64,23 @@ pub struct BodyModel {
     flow_parts: Vec<FlowPart>,
 }
 
-/// The matrices a [`BodyModel`] multiplies every step, 16-byte aligned ([`AlignedMatrix6`]: their
-/// products take fewer instructions, bit for bit the same). `M_A` is not among them: a step
-/// takes its two products together ([`crate::base::mat6::mat6_vec6_pair`]), whose loads each
-/// serve both and so stay in registers whatever the alignment.
+/// The matrices a [`BodyModel`] multiplies every step, as [`Matrix6Kernel`]s: 16-byte aligned
+/// (the dense products take fewer instructions, bit for bit the same), and split where their
+/// entries with `i + j` odd are zero (a body symmetric about its x-z plane: half the
+/// arithmetic). `M_A`'s two products of a derivative are taken together
+/// ([`kernel_vec6_pair`]).
 #[derive(Debug, Clone)]
 struct KernelMatrices {
     /// `M = M_RB + M_A`.
-    m_total: AlignedMatrix6,
+    m_total: Matrix6Kernel,
     /// `M^-1`.
-    m_inv: AlignedMatrix6,
+    m_inv: Matrix6Kernel,
     /// `M_RB` (a copy of [`BodyModel::m_rb`]).
-    m_rb: AlignedMatrix6,
+    m_rb: Matrix6Kernel,
     /// `D_L` (a copy of the model's `hydro.linear_damping`).
-    linear_damping: AlignedMatrix6,
+    linear_damping: Matrix6Kernel,
+    /// `M_A` (a copy of the model's `hydro.added_mass`).
+    added_mass: Matrix6Kernel,
 }
 
 /// How a [`BodyModel`] evaluates its quadratic drag.
@@ -187,10 +190,11 @@ impl BodyModel {
             r_g,
             r_b,
             kernels: KernelMatrices {
-                m_total: AlignedMatrix6(m_total),
-                m_inv: AlignedMatrix6(m_inv),
-                m_rb: AlignedMatrix6(m_rb),
-                linear_damping: AlignedMatrix6(hydro.linear_damping),
+                m_total: Matrix6Kernel::new(m_total),
+                m_inv: Matrix6Kernel::new(m_inv),
+                m_rb: Matrix6Kernel::new(m_rb),
+                linear_damping: Matrix6Kernel::new(hydro.linear_damping),
+                added_mass: Matrix6Kernel::new(hydro.added_mass),
             },
             restoring_terms: RestoringTerms::new(weight, buoyancy, &r_g, &r_b),
             quadratic: QuadraticDrag::Matrix,
@@ -280,7 +284,7 @@ impl BodyModel {
     /// The mass matrix at pose `eta`: [`Self::mass_matrix`] unless a part is out of the water.
     pub fn mass_matrix_at(&self, eta: &Vector6) -> Matrix6 {
         match self.emerged(eta) {
-            None => self.kernels.m_total.0,
+            None => self.kernels.m_total.dense.0,
             Some((fs, im)) => self.m_rb + fs.scaled_hydrodynamics(&im).0,
         }
     }
@@ -301,7 +305,7 @@ impl BodyModel {
     /// as it is summed (with [`QuadraticDrag::Parts`]; never with the matrix form).
     #[inline]
     fn damping_with(&self, nu_r: &Vector6, mut sink: impl FnMut(usize, &Vector6)) -> Vector6 {
-        let linear = mat6_vec6_aligned(&self.kernels.linear_damping, nu_r);
+        let linear = self.kernels.linear_damping.times(nu_r);
         match &self.quadratic {
             QuadraticDrag::Matrix => linear + self.hydro.quadratic_damping * nu_r.map(|x| x.abs() * x),
             QuadraticDrag::Parts(parts) => {
@@ -317,12 +321,12 @@ impl BodyModel {
 
     /// `M = M_RB + M_A`.
     pub fn mass_matrix(&self) -> &Matrix6 {
-        &self.kernels.m_total.0
+        &self.kernels.m_total.dense.0
     }
 
     /// `M^-1`.
     pub fn mass_matrix_inverse(&self) -> &Matrix6 {
-        &self.kernels.m_inv.0
+        &self.kernels.m_inv.dense.0
     }
 
     /// `C_RB(nu)`.
@@ -337,7 +341,7 @@ impl BodyModel {
 
     /// `C(nu) = C_RB(nu) + C_A(nu)`.
     pub fn coriolis(&self, nu: &Vector6) -> Matrix6 {
-        coriolis(&self.kernels.m_total.0, nu)
+        coriolis(&self.kernels.m_total.dense.0, nu)
     }
 
     /// `C(nu) nu`.
@@ -398,7 +402,7 @@ impl BodyModel {
         {
             return (self.mass_matrix_at(eta), self.passive_forces(eta, nu, current_ned));
         }
-        (self.kernels.m_total.0, self.deep_passive_at(nu, current_ned, att))
+        (self.kernels.m_total.dense.0, self.deep_passive_at(nu, current_ned, att))
     }
 
     /// [`Self::nu_dot`] with the pose's attitude terms given (see [`Self::mass_and_passive_at`]).
@@ -416,7 +420,7 @@ impl BodyModel {
         {
             return self.nu_dot(eta, nu, tau, current_ned);
         }
-        mat6_vec6_aligned(&self.kernels.m_inv, &(tau - self.deep_passive_at(nu, current_ned, att)))
+        self.kernels.m_inv.times(&(tau - self.deep_passive_at(nu, current_ned, att)))
     }
 
     /// The passive forces of a body deep under any surface (the expression of
@@ -444,7 +448,7 @@ impl BodyModel {
         }
         let RelativeVelocity { nu_r, omega_x_vc } = rel();
         // `M_A nu_r` (its Coriolis term's momentum) and `M_A (omega x v_c)` in one pass over `M_A`
-        let (ma_nu_r, ma_omega_x_vc) = mat6_vec6_pair(&self.hydro.added_mass, &nu_r, &omega_x_vc);
+        let (ma_nu_r, ma_omega_x_vc) = kernel_vec6_pair(&self.kernels.added_mass, &nu_r, &omega_x_vc);
         coriolis_force(&self.kernels.m_rb, nu) + coriolis_force_of(&ma_nu_r, &nu_r) + damping(&nu_r) + g + ma_omega_x_vc
     }
 
@@ -475,8 +479,8 @@ impl BodyModel {
             return m * nu_dot + passive;
         }
         let linear = &self.kernels.linear_damping;
-        mat6_vec6_aligned(&self.kernels.m_total, nu_dot)
-            + self.deep_passive_with(nu, current_ned, att, || *rel, |nu_r| mat6_vec6_aligned(linear, nu_r) + drag)
+        self.kernels.m_total.times(nu_dot)
+            + self.deep_passive_with(nu, current_ned, att, || *rel, |nu_r| linear.times(nu_r) + drag)
     }
 
     /// `nu_dot = M^-1 (tau - C(nu) nu - D(nu) nu - g(eta))`, with an optional constant NED current.
@@ -488,7 +492,7 @@ impl BodyModel {
             // factorisation (never seen) gives NaN, which the checked step reports with the state
             return solve_mass(&self.m_rb, &ma, &(tau - passive)).unwrap_or(Vector6::from_element(f64::NAN));
         }
-        mat6_vec6_aligned(&self.kernels.m_inv, &(tau - self.passive_forces(eta, nu, current_ned)))
+        self.kernels.m_inv.times(&(tau - self.passive_forces(eta, nu, current_ned)))
     }
 
     /// State derivative `x_dot = [J(eta) nu; nu_dot]` for `x = [eta; nu]`.
@@ -553,14 +557,14 @@ impl BodyModel {
         } else {
             let r = rzyx_sc((sph, cph), (sth, cth), (sps, cps));
             let (nu_r, omega_x_vc) = relative_velocity(&r, &nu, current_ned);
-            let (ma_nu_r, ma_omega_x_vc) = mat6_vec6_pair(&self.hydro.added_mass, &nu_r, &omega_x_vc);
+            let (ma_nu_r, ma_omega_x_vc) = kernel_vec6_pair(&self.kernels.added_mass, &nu_r, &omega_x_vc);
             coriolis_force(&self.kernels.m_rb, &nu)
                 + coriolis_force_of(&ma_nu_r, &nu_r)
                 + self.damping_with(&nu_r, |i, f| sink.take(i, f))
                 + g
                 + ma_omega_x_vc
         };
-        let nd = mat6_vec6_aligned(&self.kernels.m_inv, &(tau - passive));
+        let nd = self.kernels.m_inv.times(&(tau - passive));
         Vector12::from_column_slice(&[xd, yd, zd, phid, thd, psid, nd[0], nd[1], nd[2], nd[3], nd[4], nd[5]])
     }
 
@@ -640,7 +644,7 @@ impl BodyModel {
         }
         let (passive, ma, _) = self.passive_in_flow(eta, nu, water, t);
         match ma {
-            None => mat6_vec6_aligned(&self.kernels.m_inv, &(tau - passive)),
+            None => self.kernels.m_inv.times(&(tau - passive)),
             Some(ma) => solve_mass(&self.m_rb, &ma, &(tau - passive)).unwrap_or(Vector6::from_element(f64::NAN)),
         }
     }
@@ -661,7 +665,7 @@ impl BodyModel {
             return (self.mass_matrix_at(eta), self.passive_forces(eta, nu, &vc));
         }
         let (passive, ma, _) = self.passive_in_flow(eta, nu, water, t);
-        (ma.map_or(self.kernels.m_total.0, |ma| self.m_rb + ma), passive)
+        (ma.map_or(self.kernels.m_total.dense.0, |ma| self.m_rb + ma), passive)
     }
 
     /// The mass matrix at pose `eta` in `water` at time `t` (the local wave surface decides which
@@ -672,7 +676,7 @@ impl BodyModel {
         }
         match self.passive_in_flow(eta, &Vector6::zeros(), water, t).1 {
             Some(ma) => self.m_rb + ma,
-            None => self.kernels.m_total.0,
+            None => self.kernels.m_total.dense.0,
         }
     }
 
@@ -770,7 +774,7 @@ impl BodyModel {
 
     /// Kinetic energy `0.5 nu^T M nu`, J (rigid body plus fluid).
     pub fn kinetic_energy(&self, nu: &Vector6) -> f64 {
-        0.5 * nu.dot(&(self.kernels.m_total.0 * nu))
+        0.5 * nu.dot(&(self.kernels.m_total.dense.0 * nu))
     }
 }
 
@@ -809,6 +813,7 @@ fn relative_velocity(r: &Matrix3, nu: &Vector6, current_ned: &Vector3) -> (Vecto
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::base::mat6::{AlignedMatrix6, mat6_vec6_aligned};
 
     #[test]
     fn the_current_term_keeps_nalgebras_signed_zeros() {
@@ -825,6 +830,67 @@ mod tests {
                 assert_eq!(a.map(f64::to_bits), (m * v).map(f64::to_bits), "{m} {v}");
                 let b = mat6_vec6_aligned(&AlignedMatrix6(m), &v);
                 assert_eq!(b.map(f64::to_bits), (m * v).map(f64::to_bits), "aligned {m} {v}");
+            }
+        }
+    }
+
+    /// The paper's composed body and its parts' own models (as the connection loads take them).
+    fn paper_body() -> (BodyModel, Vec<BodyModel>) {
+        let text = include_str!("../../params/minerva.toml");
+        let asm = crate::scenario::assembly::parse_assembly(std::path::Path::new("params/minerva.toml"), text).unwrap();
+        let parts: Vec<BodyModel> = asm
+            .parts
+            .iter()
+            .map(|p| crate::model::connection::PartDynamics::from_part(p, false).unwrap().model)
+            .collect();
+        (crate::model::composition::compose(asm.parts, crate::model::composition::Coupling::Full).unwrap().model, parts)
+    }
+
+    /// `model` with every kernel dense (the products nalgebra's, bit for bit).
+    fn dense(mut model: BodyModel) -> BodyModel {
+        let k = &mut model.kernels;
+        for m in [&mut k.m_total, &mut k.m_inv, &mut k.m_rb, &mut k.linear_damping, &mut k.added_mass] {
+            *m = Matrix6Kernel::dense_only(m.dense.0);
+        }
+        model
+    }
+
+    #[test]
+    fn the_paper_body_takes_split_products_and_the_dense_models_derivative() {
+        let (body, parts) = paper_body();
+        let k = &body.kernels;
+        assert!([&k.m_total, &k.m_inv, &k.m_rb, &k.linear_damping, &k.added_mass].iter().all(|m| m.is_split()));
+        // every part's own model too (the connection loads' products)
+        for p in &parts {
+            assert!(p.kernels.m_total.is_split() && p.kernels.m_rb.is_split() && p.kernels.added_mass.is_split());
+        }
+        let reference = dense(body.clone());
+        assert!(!reference.kernels.m_inv.is_split());
+        // generic states (every velocity non-zero), thrusts and currents: bit for bit
+        let mut state = 0x9E37_79B9_7F4A_7C15_u64;
+        let mut draw = move |scale: f64| {
+            state = state.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
+            ((state >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * scale
+        };
+        for round in 0..2_000 {
+            let x = Vector12::from_fn(|i, _| draw(if i < 6 { 2.0 } else { 1.0 }));
+            let tau = Vector6::from_fn(|_, _| draw(400.0));
+            let current = if round % 4 == 0 { Vector3::zeros() } else { Vector3::new(draw(0.6), draw(0.6), draw(0.2)) };
+            let (a, b) = (body.state_derivative(&x, &tau, &current), reference.state_derivative(&x, &tau, &current));
+            assert_eq!(a.map(f64::to_bits), b.map(f64::to_bits), "round {round}: x {x}, tau {tau}, current {current}");
+            // a part's wrench with its drag given, as the connection loads take it
+            let (eta, nu) = (x.fixed_rows::<6>(0).into_owned(), x.fixed_rows::<6>(6).into_owned());
+            let nu_dot = Vector6::from_fn(|_, _| draw(0.5));
+            let att = Attitude::of(&eta);
+            let rel = RelativeVelocity::at(&att, &nu, &current);
+            let drag = Vector6::from_fn(|_, _| draw(50.0));
+            for p in &parts {
+                let q = dense(p.clone());
+                let (wa, wb) = (
+                    p.wrench_with_drag_at(&eta, &nu, &nu_dot, &current, &att, &rel, &drag),
+                    q.wrench_with_drag_at(&eta, &nu, &nu_dot, &current, &att, &rel, &drag),
+                );
+                assert_eq!(wa.map(f64::to_bits), wb.map(f64::to_bits), "round {round}: a part's wrench");
             }
         }
     }
