@@ -125,6 +125,11 @@ fn emerged_thrusters_off(
 /// Run `clock.steps` steps of `plant` from `x0` under `driver`, feeding every step to
 /// `recorder`; returns the final state. `fleet` gives the vehicles and connections whose
 /// detail a recorder may ask for (none for an explicit body). Allocation-free per step.
+///
+/// Not inlined: one function per driver and recorder, which the instruction counts of
+/// `scripts/campaign-cost.sh` and `scripts/step-code-size.sh` collect by its name (inlined into
+/// its caller, as one codegen unit compiles it, it had no symbol of its own).
+#[inline(never)]
 pub fn simulate(
     plant: &Plant,
     fleet: Option<&Fleet>,
