@@ -148,6 +148,10 @@ pub struct PartDrag {
     rotation: Matrix3,
     /// `R^T`, `O` -> part.
     rotation_t: Matrix3,
+    /// Whether `R` is diagonal (every off-diagonal entry zero: a part along the body's axes, or
+    /// turned about one of them by 180 deg, as every part of the paper's fleet): the rotations
+    /// then take the three diagonal products only ([`Self::rotate`]).
+    diagonal: bool,
     /// The hydro origin `r` in `O`, m.
     origin: Vector3,
     /// Translational block `Q_tt` (own axes). Never [`Block::Zero`] in use: a zero block is kept
@@ -189,9 +193,11 @@ impl PartDrag {
             [(s, w)] if *s == Vector3::zeros() => Stations::Origin(*w),
             _ => strip_of(&rel).map_or(Stations::Points(rel), Stations::Strip),
         };
+        let rotation = part.pose.rotation;
         Self {
-            rotation: part.pose.rotation,
-            rotation_t: part.pose.rotation.transpose(),
+            rotation,
+            rotation_t: rotation.transpose(),
+            diagonal: (0..3).all(|i| (0..3).all(|j| i == j || rotation[(i, j)] == 0.0)),
             origin: r,
             q_tt,
             q_rr: Block::of(&block(3, 3)),
@@ -218,8 +224,8 @@ impl PartDrag {
         // the part's velocity at its hydro origin, own axes: R^T (v + omega x r), R^T omega
         let (vo, wo) = (Vector3::new(nu_r[0], nu_r[1], nu_r[2]), Vector3::new(nu_r[3], nu_r[4], nu_r[5]));
         let rt = &self.rotation_t;
-        let v = rt * (vo + wo.cross(&self.origin));
-        let w = rt * wo;
+        let v = self.rotate(rt, &(vo + wo.cross(&self.origin)));
+        let w = self.rotate(rt, &wo);
         let (mut f, mut m) = (Vector3::zeros(), Vector3::zeros());
         if let Some(mr) = self.q_rr.apply(&abs_sq(&w)) {
             m += mr;
@@ -265,9 +271,19 @@ impl PartDrag {
             }
         }
         // back to O: F_O = R F, M_O = R M + r x F_O
-        let fo = self.rotation * f;
-        let mo = self.rotation * m + self.origin.cross(&fo);
+        let fo = self.rotate(&self.rotation, &f);
+        let mo = self.rotate(&self.rotation, &m) + self.origin.cross(&fo);
         Vector6::new(fo.x, fo.y, fo.z, mo.x, mo.y, mo.z)
+    }
+
+    /// `r x` for `r` the part's rotation or its transpose: nalgebra's product, or for a diagonal
+    /// rotation the diagonal products alone. Each row of nalgebra's product adds the off-diagonal
+    /// entries' `0 x_j` to `r_ii x_i`, which changes nothing unless `r_ii x_i` is zero (then the
+    /// zero's sign can differ) or an `x_j` is not finite (then nalgebra's row is NaN), as for the
+    /// split products of [`crate::base::mat6::Matrix6Kernel`].
+    #[inline]
+    fn rotate(&self, r: &Matrix3, x: &Vector3) -> Vector3 {
+        if self.diagonal { Vector3::new(r[(0, 0)] * x.x, r[(1, 1)] * x.y, r[(2, 2)] * x.z) } else { r * x }
     }
 }
 
@@ -317,6 +333,40 @@ mod tests {
             let x = a + b * s;
             (i0 + x.abs() * x * ds, i1 + s * x.abs() * x * ds)
         })
+    }
+
+    #[test]
+    fn a_diagonal_rotation_is_nalgebras_product_but_for_the_sign_of_a_zero() {
+        let turned = |rpy: [f64; 3]| {
+            let mut p = sphere("s", PartKind::Payload, 0.2, 30.0, 0.2, ENV, DragOverrides::default());
+            p.pose = Pose {
+                position: Vector3::new(0.5, 0.0, 0.0),
+                rotation: crate::model::kinematics::rotation_from_rpy_deg(rpy),
+            };
+            PartDrag::new(&p)
+        };
+        assert!(!turned([0.0, 0.0, 90.0]).diagonal && !turned([0.0, 1.0, 0.0]).diagonal);
+        let values = [0.0, -0.0, 1.5, -2.25e-3, 7.0e8];
+        let mut zeros = 0;
+        for rpy in [[0.0, 0.0, 0.0], [0.0, 0.0, 180.0], [180.0, 0.0, 0.0], [0.0, 180.0, 0.0]] {
+            let d = turned(rpy);
+            assert!(d.diagonal, "{rpy:?}");
+            for k in 0..values.len().pow(3) {
+                let x = Vector3::new(values[k % 5], values[k / 5 % 5], values[k / 25]);
+                for r in [&d.rotation, &d.rotation_t] {
+                    let (got, want) = (d.rotate(r, &x), r * x);
+                    for i in 0..3 {
+                        if want[i] == 0.0 {
+                            assert_eq!(got[i], 0.0);
+                            zeros += 1;
+                        } else {
+                            assert_eq!(got[i].to_bits(), want[i].to_bits(), "{rpy:?} {x}");
+                        }
+                    }
+                }
+            }
+        }
+        assert!(zeros > 0);
     }
 
     #[test]

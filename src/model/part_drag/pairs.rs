@@ -61,6 +61,8 @@ fn path_of(p: &PartDrag) -> Option<Path> {
 #[derive(Debug, Clone, PartialEq)]
 struct Lanes {
     path: Path,
+    /// Both parts' rotations diagonal ([`PartDrag::rotate`]).
+    diagonal: bool,
     /// `R^T` and `R`, row-major (`[3 i + j]` is entry `(i, j)`).
     rotation_t: [[f64; 2]; 9],
     rotation: [[f64; 2]; 9],
@@ -90,8 +92,10 @@ impl Lanes {
             Stations::Strip(s) => [s.s0, s.s1, s.len, s.d2, s.d3, s.per_len][k],
             Stations::Origin(_) | Stations::Points(_) => 0.0,
         };
+        debug_assert!(a.diagonal == b.diagonal, "a pair of rotations of two kinds");
         Self {
             path,
+            diagonal: a.diagonal,
             rotation_t: std::array::from_fn(|k| pair(&|p| p.rotation_t[(k / 3, k % 3)])),
             rotation: std::array::from_fn(|k| pair(&|p| p.rotation[(k / 3, k % 3)])),
             origin: std::array::from_fn(|k| pair(&|p| p.origin[k])),
@@ -107,7 +111,9 @@ impl PartDrags {
     /// The drags of a body's parts, in part order, with the pairs planned: each pairable part
     /// goes with the next unpaired part of the same path.
     pub fn new(parts: Vec<PartDrag>) -> Self {
-        let paths: Vec<Option<Path>> = parts.iter().map(path_of).collect();
+        // two parts pair when they take the same path with rotations of the same kind
+        let paths: Vec<Option<(Path, bool)>> =
+            parts.iter().map(|p| path_of(p).map(|path| (path, p.diagonal))).collect();
         let mut taken = vec![false; parts.len()];
         let mut plan = Vec::new();
         for a in 0..parts.len() {
@@ -117,7 +123,7 @@ impl PartDrags {
             taken[a] = true;
             let partner = paths[a].and_then(|pa| (a + 1..parts.len()).find(|&b| !taken[b] && paths[b] == Some(pa)));
             match (partner, paths[a]) {
-                (Some(b), Some(path)) if parts.len() <= MAX_PAIRED => {
+                (Some(b), Some((path, _))) if parts.len() <= MAX_PAIRED => {
                     taken[b] = true;
                     plan.push(Eval::Two { a, b, lanes: Box::new(Lanes::new(&parts[a], &parts[b], path)) });
                 }
@@ -252,6 +258,10 @@ mod sse2 {
                 add(add(mul(ld(&m[3 * i]), x[0]), mul(ld(&m[3 * i + 1]), x[1])), mul(ld(&m[3 * i + 2]), x[2]))
             })
         };
+        // `PartDrag::rotate`: the diagonal products alone for diagonal rotations
+        let rotate = |m: &[[f64; 2]; 9], x: &V3| -> V3 {
+            if l.diagonal { [mul(ld(&m[0]), x[0]), mul(ld(&m[4]), x[1]), mul(ld(&m[8]), x[2])] } else { matvec(m, x) }
+        };
         let abs_sq = |v: &V3| -> V3 { std::array::from_fn(|k| mul(abs(v[k]), v[k])) };
         let origin: V3 = std::array::from_fn(|k| ld(&l.origin[k]));
         let q_tt: V3 = std::array::from_fn(|k| ld(&l.q_tt[k]));
@@ -259,8 +269,8 @@ mod sse2 {
         let wo: V3 = std::array::from_fn(|k| _mm_set1_pd(nu_r[3 + k]));
         // the part's velocity at its hydro origin, own axes: R^T (v + omega x r), R^T omega
         let c = cross(&wo, &origin);
-        let v = matvec(&l.rotation_t, &[add(vo[0], c[0]), add(vo[1], c[1]), add(vo[2], c[2])]);
-        let w = matvec(&l.rotation_t, &wo);
+        let v = rotate(&l.rotation_t, &[add(vo[0], c[0]), add(vo[1], c[1]), add(vo[2], c[2])]);
+        let w = rotate(&l.rotation_t, &wo);
         let (rr, (f, m)) = match l.path {
             Path::Origin { rr } => {
                 // f = 0 + (Q_tt (|v| .* v)) * weight
@@ -334,8 +344,8 @@ mod sse2 {
             }
         };
         // back to O: F_O = R F, M_O = R M + r x F_O
-        let fo = matvec(&l.rotation, &f);
-        let rm = matvec(&l.rotation, &m);
+        let fo = rotate(&l.rotation, &f);
+        let rm = rotate(&l.rotation, &m);
         let rf = cross(&origin, &fo);
         let mo = [add(rm[0], rf[0]), add(rm[1], rf[1]), add(rm[2], rf[2])];
         let mut out = [[0.0; 2]; 6];
@@ -382,7 +392,7 @@ mod tests {
             s.y += 0.05;
         }
         vec![
-            posed(sphere("payload", PartKind::Payload, 0.3, 100.0, 0.4, ENV, o), [0.1, -0.05, 0.2], [0.0; 3]),
+            posed(sphere("payload", PartKind::Payload, 0.3, 100.0, 0.4, ENV, o), [0.1, -0.05, 0.2], [5.0, 0.0, 0.0]),
             posed(
                 with_rotational_drag(
                     cuboid("vehicle a", PartKind::Vehicle, [1.0, 0.6, 0.5], 60.0, ENV, o),
@@ -398,7 +408,8 @@ mod tests {
                     [4.0, 8.5, 6.5],
                 ),
                 [-1.55, 0.1, 0.05],
-                [2.0, -1.0, 7.0],
+                // diagonal, as vehicle a's (turned 180 deg): the pair takes the diagonal rotations
+                [0.0, 0.0, 0.0],
             ),
             posed(
                 cylinder("arm b", PartKind::Manipulator, 0.045, 0.55, 3.8, ENV, o),
@@ -484,6 +495,16 @@ mod tests {
         // four pairs: the vehicles, the plain arms, the arms with a rotational drag, the two plain
         // spheres; the coupled sphere and the off-axis strip alone
         assert_eq!(set.pairs(), 4, "{:?}", set.plan.iter().map(|e| matches!(e, Eval::Two { .. })).collect::<Vec<_>>());
+        // the vehicles' rotations are diagonal (their pair takes the diagonal products), the others' not
+        let diagonal: Vec<bool> = set
+            .plan
+            .iter()
+            .filter_map(|e| match e {
+                Eval::Two { lanes, .. } => Some(lanes.diagonal),
+                Eval::One(_) => None,
+            })
+            .collect();
+        assert_eq!(diagonal.iter().filter(|d| **d).count(), 1, "{diagonal:?}");
         // the lanes' branches of the paired strips: both Taylor, both closed, one of each
         let strip_pairs: Vec<(usize, usize)> = set
             .plan
