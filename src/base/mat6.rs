@@ -5,7 +5,10 @@
 //! `((((m_i0 v_0 + m_i1 v_1) + m_i2 v_2) + m_i3 v_3) + m_i4 v_4) + m_i5 v_5`, each product
 //! rounded, each sum left to right (its `1 * m_ij` and `1 * y_i` factors are exact). The kernel
 //! does the same operations in the same order on rows in pairs, so each lane is that row's
-//! scalar sum; the portable path is nalgebra's product itself.
+//! scalar sum; the portable path is nalgebra's product itself. A matrix whose entries with
+//! `i + j` odd are zero (a body symmetric about its x-z plane) is also held split, for
+//! [`kernel_vec6`]'s product over its other half only: nalgebra's but for the sign of a zero
+//! row (see [`Matrix6Kernel`]).
 
 use crate::base::math::{Matrix6, Vector6};
 

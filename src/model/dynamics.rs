@@ -834,16 +834,41 @@ mod tests {
         }
     }
 
-    /// The paper's composed body and its parts' own models (as the connection loads take them).
+    /// A body shaped like the paper's (two vehicles, one turned 180 deg, on two arms either side of
+    /// a sphere, all on the body's x axis, the vehicles' centres of gravity and hydro origins
+    /// below it and a surge-pitch coupling of their own) composed with full couplings, and its
+    /// parts' own models (as the connection loads take them).
     fn paper_body() -> (BodyModel, Vec<BodyModel>) {
-        let text = include_str!("../../params/minerva.toml");
-        let asm = crate::scenario::assembly::parse_assembly(std::path::Path::new("params/minerva.toml"), text).unwrap();
-        let parts: Vec<BodyModel> = asm
-            .parts
-            .iter()
-            .map(|p| crate::model::connection::PartDynamics::from_part(p, false).unwrap().model)
-            .collect();
-        (crate::model::composition::compose(asm.parts, crate::model::composition::Coupling::Full).unwrap().model, parts)
+        use crate::model::kinematics::rotation_from_rpy_deg;
+        use crate::model::part::{Part, PartKind, Pose};
+        use crate::model::shapes::{DragOverrides, Fluid, cuboid, cylinder, sphere};
+        let (env, o) = (Fluid { rho: 1025.0, gravity: 9.81 }, DragOverrides::default());
+        let posed = |mut p: Part, x: f64, yaw: f64| {
+            p.pose = Pose { position: Vector3::new(x, 0.0, 0.0), rotation: rotation_from_rpy_deg([0.0, 0.0, yaw]) };
+            p
+        };
+        let vehicle = |name: &str, x: f64, yaw: f64| {
+            let mut v = cuboid(name, PartKind::Vehicle, [1.4, 0.9, 0.8], 180.0, env, o);
+            v.cg = Vector3::new(0.02, 0.0, 0.08);
+            v.hydro_origin = Vector3::new(0.0, 0.0, -0.15);
+            v.drag_stations = vec![(v.hydro_origin, 1.0)];
+            for (i, j, x) in [(0, 4, 6.0), (2, 4, -3.0)] {
+                v.hydro.added_mass[(i, j)] = x;
+                v.hydro.added_mass[(j, i)] = x;
+                v.hydro.linear_damping[(i, j)] = 2.0 * x;
+            }
+            posed(v, x, yaw)
+        };
+        let parts = vec![
+            vehicle("V1", 1.52, 180.0),
+            vehicle("V2", -1.52, 0.0),
+            posed(cylinder("arm1", PartKind::Manipulator, 0.05, 0.8, 6.0, env, o), 0.55, 0.0),
+            posed(cylinder("arm2", PartKind::Manipulator, 0.05, 0.8, 6.0, env, o), -0.55, 0.0),
+            posed(sphere("payload", PartKind::Payload, 0.3, 120.0, 0.4, env, o), 0.0, 0.0),
+        ];
+        let own: Vec<BodyModel> =
+            parts.iter().map(|p| crate::model::connection::PartDynamics::from_part(p, false).unwrap().model).collect();
+        (crate::model::composition::compose(parts, crate::model::composition::Coupling::Full).unwrap().model, own)
     }
 
     /// `model` with every kernel dense (the products nalgebra's, bit for bit).
