@@ -222,9 +222,13 @@ impl SplitMatrix6 {
 /// campaign pin are byte for byte those of the dense products):
 /// - a row whose three kept terms are all zero (the velocities of its group exactly zero, as
 ///   at rest) is a zero whose sign can differ: nalgebra's sum is `-0` only if all six terms are;
-/// - a non-finite `v_j` makes the rows of its own group non-finite, as nalgebra does, but not
-///   the rows of the other group (nalgebra's `0 * inf` makes them NaN); the step that took such
-///   a product is refused as diverged either way.
+/// - a non-finite `v_j` makes the rows of its own group non-finite, as nalgebra does, but the
+///   rows of the other group are whatever their own terms give, finite or infinite, where
+///   nalgebra's `0 * inf` makes them NaN; the step that took such a product is refused as
+///   diverged either way.
+///
+/// (A NaN comes out where nalgebra gives NaN otherwise, its payload not guaranteed, as for the
+/// dense kernels.)
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Matrix6Kernel {
     /// The matrix.

@@ -109,7 +109,8 @@ impl Lanes {
 
 impl PartDrags {
     /// The drags of a body's parts, in part order, with the pairs planned: each pairable part
-    /// goes with the next unpaired part of the same path.
+    /// goes with the next unpaired part of the same path whose rotation is of the same kind
+    /// (diagonal or not, as `PartDrag::rotate` takes it).
     pub fn new(parts: Vec<PartDrag>) -> Self {
         // two parts pair when they take the same path with rotations of the same kind
         let paths: Vec<Option<(Path, bool)>> =
@@ -537,6 +538,27 @@ mod tests {
             }
         }
         assert!(masks.iter().all(|m| *m >= 10), "lanes both Taylor / both closed / mixed: {masks:?}");
+    }
+
+    #[test]
+    fn parts_with_rotations_of_two_kinds_do_not_pair() {
+        // two plain spheres on the origin path, one along the body's axes, one turned 30 deg:
+        // each is evaluated alone, with its own rotation's form
+        let o = DragOverrides::default();
+        let parts = [
+            posed(sphere("along", PartKind::Payload, 0.3, 100.0, 0.4, ENV, o), [0.4, 0.0, 0.1], [0.0; 3]),
+            posed(sphere("turned", PartKind::Payload, 0.3, 100.0, 0.4, ENV, o), [-0.4, 0.0, 0.1], [0.0, 0.0, 30.0]),
+        ];
+        let drags: Vec<PartDrag> = parts.iter().map(PartDrag::new).collect();
+        assert!(drags[0].diagonal && !drags[1].diagonal);
+        let set = PartDrags::new(drags.clone());
+        assert_eq!(set.pairs(), 0);
+        for nu_r in velocities() {
+            set.for_each_force(&nu_r, |i, f| assert!(same(f, &drags[i].force(&nu_r)), "part {i} at nu_r {nu_r}"));
+        }
+        // the same two parts both along the axes pair
+        let both = [parts[0].clone(), posed(parts[1].clone(), [-0.4, 0.0, 0.1], [0.0, 0.0, 180.0])];
+        assert_eq!(PartDrags::new(both.iter().map(PartDrag::new).collect()).pairs(), 1);
     }
 
     #[test]
