@@ -218,8 +218,9 @@ impl SplitMatrix6 {
 /// [`kernel_vec6`] of a split matrix sums each row's three terms in nalgebra's order and skips
 /// the three zero entries' products `0 * v_j`. A zero added to a sum leaves it unchanged unless
 /// the sum is itself zero, so the product is bit for bit nalgebra's except in two cases that no
-/// result of the crate depends on (checked: every shipped scenario's time series and the
-/// campaign pin are byte for byte those of the dense products):
+/// result of the crate depended on when it was introduced (every shipped scenario's time series
+/// and the 20-run campaign were byte for byte those of the dense products;
+/// `tests/navigation_modes.rs` keeps four of those time series pinned):
 /// - a row whose three kept terms are all zero (the velocities of its group exactly zero, as
 ///   at rest) is a zero whose sign can differ: nalgebra's sum is `-0` only if all six terms are;
 /// - a non-finite `v_j` makes the rows of its own group non-finite, as nalgebra does, but the

@@ -279,8 +279,9 @@ impl PartDrag {
     /// `r x` for `r` the part's rotation or its transpose: nalgebra's product, or for a diagonal
     /// rotation the diagonal products alone. Each row of nalgebra's product adds the off-diagonal
     /// entries' `0 x_j` to `r_ii x_i`, which changes nothing unless `r_ii x_i` is zero (then the
-    /// zero's sign can differ) or an `x_j` is not finite (then nalgebra's row is NaN), as for the
-    /// split products of [`crate::base::mat6::Matrix6Kernel`].
+    /// zero's sign can differ) or an `x_j` is not finite (then nalgebra's row is NaN, this one
+    /// whatever `r_ii x_i` gives), as for the split products of
+    /// [`crate::base::mat6::Matrix6Kernel`].
     #[inline]
     fn rotate(&self, r: &Matrix3, x: &Vector3) -> Vector3 {
         if self.diagonal { Vector3::new(r[(0, 0)] * x.x, r[(1, 1)] * x.y, r[(2, 2)] * x.z) } else { r * x }
