@@ -99,6 +99,10 @@ pub struct FreeSurface {
     /// The largest `|position| + |hull centre|` (1-norms, m) of a part: the scale of the terms a
     /// clearance is summed from, for [`Self::clearance_floor`]'s margin.
     lever: f64,
+    /// The depth of `O` (m, NED) below which every hull's bounding sphere is under the calm
+    /// surface at any attitude: the largest `|hull centre| + hull radius` of a part, plus 1e-9 of
+    /// it (far more than the round-off of [`Self::all_deep_sc`]'s sums), for its shortcut.
+    deep_at_any_attitude: f64,
 }
 
 impl FreeSurface {
@@ -134,7 +138,9 @@ impl FreeSurface {
             .iter()
             .map(|p| p.position.iter().chain(p.hull.center().iter()).map(|x| x.abs()).sum::<f64>())
             .fold(0.0, f64::max);
-        Ok(Self { parts: out, surface: SurfacePlane::calm(), hull_box, lever })
+        let reach = out.iter().map(|p| p.hull_center_o.norm() + p.hull_radius).fold(0.0, f64::max);
+        let deep_at_any_attitude = reach * (1.0 + 1e-9);
+        Ok(Self { parts: out, surface: SurfacePlane::calm(), hull_box, lever, deep_at_any_attitude })
     }
 
     /// A lower bound, at a pose with `O` at depth `z` (m, NED) and body -> NED rotation `r`, on
@@ -176,9 +182,17 @@ impl FreeSurface {
 
     /// [`Self::all_deep`] at depth `z` (m, NED, of `O`) with the sine and cosine of roll `phi`
     /// and of pitch `theta` given.
+    ///
+    /// Below the depth where every bounding sphere is under the surface at any attitude (finite
+    /// angles) the answer is `true` without the per-part sums: the same answer they give there,
+    /// since `row . c >= -|c|` for the unit row and the margin covers their round-off.
     #[inline]
     pub fn all_deep_sc(&self, z: f64, phi: (f64, f64), theta: (f64, f64)) -> bool {
         let ((sph, cph), (sth, cth)) = (phi, theta);
+        // (a NaN angle's sine is NaN: such a pose takes the sums, which answer `false`)
+        if z > self.deep_at_any_attitude && (sph * sth).is_finite() {
+            return true;
+        }
         // third row of R(phi, theta, psi): the depth of a body-frame point is eta_z + row . p
         let row = Vector3::new(-sth, cth * sph, cth * cph);
         self.parts.iter().all(|p| z + row.dot(&p.hull_center_o) > p.hull_radius)
@@ -370,6 +384,52 @@ mod tests {
             let floor = fs.clearance_floor(z, &r, bound);
             assert!(floor <= top, "waves, eta {eta}: floor {floor} above the clearance {top}");
         }
+    }
+
+    #[test]
+    fn the_deep_shortcut_gives_the_per_part_answer() {
+        // the three hulls of the clearance test, at levers; depths around the shortcut's bound
+        let [s, c] = sphere_and_arm([0.5, -0.2, 0.1], [-0.4, 0.3, -0.6], [10.0, 35.0, 70.0]);
+        let b = cuboid("b", PartKind::Vehicle, [1.2, 0.6, 0.4], 60.0, ENV, DragOverrides::default());
+        let b = placed(b, [0.1, 1.5, -0.2], [-5.0, 15.0, 120.0]);
+        let parts = [s, c, b];
+        let hydro: Vec<_> = parts.iter().map(|p| p.hydro).collect();
+        let fs = FreeSurface::new(&parts, &hydro).unwrap();
+        let bound = fs.deep_at_any_attitude;
+        let reach = fs.parts.iter().map(|p| p.hull_center_o.norm() + p.hull_radius).fold(0.0, f64::max);
+        assert!(bound > reach && bound - reach < 1e-8 * reach, "bound {bound} m for a reach of {reach} m");
+        let by_parts = |z: f64, (sph, cph): (f64, f64), (sth, cth): (f64, f64)| {
+            let row = Vector3::new(-sth, cth * sph, cth * cph);
+            fs.parts.iter().all(|p| z + row.dot(&p.hull_center_o) > p.hull_radius)
+        };
+        let mut state = 0x9E37_79B9_7F4A_7C15_u64;
+        let mut unit = || {
+            state = state.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let (mut shortcut, mut shallow_false) = (0, 0);
+        for k in 0..50_000 {
+            // from 1.5 m above the bound to 0.5 m below it, and the bound's neighbours exactly
+            let z = match k % 50 {
+                0 => bound,
+                1 => f64::from_bits(bound.to_bits() + 1),
+                _ => bound + 2.0 * (unit() - 0.75),
+            };
+            let (phi, theta) =
+                (std::f64::consts::TAU * unit() - std::f64::consts::PI, std::f64::consts::PI * unit() - 1.5);
+            let (sp, st) = (angle_sin_cos(phi), angle_sin_cos(theta));
+            let (fast, slow) = (fs.all_deep_sc(z, sp, st), by_parts(z, sp, st));
+            assert_eq!(fast, slow, "z {z} m (bound {bound}), phi {phi}, theta {theta}");
+            shortcut += usize::from(z > bound);
+            shallow_false += usize::from(!slow);
+        }
+        assert!(
+            shortcut > 10_000 && shallow_false > 100,
+            "{shortcut} poses took the shortcut, {shallow_false} were not deep"
+        );
+        // a NaN angle takes the sums (not deep) at any depth
+        let nan = angle_sin_cos(f64::NAN);
+        assert!(!fs.all_deep_sc(bound + 10.0, nan, (0.0, 1.0)) && !fs.all_deep_sc(bound + 10.0, (0.0, 1.0), nan));
     }
 
     #[test]
