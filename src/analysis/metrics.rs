@@ -286,12 +286,56 @@ struct ThrusterAcc {
     /// Largest forward and reverse thrust the thruster can give, N (`max >= 0 >= min`).
     max: f64,
     min: f64,
+    /// The thrusts (N) from which on a sample counts as near its limit: `f >= near_forward`
+    /// exactly when `f / max >= NEAR_LIMIT`, `f <= near_reverse` exactly when `f / min >=
+    /// NEAR_LIMIT` (NaN for a side the thruster has no limit on: never).
+    near_forward: f64,
+    near_reverse: f64,
     peak: f64,
     forward: f64,
     reverse: f64,
-    fraction: f64,
     near_limit: usize,
     saturated: usize,
+}
+
+impl ThrusterAcc {
+    /// The largest fraction of its limit on its side any sample's thrust reached: the largest
+    /// `f / max` (`f > 0`) or `f / min` (`f < 0`) over the samples, 0 without any. Each quotient
+    /// rounds monotonically in `f`, so the largest is the peak forward (reverse) thrust's.
+    fn peak_fraction(&self) -> f64 {
+        let forward = if self.forward > 0.0 && self.max > 0.0 { self.forward / self.max } else { 0.0 };
+        let reverse = if self.reverse < 0.0 && self.min < 0.0 { self.reverse / self.min } else { 0.0 };
+        let mut out = 0.0;
+        raise(&mut out, forward);
+        raise(&mut out, reverse);
+        out
+    }
+}
+
+/// The fraction of its limit at which a thruster counts as near it.
+const NEAR_LIMIT: f64 = 0.95;
+
+/// The least thrust `f > 0` (N) whose fraction `f / limit` of a positive finite `limit` is at
+/// least `NEAR_LIMIT` (NaN for any other limit), so that `f >= near_threshold(limit)` is
+/// `f / limit >= NEAR_LIMIT` for every `f`: the quotient rounds monotonically in `f`, so the set
+/// is a ray, found from `NEAR_LIMIT * limit` (within an ulp or two of its end) by stepping. For a
+/// negative limit use `-near_threshold(-limit)` with `f <=` (the quotient's sign is the same).
+fn near_threshold(limit: f64) -> f64 {
+    if !(limit > 0.0 && limit.is_finite()) {
+        return f64::NAN;
+    }
+    // the neighbours of a positive double are its bit patterns' (`f64::next_up` is newer than
+    // the MSRV); the product is positive (`limit` is at least the least subnormal, 0.95 of which
+    // rounds to it)
+    let (up, down) = (|c: f64| f64::from_bits(c.to_bits() + 1), |c: f64| f64::from_bits(c.to_bits() - 1));
+    let mut c = NEAR_LIMIT * limit;
+    while c > 0.0 && down(c) / limit >= NEAR_LIMIT {
+        c = down(c);
+    }
+    while c / limit < NEAR_LIMIT {
+        c = up(c);
+    }
+    c
 }
 
 #[derive(Debug, Clone, Default)]
@@ -345,10 +389,11 @@ impl RunMetrics {
             .map(|t| ThrusterAcc {
                 max: t.max,
                 min: t.min,
+                near_forward: near_threshold(t.max),
+                near_reverse: -near_threshold(-t.min),
                 peak: 0.0,
                 forward: 0.0,
                 reverse: 0.0,
-                fraction: 0.0,
                 near_limit: 0,
                 saturated: 0,
             })
@@ -442,7 +487,7 @@ impl RunMetrics {
                 peak_abs_thrust: self.thrusters[i].peak,
                 peak_forward_thrust: self.thrusters[i].forward,
                 peak_reverse_thrust: self.thrusters[i].reverse,
-                peak_fraction_of_limit: self.thrusters[i].fraction,
+                peak_fraction_of_limit: self.thrusters[i].peak_fraction(),
                 near_limit_fraction: self.thrusters[i].near_limit as f64 / n,
                 saturated_fraction: self.thrusters[i].saturated as f64 / n,
             })
@@ -602,15 +647,8 @@ impl Recorder for RunMetrics {
             raise(&mut acc.peak, f.abs());
             raise(&mut acc.forward, *f);
             lower(&mut acc.reverse, *f);
-            let frac = if *f > 0.0 && acc.max > 0.0 {
-                f / acc.max
-            } else if *f < 0.0 && acc.min < 0.0 {
-                f / acc.min
-            } else {
-                0.0
-            };
-            raise(&mut acc.fraction, frac);
-            if frac >= 0.95 {
+            // `f / max >= NEAR_LIMIT` forward or `f / min >= NEAR_LIMIT` reverse, without dividing
+            if *f >= acc.near_forward || *f <= acc.near_reverse {
                 acc.near_limit += 1;
             }
             if *sat {
@@ -729,6 +767,67 @@ mod tests {
             navigation: None,
             measurements: &[],
         }
+    }
+
+    #[test]
+    fn the_near_limit_threshold_is_the_quotients_test_and_the_peak_fraction_the_largest_quotient() {
+        // limits of every scale (subnormal to huge) and none; thrusts at and next to each
+        // threshold, at random, and the non-finite ones
+        let mut state = 0x2545_F491_4F6C_DD1D_u64;
+        let mut unit = || {
+            state = state.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut limits = vec![1.0, 50.0, 508.03, 1e-310, 5e-324, 1e300, f64::MAX, f64::MIN_POSITIVE];
+        limits.extend((0..200).map(|_| 10f64.powf(12.0 * unit() - 6.0)));
+        let (mut near, mut tested) = (0, 0);
+        for (k, &max) in limits.iter().enumerate() {
+            // asymmetric: the reverse limit another scale, or none (0) or unbounded
+            let min = match k % 7 {
+                0 => 0.0,
+                1 => f64::NEG_INFINITY,
+                _ => -max * (0.2 + 2.0 * unit()),
+            };
+            let mut acc = ThrusterAcc {
+                max,
+                min,
+                near_forward: near_threshold(max),
+                near_reverse: -near_threshold(-min),
+                peak: 0.0,
+                forward: 0.0,
+                reverse: 0.0,
+                near_limit: 0,
+                saturated: 0,
+            };
+            let mut fraction: f64 = 0.0;
+            let mut thrusts = vec![0.0, -0.0, f64::NAN, f64::INFINITY, f64::NEG_INFINITY];
+            for t in [acc.near_forward, acc.near_reverse].into_iter().filter(|t| t.is_finite()) {
+                // the threshold and both its neighbours
+                thrusts.extend([t, f64::from_bits(t.to_bits() + 1), f64::from_bits(t.to_bits() - 1)]);
+            }
+            thrusts.extend((0..200).map(|_| max * (2.4 * unit() - 1.2)));
+            thrusts.extend((0..50).map(|_| max * (0.94 + 0.02 * unit())));
+            for f in thrusts {
+                let frac = if f > 0.0 && max > 0.0 {
+                    f / max
+                } else if f < 0.0 && min < 0.0 {
+                    f / min
+                } else {
+                    0.0
+                };
+                let by_quotient = frac >= NEAR_LIMIT;
+                assert_eq!(f >= acc.near_forward || f <= acc.near_reverse, by_quotient, "limits [{min}, {max}], f {f}");
+                near += usize::from(by_quotient);
+                tested += 1;
+                if frac > fraction {
+                    fraction = frac;
+                }
+                raise(&mut acc.forward, f);
+                lower(&mut acc.reverse, f);
+                assert_eq!(acc.peak_fraction().to_bits(), fraction.to_bits(), "limits [{min}, {max}] after f {f}");
+            }
+        }
+        assert!(near > 1000 && tested > 50_000, "{near} of {tested} near");
     }
 
     #[test]
