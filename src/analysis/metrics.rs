@@ -19,6 +19,7 @@
 
 use serde::Serialize;
 
+use crate::analysis::connection_peaks::ConnectionPeaks;
 use crate::base::dof::Axis;
 use crate::base::error::Error;
 use crate::fleet::{Connection, Rating};
@@ -360,13 +361,8 @@ pub struct RunMetrics {
     axes: [AxisAcc; 4],
     /// One accumulator per thruster, in column order.
     thrusters: Vec<ThrusterAcc>,
-    conn_peak_f: Vec<f64>,
-    conn_t_peak_f: Vec<f64>,
-    conn_peak_m: Vec<f64>,
-    joint_peak_f: Vec<f64>,
-    joint_peak_m: Vec<f64>,
-    /// (utilisation, end, time) of the worst sample per connection
-    conn_worst: Vec<Option<(f64, ArmEnd, f64)>>,
+    /// One accumulator per connection, in fleet order.
+    connections: Vec<ConnectionPeaks>,
     roll: f64,
     pitch: f64,
     /// (depth, time, part) of the smallest clearance below the surface
@@ -380,7 +376,7 @@ pub struct RunMetrics {
 impl RunMetrics {
     /// Empty accumulators for `spec`.
     pub fn new(spec: MetricsSpec) -> Self {
-        let c = spec.connections.len();
+        let connections = spec.connections.iter().map(|c| ConnectionPeaks::new(c.rating)).collect();
         let bands = std::array::from_fn(|i| spec.axes[i].tolerance(spec.tolerance));
         let axes = std::array::from_fn(|_| AxisAcc { settled_at: Some(0.0), ..Default::default() });
         let thrusters = spec
@@ -403,12 +399,7 @@ impl RunMetrics {
             bands,
             axes,
             thrusters,
-            conn_peak_f: vec![0.0; c],
-            conn_t_peak_f: vec![0.0; c],
-            conn_peak_m: vec![0.0; c],
-            joint_peak_f: vec![0.0; c],
-            joint_peak_m: vec![0.0; c],
-            conn_worst: vec![None; c],
+            connections,
             roll: 0.0,
             pitch: 0.0,
             clearance: None,
@@ -498,15 +489,18 @@ impl RunMetrics {
             .iter()
             .enumerate()
             .map(|(i, c)| {
-                let worst = self.conn_worst[i];
+                let acc = &self.connections[i];
+                let worst = acc.worst();
                 let utilisation = worst.map(|w| w.0);
+                let (peak_force, time_of_peak_force) = acc.peak_force();
+                let (peak_moment, joint_peak_force, joint_peak_moment) = acc.peak_moment_and_joint();
                 ConnectionMetrics {
                     name: c.name.clone(),
-                    peak_force: self.conn_peak_f[i],
-                    time_of_peak_force: self.conn_t_peak_f[i],
-                    peak_moment: self.conn_peak_m[i],
-                    joint_peak_force: self.joint_peak_f[i],
-                    joint_peak_moment: self.joint_peak_m[i],
+                    peak_force,
+                    time_of_peak_force,
+                    peak_moment,
+                    joint_peak_force,
+                    joint_peak_moment,
                     rated_force: c.rating.force,
                     rated_moment: c.rating.moment,
                     utilisation,
@@ -670,30 +664,18 @@ impl Recorder for RunMetrics {
                     "the run gave no connection loads at t = {t} s although the fleet has connections"
                 )));
             };
-            for (i, (w, j)) in d.connection_loads.iter().zip(d.joint_loads).enumerate() {
-                let magnitudes = |w: &crate::base::math::Vector6| {
-                    ((w[0] * w[0] + w[1] * w[1] + w[2] * w[2]).sqrt(), (w[3] * w[3] + w[4] * w[4] + w[5] * w[5]).sqrt())
-                };
-                let ((f, m), (fj, mj)) = (magnitudes(w), magnitudes(j));
-                if !(f.is_finite() && m.is_finite() && fj.is_finite() && mj.is_finite()) {
-                    let what = format!("load of connection {} at t = {t} s", self.spec.connections[i].name);
-                    self.note_non_finite(|| what);
+            // (only the first non-finite value of a run is named)
+            let mut non_finite = None;
+            for (i, ((w, j), acc)) in
+                d.connection_loads.iter().zip(d.joint_loads).zip(&mut self.connections).enumerate()
+            {
+                if !acc.add(t, w, j) && non_finite.is_none() {
+                    non_finite = Some(i);
                 }
-                if f > self.conn_peak_f[i] {
-                    self.conn_peak_f[i] = f;
-                    self.conn_t_peak_f[i] = t;
-                }
-                raise(&mut self.conn_peak_m[i], m);
-                raise(&mut self.joint_peak_f[i], fj);
-                raise(&mut self.joint_peak_m[i], mj);
-                let rating = self.spec.connections[i].rating;
-                for (end, (ff, mm)) in [(ArmEnd::Root, (f, m)), (ArmEnd::Joint, (fj, mj))] {
-                    if let Some(u) = interaction(ff, mm, rating)
-                        && self.conn_worst[i].is_none_or(|w| u > w.0)
-                    {
-                        self.conn_worst[i] = Some((u, end, t));
-                    }
-                }
+            }
+            if let Some(i) = non_finite {
+                let what = format!("load of connection {} at t = {t} s", self.spec.connections[i].name);
+                self.note_non_finite(|| what);
             }
         }
         Ok(())

@@ -8,6 +8,7 @@
 
 pub mod bang_bang;
 pub mod binomial;
+mod connection_peaks;
 pub mod feasibility;
 pub mod metrics;
 pub mod navigation_metrics;
