@@ -6,8 +6,10 @@
 //! opaque to the vectoriser). The wave field evaluates one `sin`/`cos` pair and one exponential
 //! per point and component, so it needs versions that are straight-line floating-point and 64-bit
 //! integer operations, which LLVM turns into SSE2 vector code when they are called inside a plain
-//! loop over arrays. Nothing here uses `unsafe`, `target_feature`, `mul_add` (a libm call without
-//! hardware FMA) or `round` (a libm call on baseline x86-64).
+//! loop over arrays. Nothing here uses `target_feature`, `mul_add` (a libm call without
+//! hardware FMA) or `round` (a libm call on baseline x86-64), and only [`sin_cos_3`] (a pose's
+//! three angles, two of them in one SSE2 vector) uses `unsafe`: a single pose is no loop for the
+//! vectoriser.
 //!
 //! Two families:
 //! - [`sin_cos`] (radians) and [`exp`] (base e): general-purpose, with Cody-Waite reduction
@@ -224,6 +226,56 @@ pub fn sin_cos_quarter_turns(q: f64) -> (f64, f64) {
     quadrant(t.to_bits(), s, c)
 }
 
+/// `[sin_cos(a[0]), sin_cos(a[1]), sin_cos(a[2])]` bit for bit, the first two in the two lanes
+/// of one SSE2 vector on x86_64 (the same operations in the same order, lane by lane: IEEE
+/// arithmetic gives each lane the scalar's result) and the third beside them: a pose's three
+/// Euler angles at about two thirds of the cost of three calls. The one `unsafe` of this file:
+/// SSE2 intrinsics, part of the x86_64 baseline.
+#[inline(always)]
+pub fn sin_cos_3(a: [f64; 3]) -> [(f64, f64); 3] {
+    #[cfg(target_arch = "x86_64")]
+    {
+        let (p, q) = sin_cos_pair(a[0], a[1]);
+        [p, q, sin_cos(a[2])]
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        a.map(sin_cos)
+    }
+}
+
+/// [`sin_cos`] of `a` and of `b` in the two lanes of an SSE2 vector (see [`sin_cos_3`]).
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+fn sin_cos_pair(a: f64, b: f64) -> ((f64, f64), (f64, f64)) {
+    use std::arch::x86_64::*;
+    // SAFETY: SSE2 is part of every x86_64 CPU (the target's baseline); no memory is touched
+    unsafe {
+        let (add, sub, mul) = (|x, y| _mm_add_pd(x, y), |x, y| _mm_sub_pd(x, y), |x, y| _mm_mul_pd(x, y));
+        let k = |c: f64| _mm_set1_pd(c);
+        let horner = |c: &[f64], z: __m128d| c[1..].iter().fold(k(c[0]), |acc, &ci| add(mul(acc, z), k(ci)));
+        let x = _mm_set_pd(b, a);
+        let t = add(mul(x, k(TWO_OVER_PI)), k(MAGIC));
+        let n = sub(t, k(MAGIC));
+        let r = sub(sub(sub(sub(x, mul(n, k(PIO2_1))), mul(n, k(PIO2_2))), mul(n, k(PIO2_3))), mul(n, k(PIO2_4)));
+        let z = mul(r, r);
+        let s = add(r, mul(mul(r, z), horner(&SIN_P, z)));
+        let c = add(sub(k(1.0), mul(k(0.5), z)), mul(mul(z, z), horner(&COS_Q, z)));
+        // `quadrant`, lane by lane
+        let q = _mm_castpd_si128(t);
+        let odd = _mm_and_si128(q, _mm_set1_epi64x(1));
+        let (sb, cb) = (_mm_castpd_si128(s), _mm_castpd_si128(c));
+        let d = _mm_and_si128(_mm_xor_si128(sb, cb), _mm_sub_epi64(_mm_setzero_si128(), odd));
+        let sign_s = _mm_slli_epi64::<62>(_mm_and_si128(q, _mm_set1_epi64x(2)));
+        let sign_c = _mm_xor_si128(sign_s, _mm_slli_epi64::<63>(odd));
+        let s = _mm_castsi128_pd(_mm_xor_si128(_mm_xor_si128(sb, d), sign_s));
+        let c = _mm_castsi128_pd(_mm_xor_si128(_mm_xor_si128(cb, d), sign_c));
+        let lo = |v: __m128d| _mm_cvtsd_f64(v);
+        let hi = |v: __m128d| _mm_cvtsd_f64(_mm_unpackhi_pd(v, v));
+        ((lo(s), lo(c)), (hi(s), hi(c)))
+    }
+}
+
 /// Applies the quadrant `n mod 4` (the low bits of `n + 1.5 * 2^52`) to `(sin r, cos r)`:
 /// 0 (s, c), 1 (c, -s), 2 (-s, -c), 3 (-c, s), by bit masks.
 #[inline(always)]
@@ -318,6 +370,36 @@ mod tests {
         let (es, ec) = sin_cos_err(1e8, 100_000, 6);
         println!("sin_cos |x| <= 1e8: max relative error sin {es:.2e}, cos {ec:.2e}");
         assert!(es < 1e-14 && ec < 1e-14, "|x| <= 1e8: sin {es:e}, cos {ec:e}");
+    }
+
+    #[test]
+    fn three_at_once_are_bit_for_bit_one_at_a_time() {
+        let mut g = SplitMix64::new(11);
+        let mut special =
+            vec![0.0, -0.0, f64::NAN, f64::INFINITY, f64::NEG_INFINITY, 1e-310, -5e-324, 1e8, -3e15, 2e51];
+        for m in -40i32..40 {
+            let x = m as f64 * std::f64::consts::FRAC_PI_4;
+            special.extend([x, f64::from_bits(x.to_bits() + 1), f64::from_bits(x.to_bits().wrapping_sub(1))]);
+        }
+        let mut values: Vec<f64> = special.clone();
+        values.extend((0..30_000).map(|k| {
+            let u = g.range(-1.0, 1.0);
+            // angles of a pose, and of everything up to 1e8
+            if k % 3 == 0 { 1e8 * u } else { 4.0 * u }
+        }));
+        let bits = |p: (f64, f64)| (p.0.to_bits(), p.1.to_bits());
+        for w in values.windows(3) {
+            let three = sin_cos_3([w[0], w[1], w[2]]);
+            for (i, (got, x)) in three.into_iter().zip(w).enumerate() {
+                let one = sin_cos(*x);
+                // NaN payloads aside (both are NaN or neither)
+                if one.0.is_nan() || one.1.is_nan() {
+                    assert!(got.0.is_nan() == one.0.is_nan() && got.1.is_nan() == one.1.is_nan(), "lane {i}, x {x}");
+                } else {
+                    assert_eq!(bits(got), bits(one), "lane {i}, x {x}");
+                }
+            }
+        }
     }
 
     #[test]

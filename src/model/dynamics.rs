@@ -25,7 +25,7 @@ use crate::model::free_surface::{FreeSurface, Immersion, MAX_PARTS, solve_mass};
 use crate::model::hydrodynamics::Hydrodynamics;
 use crate::model::hydrostatics::{RestoringTerms, restoring_force};
 use crate::model::kinematics::eta_dot;
-use crate::model::kinematics::{Attitude, angle_sin_cos, rzyx, rzyx_sc};
+use crate::model::kinematics::{Attitude, angles_sin_cos, rzyx, rzyx_sc};
 use crate::model::part_drag::{DragSink, PartDrag, PartDrags};
 use crate::model::rigid_body::{coriolis, coriolis_force, coriolis_force_of};
 
@@ -498,7 +498,7 @@ impl BodyModel {
     /// State derivative `x_dot = [J(eta) nu; nu_dot]` for `x = [eta; nu]`.
     ///
     /// Same result as [`eta_dot`] and [`Self::nu_dot`], with each sine and cosine of the Euler
-    /// angles ([`angle_sin_cos`]) computed once per call, also for the free-surface test (this is
+    /// angles ([`angles_sin_cos`]) computed once per call, also for the free-surface test (this is
     /// the integrator's inner loop, and the navigation filter's model).
     ///
     /// Not inlined: one copy in the binary (inline, two codegen units compiled copies of 978 and
@@ -506,8 +506,8 @@ impl BodyModel {
     /// emerged, whose derivative does not use them.
     #[inline(never)]
     pub fn state_derivative(&self, x: &Vector12, tau: &Vector6, current_ned: &Vector3) -> Vector12 {
-        let sc = angle_sin_cos;
-        self.state_derivative_sc(x, tau, current_ned, sc(x[3]), sc(x[4]), sc(x[5]), &mut DragSink::none())
+        let [phi, theta, psi] = angles_sin_cos([x[3], x[4], x[5]]);
+        self.state_derivative_sc(x, tau, current_ned, phi, theta, psi, &mut DragSink::none())
     }
 
     /// [`Self::state_derivative`] with the `(sin, cos)` of roll, pitch and yaw given; the parts'

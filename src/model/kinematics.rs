@@ -22,6 +22,13 @@ pub fn angle_sin_cos(a: f64) -> (f64, f64) {
     crate::environment::fast_math::sin_cos(a)
 }
 
+/// [`angle_sin_cos`] of three angles (a pose's roll, pitch and yaw), bit for bit, two of them
+/// at once ([`crate::environment::fast_math::sin_cos_3`]).
+#[inline(always)]
+pub fn angles_sin_cos(a: [f64; 3]) -> [(f64, f64); 3] {
+    crate::environment::fast_math::sin_cos_3(a)
+}
+
 /// Rotation matrix body -> NED, `R = Rz(psi) Ry(theta) Rx(phi)` (Fossen 2021, eq. 2.18).
 #[inline]
 pub fn rzyx(phi: f64, theta: f64, psi: f64) -> Matrix3 {
@@ -48,7 +55,7 @@ impl Attitude {
     /// The attitude of the pose `eta = [x, y, z, phi, theta, psi]` (m, rad).
     #[inline]
     pub fn of(eta: &Vector6) -> Self {
-        let (phi, theta, psi) = (angle_sin_cos(eta[3]), angle_sin_cos(eta[4]), angle_sin_cos(eta[5]));
+        let [phi, theta, psi] = angles_sin_cos([eta[3], eta[4], eta[5]]);
         Self { phi, theta, psi, rotation: rzyx_sc(phi, theta, psi) }
     }
 }
