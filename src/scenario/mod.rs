@@ -65,6 +65,7 @@ pub mod build;
 pub mod check;
 pub mod environment;
 pub mod file;
+mod held_files;
 pub mod navigation;
 pub mod overrides;
 pub mod param;
@@ -84,6 +85,7 @@ use crate::propulsion::{AllocationSettings, Propulsion, ThrustMap, ThrusterComma
 use crate::scenario::param::ParamLog;
 
 pub use file::ReferenceKind;
+pub use held_files::HeldFiles;
 pub use overrides::Overrides;
 
 /// Most integration steps a scenario may ask for (10 million: 28 h at dt = 0.01 s); the time series
@@ -286,13 +288,15 @@ impl Scenario {
     }
 }
 
-/// Where files come from: the disk, or the built-in set.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// Where files come from: the disk, the built-in set, texts in memory or files held once read.
+#[derive(Debug, Clone, Copy)]
 pub(crate) enum Origin<'a> {
     Disk,
     Builtin,
     /// Texts held in memory by path (a generated scenario and its parameter file).
     Memory(&'a [(PathBuf, String)]),
+    /// Each file read from disk at its first ask and held for the later ones (a campaign's).
+    Held(&'a HeldFiles),
 }
 
 pub(crate) fn read(
@@ -301,10 +305,16 @@ pub(crate) fn read(
     referenced_from: Option<(&Path, &str)>,
 ) -> Result<String, ConfigError> {
     match origin {
-        Origin::Disk => read_input(path, MAX_CONFIG_BYTES).map_err(|e| match referenced_from {
-            Some((file, key)) => ConfigError::new(file, key, format!("cannot read `{}`: {e}", path.display())),
-            None => ConfigError::new(path, "", format!("cannot read the file: {e}")),
-        }),
+        Origin::Disk | Origin::Held(_) => {
+            let text = match origin {
+                Origin::Held(held) => held.text(path),
+                _ => read_input(path, MAX_CONFIG_BYTES),
+            };
+            text.map_err(|e| match referenced_from {
+                Some((file, key)) => ConfigError::new(file, key, format!("cannot read `{}`: {e}", path.display())),
+                None => ConfigError::new(path, "", format!("cannot read the file: {e}")),
+            })
+        }
         Origin::Builtin => {
             let wanted = normalize(path);
             BUILTIN_FILES
@@ -344,6 +354,13 @@ pub fn load(path: &Path) -> Result<Scenario, ConfigError> {
 pub fn load_with(path: &Path, overrides: &Overrides) -> Result<Scenario, ConfigError> {
     let text = read(Origin::Disk, path, None)?;
     build::build(path, &text, Origin::Disk, overrides)
+}
+
+/// [`load_with`] reading each file through `held`: the text its first ask read (see
+/// [`HeldFiles`]; a campaign's runs).
+pub fn load_held(path: &Path, overrides: &Overrides, held: &HeldFiles) -> Result<Scenario, ConfigError> {
+    let text = read(Origin::Held(held), path, None)?;
+    build::build(path, &text, Origin::Held(held), overrides)
 }
 
 /// Check a scenario held in memory: `text` as if read from `path`, every file it names (its

@@ -3,6 +3,7 @@
 //! the campaign file and key before anything runs), and the draws of any run on demand.
 
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 use crate::app::campaign::dispersion::{Dispersion, HydroEntry, HydroPer, RunChanges};
 use crate::app::campaign::distribution::{Distribution, DrawValue};
@@ -11,7 +12,7 @@ use crate::app::campaign::stream::run_stream;
 use crate::base::error::{ConfigError, Error, MAX_CONFIG_BYTES, Result, read_input};
 use crate::model::part::PartKind;
 use crate::propulsion::{Propulsion, ThrusterFailure};
-use crate::scenario::{Body, Overrides, Scenario};
+use crate::scenario::{Body, HeldFiles, Overrides, Scenario};
 
 /// Most runs per grid point.
 pub const MAX_RUNS: u64 = 1_000_000_000;
@@ -80,8 +81,13 @@ pub struct CampaignSpec {
     pub record: RecordSettings,
     /// Adaptive stop.
     pub stop: Option<StopRule>,
-    /// SHA-256 over the campaign file, the scenario and the parameter file texts.
+    /// SHA-256 over the campaign file's text and the held files' (the scenario, its parameter
+    /// file and that one's imports, in the order read).
     pub inputs_sha256: String,
+    /// The scenario's files (the scenario, its parameter file and that one's imports), read
+    /// once when the base scenario was checked: every run builds its scenario from these texts,
+    /// which `inputs_sha256` hashes, whatever happens to the files while the campaign runs.
+    pub held: Arc<HeldFiles>,
 }
 
 /// Where an index falls: its grid point and its Monte Carlo run within the point.
@@ -124,7 +130,8 @@ impl CampaignSpec {
         }
         let dir = path.parent().unwrap_or(Path::new(""));
         let scenario_path = dir.join(&raw.scenario);
-        let base = crate::scenario::load(&scenario_path)
+        let held = Arc::new(HeldFiles::new());
+        let base = crate::scenario::load_held(&scenario_path, &Overrides::default(), &held)
             .map_err(|e| err("scenario", format!("the base scenario `{}`: {e}", scenario_path.display())))?;
         if base.closed_loop().is_none() {
             return Err(err(
@@ -189,11 +196,10 @@ impl CampaignSpec {
                 Some(StopRule { width: s.width, min_runs: s.min_runs as u64, every: s.every as u64 })
             }
         };
+        // the campaign file, then every file its runs build from, as held: the scenario, its
+        // parameter file and that one's imports, in the order read
         let mut hashed = text.as_bytes().to_vec();
-        hashed.extend_from_slice(base.text.as_bytes());
-        if let Some(p) = &base.parameter_text {
-            hashed.extend_from_slice(p.as_bytes());
-        }
+        held.each(|_, t| hashed.extend_from_slice(t.as_bytes()));
         let spec = Self {
             name,
             description: raw.description.clone(),
@@ -208,6 +214,7 @@ impl CampaignSpec {
             record,
             stop,
             inputs_sha256: crate::app::provenance::sha256_hex(&hashed),
+            held,
         };
         spec.check_against_scenario()?;
         Ok(spec)
@@ -285,7 +292,15 @@ impl CampaignSpec {
     /// The scenario of run `at` with `draws`: the base scenario file with the overrides, then
     /// the plant, failure, thruster and initial-state changes.
     pub fn scenario_for(&self, at: RunIndex, draws: &[Vec<DrawValue>]) -> Result<Scenario> {
-        dispersed_scenario(&self.scenario_path, &self.changes(at, draws))
+        self.dispersed(&self.changes(at, draws))
+    }
+
+    /// The base scenario with `c` applied, built from the held files.
+    fn dispersed(&self, c: &RunChanges) -> Result<Scenario> {
+        let o = Overrides::parse(&c.overrides)?;
+        let mut s = crate::scenario::load_held(&self.scenario_path, &o, &self.held)?;
+        apply_built_changes(&mut s, c)?;
+        Ok(s)
     }
 
     /// Try every dispersion (alone, at a probe value) and every sweep value on the base scenario,
@@ -303,13 +318,12 @@ impl CampaignSpec {
         for (j, d) in self.dispersions.iter().enumerate() {
             let mut c = RunChanges::default();
             d.apply(&d.probe(), &mut c);
-            dispersed_scenario(&self.scenario_path, &c).map_err(|e| in_file(d.file_key(self.key_index(j)), e))?;
+            self.dispersed(&c).map_err(|e| in_file(d.file_key(self.key_index(j)), e))?;
         }
         for (j, s) in self.sweeps.iter().enumerate() {
             for (k, v) in s.values.iter().enumerate() {
                 let c = RunChanges { overrides: vec![format!("{}={v}", s.key)], ..Default::default() };
-                dispersed_scenario(&self.scenario_path, &c)
-                    .map_err(|e| in_file(format!("sweep[{j}].values[{k}]"), e))?;
+                self.dispersed(&c).map_err(|e| in_file(format!("sweep[{j}].values[{k}]"), e))?;
             }
         }
         let draws = self.draws(0).map_err(|r| in_file("dispersions".into(), Error::Refused(r)))?;
@@ -323,7 +337,8 @@ impl CampaignSpec {
     }
 }
 
-/// The scenario at `path` with `c` applied.
+/// The scenario at `path` with `c` applied (its files read from disk now; a campaign's runs read
+/// the texts its check held, [`CampaignSpec::scenario_for`]).
 pub fn dispersed_scenario(path: &Path, c: &RunChanges) -> Result<Scenario> {
     let o = Overrides::parse(&c.overrides)?;
     let mut s = crate::scenario::load_with(path, &o)?;
@@ -592,4 +607,64 @@ pub fn hydro_entries(parts: &[crate::model::part::Part]) -> Vec<HydroEntry> {
         }
     }
     entries
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A campaign on a copy of `three-vehicles-box` (its parameter file imports `minerva.toml`).
+    fn campaign_on_copies(dir: &Path) -> PathBuf {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+        for f in ["scenarios/three-vehicles-box.toml", "params/three-minerva-box.toml", "params/minerva.toml"] {
+            std::fs::create_dir_all(dir.join(f).parent().unwrap()).unwrap();
+            std::fs::copy(root.join(f), dir.join(f)).unwrap();
+        }
+        let c = dir.join("campaigns/c.toml");
+        std::fs::create_dir_all(c.parent().unwrap()).unwrap();
+        std::fs::write(
+            &c,
+            "scenario = \"../scenarios/three-vehicles-box.toml\"\nruns = 2\nseed = 3\n\
+             [families.payload]\nmass = 0.1\n",
+        )
+        .unwrap();
+        c
+    }
+
+    #[test]
+    fn the_runs_build_from_the_texts_read_when_the_campaign_was_checked_and_the_hash_covers_the_imports() {
+        let t = tempfile::tempdir().unwrap();
+        let c = campaign_on_copies(t.path());
+        let spec = CampaignSpec::load(&c).unwrap();
+        let dir = c.parent().unwrap();
+        let (scenario, params, import) = (
+            dir.join("../scenarios/three-vehicles-box.toml"),
+            dir.join("../scenarios/../params/three-minerva-box.toml"),
+            dir.join("../scenarios/../params/minerva.toml"),
+        );
+        assert_eq!(spec.held.paths(), vec![scenario.clone(), params.clone(), import.clone()]);
+        let mut hashed = std::fs::read(&c).unwrap();
+        for f in [&scenario, &params, &import] {
+            hashed.extend(std::fs::read(f).unwrap());
+        }
+        assert_eq!(spec.inputs_sha256, crate::app::provenance::sha256_hex(&hashed));
+
+        let at = RunIndex { index: 1, grid_point: 0, mc: 1 };
+        let draws = spec.draws(1).unwrap();
+        let before = spec.scenario_for(at, &draws).unwrap();
+        // the imported vehicle model's mass edited while the campaign runs
+        let text = std::fs::read_to_string(&import).unwrap();
+        let edited = text.replacen("mass = { value = 460.0,", "mass = { value = 500.0,", 1);
+        assert_ne!(edited, text);
+        std::fs::write(&import, edited).unwrap();
+        let after = spec.scenario_for(at, &draws).unwrap();
+        let mass = |s: &Scenario| s.body.model().mass_matrix()[(0, 0)];
+        assert_eq!(mass(&after).to_bits(), mass(&before).to_bits());
+        // read from disk now, the same run would have the edited vehicle: the holding is what
+        // kept it, and a campaign checked now hashes the edit
+        let changes = spec.changes(at, &draws);
+        let fresh = dispersed_scenario(&spec.scenario_path, &changes).unwrap();
+        assert!(mass(&fresh) > mass(&before) + 100.0, "{} {}", mass(&fresh), mass(&before));
+        assert_ne!(CampaignSpec::load(&c).unwrap().inputs_sha256, spec.inputs_sha256);
+    }
 }
