@@ -108,7 +108,7 @@ fn three_vehicles_take_their_sensors_from_the_imported_model() {
     assert!(s.navigation.sensors.iter().all(|v| v.len() == 5));
     assert_eq!(s.communication.master, 2);
     // the records of the imported model are logged once, under its own keys
-    let n = s.params.records.iter().filter(|r| r.key.starts_with("vehicle_models.minerva.sensors[")).count();
+    let n = s.params.records().filter(|r| r.key.starts_with("vehicle_models.minerva.sensors[")).count();
     assert_eq!(n, 7 + 13 + 9 + 10 + 6);
 }
 
@@ -131,7 +131,7 @@ fn params_overrides_reach_one_sensor_of_every_vehicle_and_name_the_override() {
         let SensorSpec::Gnss(g) = sensors[4] else { panic!() };
         assert_eq!(g.rate_hz, 4.0);
     }
-    let r = s.params.records.iter().find(|r| r.key == "vehicle_models.minerva.sensors[2].rate_hz").unwrap();
+    let r = s.params.records().find(|r| r.key == "vehicle_models.minerva.sensors[2].rate_hz").unwrap();
     assert_eq!(r.value, "5");
     assert_eq!(r.provenance.note.as_deref(), Some("set by --set (the file has 7.0)"));
     assert_eq!(r.provenance.unit.as_deref(), Some("Hz"));

@@ -175,7 +175,7 @@ fn the_report_has_a_navigation_section_for_ekf_runs_only() {
             scenario_text: "",
             summary,
             figures: &figs,
-            params: &[],
+            params: &hauv::scenario::param::ParamLog::default(),
             body: None,
         })
     };

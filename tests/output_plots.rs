@@ -14,7 +14,7 @@ use hauv::output::plots::{
 use hauv::output::report::{ReportInput, render_report};
 use hauv::output::{ColumnLayout, TimeSeries};
 use hauv::record::NoRecorder;
-use hauv::scenario::param::{ParamRecord, Provenance, Status};
+use hauv::scenario::param::{Provenance, Status};
 
 const VEHICLES: [&str; 2] = ["V1", "V2"];
 const THRUSTERS: [(&str, f64); 5] =
@@ -317,19 +317,18 @@ fn paper_summary() -> RunSummary {
 fn report_is_self_contained_and_escaped() {
     let figs = render_all(&synthetic(300), &spec()).expect("render");
     let summary = paper_summary();
-    let params = vec![
-        ParamRecord {
-            key: "vehicle_models.minerva.mass".into(),
-            value: "460.0".into(),
-            provenance: Provenance {
-                unit: Some("kg".into()),
-                status: Some(Status::Found),
-                source: Some("Mo (2015) <table 3.1> & notes".into()),
-                note: None,
-            },
-        },
-        ParamRecord { key: "payload.length".into(), value: "2.0".into(), provenance: Provenance::default() },
-    ];
+    let mut params = hauv::scenario::param::ParamLog::default();
+    params.push(
+        "vehicle_models.minerva.mass",
+        "460.0".into(),
+        Some(Provenance {
+            unit: Some("kg".into()),
+            status: Some(Status::Found),
+            source: Some("Mo (2015) <table 3.1> & notes".into()),
+            note: None,
+        }),
+    );
+    params.push("payload.length", "2.0".into(), None);
     let b = body();
     let input = ReportInput {
         title: "hauv run: <script>alert(1)</script>",
@@ -402,7 +401,7 @@ fn report_without_requirements_or_body() {
         scenario_text: "",
         summary: &summary,
         figures: &[],
-        params: &[],
+        params: &hauv::scenario::param::ParamLog::default(),
         body: None,
     };
     let html = render_report(&input);
@@ -434,7 +433,7 @@ fn dump_figures_for_inspection() {
         scenario_text: "",
         summary: &summary,
         figures: &figs,
-        params: &[],
+        params: &hauv::scenario::param::ParamLog::default(),
         body: Some(&b),
     });
     eprintln!("render_report: {:?}, {} bytes", start.elapsed(), html.len());

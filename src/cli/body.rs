@@ -46,7 +46,7 @@ pub fn body_json(s: &Scenario) -> Value {
         "D_L": mat(&m.hydro.linear_damping),
         "D_Q": mat(&m.hydro.quadratic_damping),
         "restoring_stiffness_roll_pitch": m.r_g.z * m.weight - m.r_b.z * m.buoyancy,
-        "parameters": s.params.records,
+        "parameters": s.params.to_vec(),
     });
     if let Body::Composed { body, file, .. } = &s.body {
         v["parameter_file"] = json!(file.display().to_string());

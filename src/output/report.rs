@@ -27,7 +27,7 @@ use crate::navigation::NavigationMode;
 use crate::output::plots::Figure;
 use crate::propulsion::AllocationMethod;
 use crate::scenario::ReferenceKind;
-use crate::scenario::param::ParamRecord;
+use crate::scenario::param::ParamLog;
 
 /// Everything the report shows.
 #[derive(Debug, Clone, Copy)]
@@ -48,7 +48,7 @@ pub struct ReportInput<'a> {
     /// Figures to embed, in order (their SVG is inlined).
     pub figures: &'a [Figure],
     /// Parameter records of the combined body (key, value, provenance).
-    pub params: &'a [ParamRecord],
+    pub params: &'a ParamLog,
     /// The combined body model, for its matrices and hydrostatics (omitted when `None`).
     pub body: Option<&'a BodyModel>,
 }
@@ -109,7 +109,7 @@ pub fn render_run_report(s: &crate::scenario::Scenario, summary: &RunSummary, fi
         scenario_text: &s.text,
         summary,
         figures,
-        params: &s.params.records,
+        params: &s.params,
         body: Some(s.body.model()),
     })
 }
@@ -262,7 +262,7 @@ pub fn render_report(input: &ReportInput) -> String {
     } else {
         let rows: Vec<Vec<String>> = input
             .params
-            .iter()
+            .records()
             .map(|p| {
                 let pr = &p.provenance;
                 vec![

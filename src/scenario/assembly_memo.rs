@@ -61,12 +61,14 @@ pub(crate) fn remembered_assembly(
         imports.borrow_mut().push((p.to_path_buf(), t.clone()));
         Ok(t)
     };
-    let assembly = parse_assembly_with(file, text, &recording)?;
+    let mut assembly = parse_assembly_with(file, text, &recording)?;
     // a unit that contradicts its key's is refused here, once per parse (a remembered assembly
     // passed it)
     if let Some((key, why)) = assembly.log.unit_slip() {
         return Err(ConfigError::new(file, key, why));
     }
+    // checked: its records become one shared block, which every clone shares
+    assembly.log = std::mem::take(&mut assembly.log).into_checked();
     LAST.set(Some(Parsed {
         file: file.to_path_buf(),
         text: text.to_string(),
@@ -86,7 +88,10 @@ mod tests {
     /// The parse as the memo's callers would see it without the memo (`Debug` prints every
     /// value, each float in its shortest round-trip form, so equal text is equal bits).
     fn fresh(file: &Path, text: &str, read: &dyn Fn(&Path) -> Result<String, ConfigError>) -> String {
-        format!("{:?}", parse_assembly_with(file, text, read).unwrap())
+        // its log as the memo holds it: one checked block (the same records)
+        let mut a = parse_assembly_with(file, text, read).unwrap();
+        a.log = a.log.into_checked();
+        format!("{a:?}")
     }
 
     #[test]

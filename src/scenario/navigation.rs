@@ -357,7 +357,7 @@ mod tests {
         let want =
             DvlSpec { rate_hz: 5.0, floor: 0.002, mounting: Mounting::at([0.3, 0.0, 0.25]), ..DvlSpec::default() };
         assert_eq!(s, vec![SensorSpec::Dvl(want), SensorSpec::Depth(DepthSpec::default())]);
-        let rec = |k: &str| log.records.iter().find(|r| r.key == k).unwrap_or_else(|| panic!("{k}: {log:?}"));
+        let rec = |k: &str| log.records().find(|r| r.key == k).unwrap_or_else(|| panic!("{k}: {log:?}"));
         let r = rec("vehicle_models.m.sensors[0].rate_hz");
         assert_eq!(r.value, "5.0");
         assert_eq!(r.provenance.unit.as_deref(), Some("Hz"));
@@ -365,8 +365,8 @@ mod tests {
         assert_eq!(rec("vehicle_models.m.sensors[0].mounting.position").value, "[0.3, 0.0, 0.25]");
         // a bare value is logged without provenance; `kind` is not a parameter
         assert_eq!(rec("vehicle_models.m.sensors[0].floor").provenance, Default::default());
-        assert!(log.records.iter().all(|r| !r.key.ends_with(".kind")));
-        assert_eq!(log.records.len(), 3);
+        assert!(log.records().all(|r| !r.key.ends_with(".kind")));
+        assert_eq!(log.len(), 3);
     }
 
     #[test]
@@ -478,7 +478,7 @@ mod tests {
         assert_eq!(mounting(&got[4]).position[2], -0.55);
         assert!(mounting(&got[0]).position.iter().chain(&mounting(&got[1]).position).all(|v| v.abs() <= 0.15));
         // every value a full record: value, unit, status and source
-        let sensor_records: Vec<_> = log.records.iter().filter(|r| r.key.contains(".sensors[")).collect();
+        let sensor_records: Vec<_> = log.records().filter(|r| r.key.contains(".sensors[")).collect();
         assert_eq!(sensor_records.len(), 7 + 13 + 9 + 10 + 6);
         for r in &sensor_records {
             let p = &r.provenance;

@@ -9,6 +9,7 @@
 
 use serde::de::{DeserializeOwned, Error as _};
 use serde::{Deserialize, Deserializer, Serialize};
+use std::sync::Arc;
 
 /// How well a value is backed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
@@ -178,52 +179,148 @@ pub fn unit_mismatch(key: &str, unit: &str) -> Option<String> {
 }
 
 /// Collects [`ParamRecord`]s while a file is read.
+///
+/// A scenario's log holds its own records and, once, a parameter file's block of records whose
+/// units were checked when that file was parsed ([`Self::extend_checked`]). The block is shared
+/// (`Arc`): a campaign builds its scenario once per run from the same parameter file, and its
+/// hundreds of records, each with its unit, status and source, are not copied for every run.
 #[derive(Debug, Clone, Default)]
 pub struct ParamLog {
-    /// Records in reading order.
-    pub records: Vec<ParamRecord>,
-    /// The records whose units were already checked ([`Self::extend_checked`]): [`Self::unit_slip`]
-    /// skips them.
-    unit_checked: Option<std::ops::Range<usize>>,
+    /// This log's own records, in reading order (the block is inserted among them).
+    own: Vec<ParamRecord>,
+    /// The checked block and how many of `own` precede it.
+    checked: Option<(usize, Arc<[ParamRecord]>)>,
 }
 
 impl ParamLog {
+    /// Every record, in reading order.
+    pub fn records(&self) -> impl Iterator<Item = &ParamRecord> {
+        let (at, block) = match &self.checked {
+            Some((at, b)) => (*at, &b[..]),
+            None => (self.own.len(), &[][..]),
+        };
+        self.own[..at].iter().chain(block).chain(&self.own[at..])
+    }
+
+    /// How many records.
+    pub fn len(&self) -> usize {
+        self.own.len() + self.checked.as_ref().map_or(0, |(_, b)| b.len())
+    }
+
+    /// Whether there is none.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Every record, in reading order, copied.
+    pub fn to_vec(&self) -> Vec<ParamRecord> {
+        self.records().cloned().collect()
+    }
+
     /// The first record whose `unit` contradicts its key's unit: `(key, reason)`, in reading
     /// order, skipping the block [`Self::extend_checked`] added (checked with its file).
     pub fn unit_slip(&self) -> Option<(String, String)> {
-        let n = self.records.len();
-        let (from, to) = self.unit_checked.as_ref().map_or((n, n), |c| (c.start.min(n), c.end.min(n)));
-        let unchecked = self.records[..from].iter().chain(&self.records[to..]);
-        unchecked.into_iter().find_map(|r| {
+        self.own.iter().find_map(|r| {
             let u = r.provenance.unit.as_deref()?;
             unit_mismatch(&r.key, u).map(|why| (format!("{}.unit", r.key.trim_end_matches(" (override)")), why))
         })
     }
 
-    /// Move `log`'s records, whose units [`Self::unit_slip`] of `log` found consistent (a
-    /// parameter file's, checked when it was parsed), to the end of this log: later checks of
-    /// this log skip them. At most one such block per log (a second one's records are checked as
-    /// any other's).
+    /// Add `log`'s records, whose units [`Self::unit_slip`] of `log` found consistent (a
+    /// parameter file's, checked when it was parsed), at the end of this log: later checks of
+    /// this log skip them. At most one such block per log (a second one's records are added as
+    /// this log's own, and checked as any other's). A `log` that is itself only a block (what
+    /// [`Self::into_checked`] gives) is shared, not copied.
     pub fn extend_checked(&mut self, log: ParamLog) {
-        let start = self.records.len();
-        self.records.extend(log.records);
-        if self.unit_checked.is_none() {
-            self.unit_checked = Some(start..self.records.len());
+        if self.checked.is_some() {
+            self.own.extend(log.records().cloned());
+            return;
+        }
+        let block = log.into_checked().checked.map(|(_, b)| b);
+        self.checked = block.map(|b| (self.own.len(), b));
+    }
+
+    /// This log as one checked block (for a parameter file whose units were checked: its later
+    /// clones share the records).
+    pub fn into_checked(self) -> ParamLog {
+        match self {
+            ParamLog { own, checked: Some((0, b)) } if own.is_empty() => ParamLog { own, checked: Some((0, b)) },
+            log if log.is_empty() => ParamLog::default(),
+            log => {
+                let all: Vec<ParamRecord> = match log.checked {
+                    None => log.own,
+                    Some(_) => log.records().cloned().collect(),
+                };
+                ParamLog { own: Vec::new(), checked: Some((0, Arc::from(all))) }
+            }
         }
     }
 
     /// Log a value already shown as text (`value`, e.g. TOML syntax) under `key`.
     pub fn push(&mut self, key: &str, value: String, provenance: Option<Provenance>) {
-        self.records.push(ParamRecord { key: key.to_string(), value, provenance: provenance.unwrap_or_default() });
+        self.own.push(ParamRecord { key: key.to_string(), value, provenance: provenance.unwrap_or_default() });
     }
 
     /// Take a parameter's value and log it under `key`.
     pub fn take<T: Clone + std::fmt::Debug>(&mut self, key: &str, p: &Param<T>) -> T {
-        self.records.push(ParamRecord {
+        self.own.push(ParamRecord {
             key: key.to_string(),
             value: format!("{:?}", p.value),
             provenance: p.provenance.clone().unwrap_or_default(),
         });
         p.value.clone()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn with_unit(log: &mut ParamLog, key: &str, unit: &str) {
+        log.push(key, "1.0".into(), Some(Provenance { unit: Some(unit.into()), ..Default::default() }));
+    }
+
+    fn keys(log: &ParamLog) -> Vec<&str> {
+        log.records().map(|r| r.key.as_str()).collect()
+    }
+
+    #[test]
+    fn a_checked_block_keeps_its_place_is_shared_by_clones_and_skipped_by_the_unit_check() {
+        // a parameter file's log with a slip of its own: checked alone, it is found
+        let mut file = ParamLog::default();
+        with_unit(&mut file, "vehicle_models.a.mass", "kg");
+        with_unit(&mut file, "vehicle_models.a.length", "rpm");
+        assert_eq!(file.unit_slip().map(|(k, _)| k).as_deref(), Some("vehicle_models.a.length.unit"));
+        let block = file.into_checked();
+        assert_eq!(block.len(), 2);
+        assert_eq!(block.unit_slip(), None, "a checked block is not checked again");
+
+        let mut log = ParamLog::default();
+        with_unit(&mut log, "simulation.dt", "s");
+        log.extend_checked(block.clone());
+        with_unit(&mut log, "environment.current.speed", "m/s");
+        assert_eq!(
+            keys(&log),
+            ["simulation.dt", "vehicle_models.a.mass", "vehicle_models.a.length", "environment.current.speed"]
+        );
+        assert_eq!(log.len(), 4);
+        assert_eq!(log.to_vec().len(), 4);
+        // shared, not copied: the scenario's log and the memo's block hold one allocation
+        let (Some((_, a)), Some((_, b))) = (&log.checked, &block.checked) else { panic!("no block") };
+        assert!(Arc::ptr_eq(a, b));
+        assert_eq!(log.unit_slip(), None);
+        // the log's own records after the block are still checked
+        with_unit(&mut log, "vehicle_models.b.mass", "lb");
+        assert_eq!(log.unit_slip().map(|(k, _)| k).as_deref(), Some("vehicle_models.b.mass.unit"));
+
+        // a second block is added as the log's own records, and checked
+        let mut second = ParamLog::default();
+        with_unit(&mut second, "vehicle_models.c.mass", "g");
+        let mut log2 = ParamLog::default();
+        log2.extend_checked(block);
+        log2.extend_checked(second.into_checked());
+        assert_eq!(keys(&log2), ["vehicle_models.a.mass", "vehicle_models.a.length", "vehicle_models.c.mass"]);
+        assert_eq!(log2.unit_slip().map(|(k, _)| k).as_deref(), Some("vehicle_models.c.mass.unit"));
+        assert!(ParamLog::default().into_checked().is_empty());
     }
 }
