@@ -7,6 +7,11 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use hauv::app::campaign::record::{RunMeasures, split_csv};
+
+/// A `runs.csv` line's fields, owned.
+fn fields(line: &str) -> Vec<String> {
+    split_csv(line).into_iter().map(std::borrow::Cow::into_owned).collect()
+}
 use hauv::app::campaign::{CampaignOptions, CampaignSpec, Shard, run_campaign, run_draws};
 use hauv::app::{RunOptions, run_scenario};
 
@@ -59,7 +64,7 @@ fn shards_merged_equal_the_unsharded_run_and_threads_change_nothing() {
     let runs = read(&one.join("runs.csv"));
     let lines: Vec<&str> = runs.lines().collect();
     assert_eq!(lines.len(), 25);
-    let passes = lines[1..].iter().filter(|l| split_csv(l).iter().rev().nth(2).is_some_and(|p| p == "1")).count();
+    let passes = lines[1..].iter().filter(|l| fields(l).iter().rev().nth(2).is_some_and(|p| p == "1")).count();
     assert!(passes > 0 && passes < 24, "{passes} of 24 pass");
     // the report: self-contained, with the verdict, the figures and the rerun commands
     let html = read(&one.join("report.html"));
@@ -83,8 +88,8 @@ fn runs_parquet_holds_every_cell_of_runs_csv_typed() {
     let dir = t.path().join("c");
     ok(&["campaign", CAMPAIGN, "--out", s(&dir), "--threads", "2", "-q", "--no-report"]);
     let runs = read(&dir.join("runs.csv"));
-    let header = split_csv(runs.lines().next().unwrap());
-    let rows: Vec<Vec<String>> = runs.lines().skip(1).map(split_csv).collect();
+    let header = fields(runs.lines().next().unwrap());
+    let rows: Vec<Vec<String>> = runs.lines().skip(1).map(fields).collect();
     let file = std::fs::File::open(dir.join("runs.parquet")).unwrap();
     let reader = SerializedFileReader::new(file).unwrap();
     let meta = reader.metadata().file_metadata();
@@ -153,8 +158,8 @@ fn a_rerun_reproduces_its_record_exactly() {
             .unwrap();
     assert_eq!(out.stats.runs, 24);
     let runs = read(&dir.join("runs.csv"));
-    let rows: Vec<Vec<String>> = runs.lines().skip(1).map(split_csv).collect();
-    let header = split_csv(runs.lines().next().unwrap());
+    let rows: Vec<Vec<String>> = runs.lines().skip(1).map(fields).collect();
+    let header = fields(runs.lines().next().unwrap());
     let first_metric = header.iter().position(|h| h == "max_error_x").unwrap();
     for i in [0u64, 5, 23] {
         // the full run (feasibility, summary, every recorder) gives the campaign's metrics
@@ -169,7 +174,7 @@ fn a_rerun_reproduces_its_record_exactly() {
             draws,
             outcome: Ok(RunMeasures::new(&cl.metrics, &cl.requirements)),
         };
-        let again = split_csv(record.csv_row().trim_end());
+        let again = fields(record.csv_row().trim_end());
         assert_eq!(again, rows[i as usize], "run {i}");
         assert!(again[first_metric].parse::<f64>().unwrap() > 0.0);
     }
@@ -217,10 +222,10 @@ fn an_interrupted_campaign_keeps_whole_rows_and_resume_finishes_it_identically()
     child.wait().unwrap();
     assert!(!cut.join("runs.csv").exists(), "the campaign finished before it was killed");
     let part = read(&cut.join("runs.csv.part"));
-    let width = split_csv(part.lines().next().unwrap()).len();
+    let width = fields(part.lines().next().unwrap()).len();
     assert!(part.ends_with('\n'), "a partial row");
     for (k, l) in part.lines().enumerate() {
-        assert_eq!(split_csv(l).len(), width, "row {k}");
+        assert_eq!(fields(l).len(), width, "row {k}");
     }
     let whole = part.lines().count() - 1;
     assert!(whole < 1000, "{whole} rows");
@@ -321,8 +326,8 @@ fn a_sweep_runs_the_same_draws_at_every_grid_point_and_draws_act_like_set() {
     assert_eq!(out.stats.grid.len(), 2);
     assert_eq!(out.stats.grid[1].values["control.gains.z.kp"], "14000");
     let runs = read(&dir.join("runs.csv"));
-    let header = split_csv(runs.lines().next().unwrap());
-    let rows: Vec<Vec<String>> = runs.lines().skip(1).map(split_csv).collect();
+    let header = fields(runs.lines().next().unwrap());
+    let rows: Vec<Vec<String>> = runs.lines().skip(1).map(fields).collect();
     let col = |name: &str| header.iter().position(|h| h == name).unwrap_or_else(|| panic!("no column {name}"));
     let (kp_z, kp_x, failure, first_metric) =
         (col("control.gains.z.kp"), col("control.gains.x.kp"), col("thruster_failure.time"), col("max_error_x"));

@@ -286,14 +286,17 @@ fn rerun(r: &RerunArgs) -> Result<bool> {
         draws,
         outcome: Ok(RunMeasures::new(&cl.metrics, &cl.requirements)),
     };
-    let mine = split_csv(again.csv_row().trim_end());
-    let header = split_csv(crate::app::campaign::record::csv_header(&manifest.columns).trim_end());
-    if let Some(k) = (0..mine.len()).find(|&k| mine.get(k) != row.get(k)) {
+    let mine_row = again.csv_row();
+    let mine = split_csv(mine_row.trim_end());
+    let header_row = crate::app::campaign::record::csv_header(&manifest.columns);
+    let header = split_csv(header_row.trim_end());
+    let field = |f: &[std::borrow::Cow<'_, str>], k: usize| f.get(k).map(|c| c.to_string());
+    if let Some(k) = (0..mine.len()).find(|&k| field(&mine, k) != row.get(k).cloned()) {
         return Err(Error::Refused(format!(
             "the rerun of run {} differs from its runs.csv row in `{}`: {} here, {} in the campaign",
             r.run,
-            header.get(k).map(String::as_str).unwrap_or("?"),
-            mine.get(k).map(String::as_str).unwrap_or(""),
+            header.get(k).map(|c| &**c).unwrap_or("?"),
+            mine.get(k).map(|c| &**c).unwrap_or(""),
             row.get(k).map(String::as_str).unwrap_or("")
         )));
     }
@@ -312,7 +315,7 @@ fn find_row(dir: &Path, index: u64) -> Result<Vec<String>> {
     for line in std::io::BufReader::new(f).lines().skip(1) {
         let line = line.map_err(|e| Error::io(&path, e))?;
         if line.starts_with(&want) {
-            return Ok(split_csv(&line));
+            return Ok(split_csv(&line).into_iter().map(std::borrow::Cow::into_owned).collect());
         }
     }
     Err(Error::Refused(format!("{}: no row of run {index}", path.display())))

@@ -7,6 +7,8 @@
 //! stopped with an error, empty for a pass) and `error` (the message). Numbers are written as
 //! the shortest text that reads back to the same `f64`, so a row read back is the record.
 
+use std::borrow::Cow;
+
 use crate::analysis::Metrics;
 use crate::analysis::Requirements;
 use crate::app::campaign::distribution::DrawValue;
@@ -201,31 +203,100 @@ pub fn csv_field(s: &str) -> String {
     if s.contains([',', '"']) { format!("\"{}\"", s.replace('"', "\"\"")) } else { s }
 }
 
-/// Split one CSV line (without its line end) into fields (RFC 4180 quoting).
-pub fn split_csv(line: &str) -> Vec<String> {
+/// Split one CSV line (without its line end) into fields (RFC 4180 quoting). A field without
+/// quotes borrows from the line (a campaign's `runs.csv` has none but the error's and the text
+/// draws'), a quoted one is unquoted into its own string.
+pub fn split_csv(line: &str) -> Vec<Cow<'_, str>> {
     let mut out = Vec::new();
-    let mut cur = String::new();
-    let mut quoted = false;
-    let mut chars = line.chars().peekable();
-    while let Some(c) = chars.next() {
-        match (c, quoted) {
-            ('"', true) if chars.peek() == Some(&'"') => {
-                cur.push('"');
-                chars.next();
+    let mut rest = line;
+    loop {
+        if let Some(quoted) = rest.strip_prefix('"') {
+            // a quoted field: up to the quote not doubled, then a comma or the end
+            let mut cur = String::new();
+            let mut chars = quoted.char_indices().peekable();
+            let mut end = quoted.len();
+            while let Some((i, c)) = chars.next() {
+                match c {
+                    '"' if chars.peek().is_some_and(|&(_, n)| n == '"') => {
+                        cur.push('"');
+                        chars.next();
+                    }
+                    '"' => {
+                        end = i + 1;
+                        break;
+                    }
+                    c => cur.push(c),
+                }
             }
-            ('"', true) => quoted = false,
-            ('"', false) if cur.is_empty() => quoted = true,
-            (',', false) => out.push(std::mem::take(&mut cur)),
-            (c, _) => cur.push(c),
+            // what follows the closing quote up to the next comma belongs to the field (as the
+            // character-by-character reading had it)
+            let after = &quoted[end..];
+            let (tail, next) = match after.find(',') {
+                Some(k) => (&after[..k], Some(&after[k + 1..])),
+                None => (after, None),
+            };
+            cur.push_str(tail);
+            out.push(Cow::Owned(cur));
+            match next {
+                Some(n) => rest = n,
+                None => return out,
+            }
+        } else {
+            match rest.find(',') {
+                Some(k) => {
+                    out.push(Cow::Borrowed(&rest[..k]));
+                    rest = &rest[k + 1..];
+                }
+                None => {
+                    out.push(Cow::Borrowed(rest));
+                    return out;
+                }
+            }
         }
     }
-    out.push(cur);
-    out
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The character-by-character reading `split_csv` replaced (RFC 4180 quoting: a quote opens
+    /// a quoted field only at its start, a doubled quote inside is one quote).
+    fn split_csv_by_chars(line: &str) -> Vec<String> {
+        let mut out = Vec::new();
+        let mut cur = String::new();
+        let mut quoted = false;
+        let mut chars = line.chars().peekable();
+        while let Some(c) = chars.next() {
+            match (c, quoted) {
+                ('"', true) if chars.peek() == Some(&'"') => {
+                    cur.push('"');
+                    chars.next();
+                }
+                ('"', true) => quoted = false,
+                ('"', false) if cur.is_empty() => quoted = true,
+                (',', false) => out.push(std::mem::take(&mut cur)),
+                (c, _) => cur.push(c),
+            }
+        }
+        out.push(cur);
+        out
+    }
+
+    #[test]
+    fn split_csv_reads_every_short_line_as_the_character_reading_does() {
+        // every line of up to 8 characters over `a`, `,`, `"` and `é` (two bytes in UTF-8)
+        let alphabet = ['a', ',', '"', '\u{e9}'];
+        let mut n = 0;
+        for len in 0..=8u32 {
+            for k in 0..alphabet.len().pow(len) {
+                let line: String = (0..len).map(|i| alphabet[k / alphabet.len().pow(i) % alphabet.len()]).collect();
+                assert_eq!(split_csv(&line), split_csv_by_chars(&line), "{line:?}");
+                n += 1;
+            }
+        }
+        assert_eq!(n, (0..=8).map(|l| 4usize.pow(l)).sum::<usize>());
+    }
 
     #[test]
     fn csv_fields_round_trip() {

@@ -173,7 +173,8 @@ fn columns(m: &Manifest, csv: &Path) -> Result<Vec<(String, Kind)>, Error> {
     let drawn: Vec<Kind> = if m.column_types.is_empty() {
         let mut numeric = vec![true; nd];
         for line in rows(csv, m)? {
-            let f = split_csv(&line?);
+            let line = line?;
+            let f = split_csv(&line);
             for (k, n) in numeric.iter_mut().enumerate() {
                 if *n && let Some(s) = f.get(2 + k) {
                     *n = s.is_empty() || s.parse::<f64>().is_ok();
@@ -387,7 +388,8 @@ mod tests {
         assert_eq!(schema(&r), want);
         for (i, got) in r.get_row_iter(None).unwrap().enumerate() {
             let got = got.unwrap();
-            let cells = split_csv(row(i).trim_end());
+            let line = row(i);
+            let cells = split_csv(line.trim_end());
             let f: Vec<&Field> = got.get_column_iter().map(|(_, f)| f).collect();
             assert_eq!(f.len(), cells.len());
             for ((field, cell), (name, physical, _)) in f.iter().zip(&cells).zip(&want) {
@@ -398,7 +400,7 @@ mod tests {
                     // the same f64, bit for bit (`Field`'s equality compares the values)
                     Physical::DOUBLE => Field::Double(cell.parse().unwrap()),
                     Physical::BOOLEAN => Field::Bool(cell == "1"),
-                    _ => Field::Str(cell.clone()),
+                    _ => Field::Str(cell.to_string()),
                 };
                 assert_eq!(**field, expect, "{at}");
                 if let (Field::Double(x), Field::Double(y)) = (*field, &expect) {
@@ -436,7 +438,8 @@ mod tests {
         let m = manifest(true);
         let edit = |i: usize, column: usize, to: &str| {
             // rows 0 and 4 have words that need no quotes: their cells join back with commas
-            let mut cells = split_csv(row(i).trim_end());
+            let line = row(i);
+            let mut cells = split_csv(line.trim_end());
             cells[column] = to.into();
             cells.join(",") + "\n"
         };

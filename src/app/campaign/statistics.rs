@@ -16,6 +16,7 @@
 //! Memory: the drawn and metric columns as `f64` (8 bytes x runs x columns: 80 MB for 10^5 runs
 //! of 100 columns), the file read line by line.
 
+use std::borrow::Cow;
 use std::collections::BTreeMap;
 use std::path::Path;
 
@@ -172,8 +173,10 @@ fn nearest_rank(sorted: &[f64], p: f64) -> Option<f64> {
 pub fn statistics_of(path: &Path, lines: impl Iterator<Item = Result<String>>, m: &Manifest) -> Result<CampaignStats> {
     let bad = |line: usize, why: String| Error::Refused(format!("{}: line {line}: {why}", path.display()));
     let mut lines = lines;
-    let header = split_csv(&lines.next().transpose()?.unwrap_or_default());
-    let want = split_csv(crate::app::campaign::record::csv_header(&m.columns).trim_end());
+    let header_line = lines.next().transpose()?.unwrap_or_default();
+    let header = split_csv(&header_line);
+    let want_line = crate::app::campaign::record::csv_header(&m.columns);
+    let want = split_csv(want_line.trim_end());
     if header != want {
         return Err(bad(1, "the header is not this campaign's".into()));
     }
@@ -193,7 +196,8 @@ pub fn statistics_of(path: &Path, lines: impl Iterator<Item = Result<String>>, m
     let mut worst: Vec<(f64, u64, Vec<String>)> = Vec::new();
     let mut grid: BTreeMap<u64, (u64, u64, BTreeMap<String, String>)> = BTreeMap::new();
     for (expected, (ln, line)) in (m.first..).zip(lines.enumerate()) {
-        let f = split_csv(&line?);
+        let line = line?;
+        let f = split_csv(&line);
         if f.len() != header.len() {
             return Err(bad(ln + 2, format!("{} fields, the header has {}", f.len(), header.len())));
         }
@@ -213,7 +217,7 @@ pub fn statistics_of(path: &Path, lines: impl Iterator<Item = Result<String>>, m
                 Err(_) if s.is_empty() => f64::NAN,
                 Err(_) => {
                     let n = categories[k].len() as f64;
-                    *categories[k].entry(s.clone()).or_insert(n)
+                    *categories[k].entry(s.to_string()).or_insert(n)
                 }
             };
             draws[k].push(v);
@@ -224,7 +228,7 @@ pub fn statistics_of(path: &Path, lines: impl Iterator<Item = Result<String>>, m
         let pass = f[c_pass] == "1";
         let is_error = f[c_pass + 1] == "error";
         for k in 0..REQUIREMENTS.len() {
-            match f[c_req + k].as_str() {
+            match &*f[c_req + k] {
                 "1" => {
                     req_runs[k] += 1;
                     req_met[k] += 1;
@@ -241,10 +245,11 @@ pub fn statistics_of(path: &Path, lines: impl Iterator<Item = Result<String>>, m
         }
         failed.push(if pass { 0.0 } else { 1.0 });
         if !pass {
-            *first_failing.entry(f[c_pass + 1].clone()).or_insert(0) += 1;
+            *first_failing.entry(f[c_pass + 1].to_string()).or_insert(0) += 1;
         }
         let g = grid.entry(grid_point).or_insert_with(|| {
-            let values = m.columns.iter().zip(&f[2..]).take(m.sweeps).map(|(c, v)| (c.clone(), v.clone())).collect();
+            let values =
+                m.columns.iter().zip(&f[2..]).take(m.sweeps).map(|(c, v)| (c.clone(), v.to_string())).collect();
             (0, 0, values)
         });
         g.0 += 1;
@@ -253,7 +258,7 @@ pub fn statistics_of(path: &Path, lines: impl Iterator<Item = Result<String>>, m
         let sev = if is_error { f64::INFINITY } else { num(&f[c_metric + LIMIT_USE]) };
         let sev = if sev.is_nan() { f64::NEG_INFINITY } else { sev };
         if m.record.worst > 0 {
-            worst.push((sev, index, f));
+            worst.push((sev, index, f.into_iter().map(Cow::into_owned).collect()));
             worst.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
             worst.truncate(m.record.worst);
         }
