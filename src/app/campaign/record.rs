@@ -135,31 +135,36 @@ impl RunRecord {
 
     /// The `runs.csv` row (with its line end).
     pub fn csv_row(&self) -> String {
-        let mut row = format!("{},{}", self.index, self.grid_point);
+        use std::fmt::Write as _;
+        // (writing to a `String` cannot fail)
+        let mut row = String::with_capacity(24 * (self.draws.len() + METRICS.len()) + 64);
+        let _ = write!(row, "{},{}", self.index, self.grid_point);
         for d in &self.draws {
             row.push(',');
-            row.push_str(&csv_field(&draw_text(d)));
+            push_draw(&mut row, d);
         }
+        let none_m = [None; METRICS.len()];
+        let none_r = [None; REQUIREMENTS.len()];
         let (metrics, reqs, error) = match &self.outcome {
-            Ok(m) => (m.metrics.to_vec(), m.requirements.to_vec(), String::new()),
-            Err(e) => (vec![None; METRICS.len()], vec![None; REQUIREMENTS.len()], e.clone()),
+            Ok(m) => (&m.metrics[..], &m.requirements[..], ""),
+            Err(e) => (&none_m[..], &none_r[..], e.as_str()),
         };
         for m in metrics {
             row.push(',');
             if let Some(x) = m {
-                row.push_str(&number(x));
+                let _ = write!(row, "{x}");
             }
         }
         for r in reqs {
             row.push(',');
             if let Some(p) = r {
-                row.push_str(if p { "1" } else { "0" });
+                row.push_str(if *p { "1" } else { "0" });
             }
         }
         row.push_str(if self.pass() { ",1," } else { ",0," });
         row.push_str(self.first_failing().unwrap_or(""));
         row.push(',');
-        row.push_str(&csv_field(&error));
+        push_csv_field(&mut row, error);
         row.push('\n');
         row
     }
@@ -193,6 +198,34 @@ fn draw_text(d: &DrawValue) -> String {
             toml::Value::String(s) => s.clone(),
             other => other.to_string(),
         },
+    }
+}
+
+/// A drawn value's field, appended to `row`: [`draw_text`] as [`csv_field`] writes it (a number
+/// or an integer needs no quoting, and is written in place).
+fn push_draw(row: &mut String, d: &DrawValue) {
+    use std::fmt::Write as _;
+    match d {
+        DrawValue::Number(x) | DrawValue::Choice { value: toml::Value::Float(x), .. } => {
+            let _ = write!(row, "{x}");
+        }
+        DrawValue::Integer(i) => {
+            let _ = write!(row, "{i}");
+        }
+        DrawValue::Choice { value: toml::Value::Integer(i), .. } => {
+            let _ = write!(row, "{i}");
+        }
+        other => push_csv_field(row, &draw_text(other)),
+    }
+}
+
+/// [`csv_field`]`(s)` appended to `row` (in place when `s` needs neither quotes nor a line
+/// break replaced).
+fn push_csv_field(row: &mut String, s: &str) {
+    if s.contains([',', '"', '\n', '\r']) {
+        row.push_str(&csv_field(s));
+    } else {
+        row.push_str(s);
     }
 }
 
@@ -259,6 +292,83 @@ pub fn split_csv(line: &str) -> Vec<Cow<'_, str>> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The row as `csv_row` composed it before it wrote in place: each field's text, then
+    /// [`csv_field`] of it.
+    fn csv_row_by_fields(r: &RunRecord) -> String {
+        let mut row = format!("{},{}", r.index, r.grid_point);
+        for d in &r.draws {
+            row.push(',');
+            row.push_str(&csv_field(&draw_text(d)));
+        }
+        let (metrics, reqs, error) = match &r.outcome {
+            Ok(m) => (m.metrics.to_vec(), m.requirements.to_vec(), String::new()),
+            Err(e) => (vec![None; METRICS.len()], vec![None; REQUIREMENTS.len()], e.clone()),
+        };
+        for m in metrics {
+            row.push(',');
+            if let Some(x) = m {
+                row.push_str(&number(x));
+            }
+        }
+        for q in reqs {
+            row.push(',');
+            if let Some(p) = q {
+                row.push_str(if p { "1" } else { "0" });
+            }
+        }
+        row.push_str(if r.pass() { ",1," } else { ",0," });
+        row.push_str(r.first_failing().unwrap_or(""));
+        row.push(',');
+        row.push_str(&csv_field(&error));
+        row.push('\n');
+        row
+    }
+
+    #[test]
+    fn a_row_written_in_place_is_the_row_of_its_fields_texts() {
+        let choice = |index: usize, value: toml::Value| DrawValue::Choice { index, value };
+        let draws = vec![
+            DrawValue::Number(0.1),
+            DrawValue::Number(-1.5e-300),
+            DrawValue::Number(f64::NAN),
+            DrawValue::Number(f64::NEG_INFINITY),
+            DrawValue::Number(-0.0),
+            DrawValue::Integer(u64::MAX),
+            DrawValue::Missing,
+            choice(0, toml::Value::Float(2.5e20)),
+            choice(1, toml::Value::Integer(-7)),
+            choice(2, toml::Value::String("plain".into())),
+            choice(3, toml::Value::String("a, \"quoted\"\nline\r".into())),
+            choice(4, toml::Value::Boolean(true)),
+            choice(5, toml::Value::Array(vec![toml::Value::Integer(1), toml::Value::Float(0.5)])),
+        ];
+        let mut metrics = [None; METRICS.len()];
+        for (k, m) in metrics.iter_mut().enumerate().skip(1) {
+            *m = Some([0.1, 1e-7, -3.0, 1e22, f64::INFINITY][k % 5] * (k as f64));
+        }
+        let mut requirements = [None; REQUIREMENTS.len()];
+        requirements[0] = Some(true);
+        requirements[REQUIREMENTS.len() - 1] = Some(false);
+        let ok = RunRecord {
+            index: 17,
+            grid_point: 3,
+            draws: draws.clone(),
+            outcome: Ok(RunMeasures { metrics, requirements }),
+        };
+        let errors = ["", "diverged, at t = 3 s", "a \"quote\"\nand a line"];
+        let mut records = vec![ok];
+        records.extend(errors.iter().map(|e| RunRecord {
+            index: 0,
+            grid_point: 0,
+            draws: draws.clone(),
+            outcome: Err(e.to_string()),
+        }));
+        for r in &records {
+            assert_eq!(r.csv_row(), csv_row_by_fields(r));
+            assert_eq!(r.csv_row().lines().count(), 1);
+        }
+    }
 
     /// The character-by-character reading `split_csv` replaced (RFC 4180 quoting: a quote opens
     /// a quoted field only at its start, a doubled quote inside is one quote).
