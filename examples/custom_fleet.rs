@@ -162,7 +162,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         plant_failures: Vec::new(),
     });
     // deeply submerged: the mission runs at depth 0-2 m below a datum, no free surface modelled here
-    let plant = Plant { model: body.model.clone(), parts, environment: water.clone(), free_surface: false };
+    let plant = Plant {
+        model: body.model.clone(),
+        parts,
+        parts_at_o: body.parts_at_o.clone(),
+        environment: water.clone(),
+        free_surface: false,
+    };
     let mut metrics = RunMetrics::new(spec);
     let x = simulate(&plant, Some(&fleet), clock, &hauv::base::math::Vector12::zeros(), &mut driver, &mut metrics)?;
     let r = Requirements::judge(&metrics.finish()?, metrics.spec());

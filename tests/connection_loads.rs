@@ -371,3 +371,34 @@ fn connection_loads_alone_equal_the_loads_of_the_full_detail() {
         assert!(a.loads.iter().any(|w| w.norm() > 1.0), "t = {}: no load to compare", a.t);
     }
 }
+
+#[test]
+fn the_composition_s_hydrodynamics_at_o_give_the_free_surface_and_part_dynamics_bit_for_bit() {
+    // the plant carries each part's hydrodynamics to O once (compose) and hands them to the free
+    // surface and the connection loads' part dynamics: each must be what its own carrying gives
+    use hauv::model::composition::{free_surface_at, free_surface_of, part_hydrodynamics_at_o};
+    let asm = assembly();
+    let eta = Vector6::new(1.0, -2.0, 0.3, 0.07, -0.05, 2.3);
+    let nu = Vector6::new(0.6, -0.2, 0.1, 0.03, -0.02, 0.05);
+    let nu_dot = Vector6::new(0.05, 0.01, -0.02, 0.003, 0.001, -0.002);
+    let current = Vector3::new(0.2, -0.1, 0.0);
+    for coupling in [Coupling::Full, Coupling::Diagonal] {
+        let body = compose(asm.parts.clone(), coupling).unwrap();
+        assert_eq!(body.parts_at_o.len(), asm.parts.len());
+        for (p, h) in asm.parts.iter().zip(&body.parts_at_o) {
+            assert_eq!(format!("{h:?}"), format!("{:?}", part_hydrodynamics_at_o(p)), "part {}", p.name);
+            for free_surface in [false, true] {
+                let own = PartDynamics::from_part(p, free_surface).unwrap();
+                let given = PartDynamics::from_part_at(p, h, free_surface).unwrap();
+                assert_eq!(format!("{:?}", own.model), format!("{:?}", given.model), "part {}", p.name);
+                assert_eq!(own.wrench(&eta, &nu, &nu_dot, &current), given.wrench(&eta, &nu, &nu_dot, &current));
+            }
+        }
+        let own = free_surface_of(&asm.parts, coupling).unwrap();
+        let given = free_surface_at(&asm.parts, &body.parts_at_o, coupling).unwrap();
+        assert_eq!(format!("{own:?}"), format!("{given:?}"), "{coupling:?}");
+        // hydrodynamics for other parts than these are refused, not paired up
+        let e = free_surface_at(&asm.parts, &body.parts_at_o[1..], coupling).unwrap_err();
+        assert!(e.contains("hydrodynamics at O"), "{e}");
+    }
+}

@@ -38,6 +38,7 @@ fn a_sphere_pushed_up_floats_where_its_wet_cap_balances_weight_and_push() {
     let plant = Plant {
         model: body.model.clone().with_free_surface(fs),
         parts: body.parts.clone(),
+        parts_at_o: body.parts_at_o.clone(),
         environment: hauv::environment::Environment::still(),
         free_surface: true,
     };

@@ -19,7 +19,7 @@ use crate::base::math::Vector3;
 use crate::comms::LinkSpec;
 use crate::control::Controller;
 use crate::fleet::Fleet;
-use crate::model::composition::{compose, free_surface_of};
+use crate::model::composition::{compose, free_surface_at};
 use crate::model::perturbation::{Perturbation, perturb_parts};
 use crate::navigation::NavigationMode;
 use crate::propulsion::{AllocationMethod, AllocationSettings, PropulsionError};
@@ -79,30 +79,29 @@ pub fn feasibility_step(s: &Scenario) -> f64 {
 /// The plant's parts are [`Scenario::plant_parts`] when the scenario has them (a campaign run's
 /// dispersed plant), else the body's; `perturbation` applies on top.
 pub fn plant(s: &Scenario, perturbation: Option<&Perturbation>) -> Result<Plant> {
-    let (model, parts) = match (&s.body, perturbation, &s.plant_parts) {
-        (Body::Composed { body, .. }, None, None) => (body.model.clone(), body.parts.clone()),
+    let (model, parts, parts_at_o) = match (&s.body, perturbation, &s.plant_parts) {
+        (Body::Composed { body, .. }, None, None) => (body.model.clone(), body.parts.clone(), body.parts_at_o.clone()),
         (Body::Composed { body, .. }, None, Some(parts)) => {
-            let model =
-                compose(parts.clone(), body.coupling).map_err(|e| Error::Model(format!("dispersed plant: {e}")))?;
-            (model.model, parts.clone())
+            let c = compose(parts.clone(), body.coupling).map_err(|e| Error::Model(format!("dispersed plant: {e}")))?;
+            (c.model, c.parts, c.parts_at_o)
         }
         (Body::Composed { body, .. }, Some(p), own) => {
             let parts = perturb_parts(own.as_deref().unwrap_or(&body.parts), p);
-            let model =
-                compose(parts.clone(), body.coupling).map_err(|e| Error::Model(format!("perturbed plant: {e}")))?;
-            (model.model, parts)
+            let c = compose(parts, body.coupling).map_err(|e| Error::Model(format!("perturbed plant: {e}")))?;
+            (c.model, c.parts, c.parts_at_o)
         }
-        (Body::Explicit(m), None, None) => (m.as_ref().clone(), Vec::new()),
+        (Body::Explicit(m), None, None) => (m.as_ref().clone(), Vec::new(), Vec::new()),
         (Body::Explicit(_), _, _) => return Err(Error::Refused("perturbation needs a composed body".into())),
     };
     let model = match (&s.body, s.free_surface) {
         (Body::Composed { body, .. }, true) => {
-            let fs = free_surface_of(&parts, body.coupling).map_err(|r| Error::Model(format!("free surface: {r}")))?;
+            let fs = free_surface_at(&parts, &parts_at_o, body.coupling)
+                .map_err(|r| Error::Model(format!("free surface: {r}")))?;
             model.with_free_surface(fs)
         }
         _ => model,
     };
-    Ok(Plant { model, parts, environment: s.environment.clone(), free_surface: s.free_surface })
+    Ok(Plant { model, parts, parts_at_o, environment: s.environment.clone(), free_surface: s.free_surface })
 }
 
 /// The mean current at the start of `s`'s mission (or of its initial state), NED, m/s: what the

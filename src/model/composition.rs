@@ -141,6 +141,11 @@ pub struct ComposedBody {
     pub coupling: Coupling,
     /// The model used by the simulation.
     pub model: BodyModel,
+    /// Each part's hydrodynamics carried to `O` ([`part_hydrodynamics_at_o`], not reduced for
+    /// [`Coupling::Diagonal`]), in `parts`' order: computed once by [`compose`] for the sums, the
+    /// free surface and the connection loads (a `parts` changed afterwards needs a new
+    /// composition, as `model` does).
+    pub parts_at_o: Vec<Hydrodynamics>,
 }
 
 fn diagonal_only(m: &Matrix6) -> Matrix6 {
@@ -183,15 +188,30 @@ pub fn compose(parts: Vec<Part>, coupling: Coupling) -> Result<ComposedBody, Mod
         model = model.with_part_drag(parts.iter().map(PartDrag::new).collect());
     }
     // a non-uniform or unsteady flow acts on each part at its own place
-    let model = model
-        .with_flow_parts(parts.iter().zip(at_o).map(|(p, h)| FlowPart::of_part(p, &reduced(h, coupling))).collect())?;
-    Ok(ComposedBody { parts, mass_properties: mp, coupling, model })
+    let model = model.with_flow_parts(
+        parts.iter().zip(&at_o).map(|(p, h)| FlowPart::of_part(p, &reduced(*h, coupling))).collect(),
+    )?;
+    Ok(ComposedBody { parts, mass_properties: mp, coupling, model, parts_at_o: at_o })
 }
 
 /// The free-surface model of a composed body's parts (their hydrodynamics carried to `O`, reduced
 /// to the diagonals for [`Coupling::Diagonal`]). Errors name a part without a hull.
 pub fn free_surface_of(parts: &[Part], coupling: Coupling) -> Result<crate::model::free_surface::FreeSurface, String> {
     let hydro: Vec<Hydrodynamics> = parts.iter().map(|p| part_hydro(p, coupling)).collect();
+    crate::model::free_surface::FreeSurface::new(parts, &hydro)
+}
+
+/// [`free_surface_of`] with each part's hydrodynamics at `O` given (`at_o[i]` =
+/// [`part_hydrodynamics_at_o`]`(&parts[i])`, e.g. [`ComposedBody::parts_at_o`]).
+pub fn free_surface_at(
+    parts: &[Part],
+    at_o: &[Hydrodynamics],
+    coupling: Coupling,
+) -> Result<crate::model::free_surface::FreeSurface, String> {
+    if at_o.len() != parts.len() {
+        return Err(format!("{} parts and {} hydrodynamics at O", parts.len(), at_o.len()));
+    }
+    let hydro: Vec<Hydrodynamics> = at_o.iter().map(|h| reduced(*h, coupling)).collect();
     crate::model::free_surface::FreeSurface::new(parts, &hydro)
 }
 

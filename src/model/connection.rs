@@ -20,6 +20,7 @@ use crate::base::math::{Vector3, Vector6};
 use crate::environment::Water;
 use crate::model::composition::part_hydrodynamics_at_o;
 use crate::model::dynamics::{BodyModel, ModelError, QuadraticDrag, RelativeVelocity};
+use crate::model::hydrodynamics::Hydrodynamics;
 use crate::model::kinematics::Attitude;
 use crate::model::part::Part;
 use crate::model::part_drag::PartDrag;
@@ -40,13 +41,19 @@ impl PartDynamics {
     /// The part's terms carried to `O` (refused like any body whose mass matrix is not positive
     /// definite).
     pub fn from_part(p: &Part, free_surface: bool) -> Result<Self, ModelError> {
+        Self::from_part_at(p, &part_hydrodynamics_at_o(p), free_surface)
+    }
+
+    /// [`Self::from_part`] with the part's hydrodynamics at `O` given (`at_o` =
+    /// [`part_hydrodynamics_at_o`]`(p)`, e.g. from [`crate::model::composition::ComposedBody::parts_at_o`]).
+    pub fn from_part_at(p: &Part, at_o: &Hydrodynamics, free_surface: bool) -> Result<Self, ModelError> {
         let r = p.pose.rotation;
         let cg = p.pose.transform_point(&p.cg);
         let inertia = r * p.inertia_cg * r.transpose();
         let model = BodyModel::new(
             p.mass,
             rigid_body_mass(p.mass, &cg, &inertia),
-            part_hydrodynamics_at_o(p),
+            *at_o,
             p.weight,
             p.buoyancy,
             cg,
@@ -57,11 +64,9 @@ impl PartDynamics {
         // at a free surface the part's buoyancy and immersion follow its own wet hull, as in the plant
         let model = match (free_surface, &p.hull) {
             (true, Some(_)) => {
-                let fs = crate::model::free_surface::FreeSurface::new(
-                    std::slice::from_ref(p),
-                    &[part_hydrodynamics_at_o(p)],
-                )
-                .map_err(|_| ModelError::NonFinite("hull"))?;
+                let fs =
+                    crate::model::free_surface::FreeSurface::new(std::slice::from_ref(p), std::slice::from_ref(at_o))
+                        .map_err(|_| ModelError::NonFinite("hull"))?;
                 model.with_free_surface(fs)
             }
             _ => model,

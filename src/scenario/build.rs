@@ -90,7 +90,7 @@ fn build_unnamed(path: &Path, text: &str, origin: Origin<'_>, overrides: &Overri
         && let Body::Composed { body, file } = &body
     {
         // every part needs a hull for the free surface: say which does not, before any run
-        crate::model::composition::free_surface_of(&body.parts, body.coupling).map_err(|r| {
+        crate::model::composition::free_surface_at(&body.parts, &body.parts_at_o, body.coupling).map_err(|r| {
             ConfigError::new(
                 file,
                 "vehicle_models",

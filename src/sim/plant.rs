@@ -21,6 +21,9 @@ pub struct Plant {
     /// The parts it was composed from (empty for an explicit body), same order as the fleet's
     /// part indices.
     pub parts: Vec<Part>,
+    /// Each part's hydrodynamics carried to `O`, in `parts`' order (the composition's
+    /// [`crate::model::composition::ComposedBody::parts_at_o`]; empty for an explicit body).
+    pub parts_at_o: Vec<crate::model::hydrodynamics::Hydrodynamics>,
     /// The water: currents, waves, seabed.
     pub environment: Environment,
     /// Whether the water has a surface at `z = 0` (the model's hydrostatics then follow it, and a
@@ -58,10 +61,18 @@ impl DetailBuffers {
         let part_dynamics: Vec<PartDynamics> = if fleet.connections.is_empty() {
             Vec::new()
         } else {
+            if plant.parts_at_o.len() != plant.parts.len() {
+                return Err(Error::Model(format!(
+                    "the plant has {} parts and {} hydrodynamics at O",
+                    plant.parts.len(),
+                    plant.parts_at_o.len()
+                )));
+            }
             plant
                 .parts
                 .iter()
-                .map(|p| PartDynamics::from_part(p, plant.free_surface))
+                .zip(&plant.parts_at_o)
+                .map(|(p, h)| PartDynamics::from_part_at(p, h, plant.free_surface))
                 .collect::<Result<_, _>>()
                 .map_err(|e| Error::Model(format!("a part of the plant: {e}")))?
         };
