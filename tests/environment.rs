@@ -270,3 +270,19 @@ fn a_wide_gauss_markov_spread_is_blamed_on_sigma_not_on_an_unwritten_speed_max()
     assert!(w.contains("environment.current.sigma") && w.contains("give speed_max"), "{w}");
     assert!(!w.contains("cm/s"), "{w}");
 }
+
+#[test]
+fn a_mission_that_reaches_the_seabed_is_warned_about_and_one_above_it_is_not() {
+    // the paper mission dives from 3 m to 5 m and holds 5 m while it advances
+    let seabed = |depth: f64| warnings_of(&format!("[environment]\nwater_depth = {depth}\n")).join("\n");
+    for depth in [4.0, 5.0] {
+        let w = seabed(depth);
+        assert!(
+            w.contains("environment.water_depth") && w.contains("goes down to 5 m") && w.contains("seabed"),
+            "{depth} m: {w}"
+        );
+    }
+    for depth in [5.01, 100.0] {
+        assert!(!seabed(depth).contains("seabed"), "{depth} m: {}", seabed(depth));
+    }
+}

@@ -303,8 +303,10 @@ pub(crate) fn check_against_body(
         }
     }
     // the mission's deepest point, sampled (400 samples: a warning, not a bound to the millimetre)
+    // (in time order with the sequential sampler's positions: bit for bit `Mission::sample`'s)
     let deepest = mission.map_or(initial[2], |m| {
-        (0..=400).map(|k| m.sample(m.start_time() + m.duration() * k as f64 / 400.0).pos[2]).fold(initial[2], f64::max)
+        let mut at = m.sampler();
+        (0..=400).map(|k| at.position(m.start_time() + m.duration() * k as f64 / 400.0)[2]).fold(initial[2], f64::max)
     });
     if deepest >= env.water_depth() {
         c.warn(
