@@ -138,7 +138,11 @@ impl FreeSurface {
             .iter()
             .map(|p| p.position.iter().chain(p.hull.center().iter()).map(|x| x.abs()).sum::<f64>())
             .fold(0.0, f64::max);
-        let reach = out.iter().map(|p| p.hull_center_o.norm() + p.hull_radius).fold(0.0, f64::max);
+        // (a NaN reach makes the bound NaN, which no depth exceeds: the sums then decide)
+        let reach = out
+            .iter()
+            .map(|p| p.hull_center_o.norm() + p.hull_radius)
+            .fold(0.0, |a: f64, r| if a.is_nan() || r.is_nan() { f64::NAN } else { a.max(r) });
         let deep_at_any_attitude = reach * (1.0 + 1e-9);
         Ok(Self { parts: out, surface: SurfacePlane::calm(), hull_box, lever, deep_at_any_attitude })
     }
@@ -183,18 +187,19 @@ impl FreeSurface {
     /// [`Self::all_deep`] at depth `z` (m, NED, of `O`) with the sine and cosine of roll `phi`
     /// and of pitch `theta` given.
     ///
-    /// Below the depth where every bounding sphere is under the surface at any attitude (finite
-    /// angles) the answer is `true` without the per-part sums: the same answer they give there,
-    /// since `row . c >= -|c|` for the unit row and the margin covers their round-off.
+    /// Below the depth where every bounding sphere is under the surface at any attitude the
+    /// answer is `true` without the per-part sums: the same answer they give there, since
+    /// `row . c >= -|row| |c|`, the sines and cosines given are checked to make `|row|` at most
+    /// `1 + 1e-12` (true sines and cosines do; NaN, infinite ones and the meaningless values of
+    /// angles beyond about 1e15 rad do not, and take the sums), and the margin covers the rest.
     #[inline]
     pub fn all_deep_sc(&self, z: f64, phi: (f64, f64), theta: (f64, f64)) -> bool {
         let ((sph, cph), (sth, cth)) = (phi, theta);
-        // (a NaN angle's sine is NaN: such a pose takes the sums, which answer `false`)
-        if z > self.deep_at_any_attitude && (sph * sth).is_finite() {
-            return true;
-        }
         // third row of R(phi, theta, psi): the depth of a body-frame point is eta_z + row . p
         let row = Vector3::new(-sth, cth * sph, cth * cph);
+        if z > self.deep_at_any_attitude && sth * sth + cth * cth * (sph * sph + cph * cph) <= 1.0 + 1e-12 {
+            return true;
+        }
         self.parts.iter().all(|p| z + row.dot(&p.hull_center_o) > p.hull_radius)
     }
 
@@ -430,6 +435,24 @@ mod tests {
         // a NaN angle takes the sums (not deep) at any depth
         let nan = angle_sin_cos(f64::NAN);
         assert!(!fs.all_deep_sc(bound + 10.0, nan, (0.0, 1.0)) && !fs.all_deep_sc(bound + 10.0, (0.0, 1.0), nan));
+        // far beyond any attitude a run reaches, angles whose reduction fails give finite
+        // "sines" far off the unit circle (about 1e40 at 1e20 rad): they take the sums too
+        for (phi, theta) in [(1e20, 0.0), (0.0, 1e20), (-3e17, 2e16), (1e300, 1e300)] {
+            let (sp, st) = (angle_sin_cos(phi), angle_sin_cos(theta));
+            for z in [bound + 1.0, bound * 10.0] {
+                assert_eq!(fs.all_deep_sc(z, sp, st), by_parts(z, sp, st), "phi {phi}, theta {theta}: {sp:?} {st:?}");
+            }
+        }
+        // sines and cosines off the unit circle, given directly
+        for (sp, st) in [((3.0, 4.0), (0.0, 1.0)), ((0.6, 0.8), (-2.0, 0.5)), ((1e40, -1e40), (1.0, 0.0))] {
+            assert_eq!(fs.all_deep_sc(bound + 1.0, sp, st), by_parts(bound + 1.0, sp, st), "{sp:?} {st:?}");
+        }
+        // a part whose hull centre is NaN makes the bound NaN: the sums decide (not deep)
+        let mut nan_parts = parts.to_vec();
+        nan_parts[1].pose.position.x = f64::NAN;
+        let odd = FreeSurface::new(&nan_parts, &hydro).unwrap();
+        assert!(odd.deep_at_any_attitude.is_nan());
+        assert!(!odd.all_deep_sc(bound + 10.0, (0.0, 1.0), (0.0, 1.0)));
     }
 
     #[test]
