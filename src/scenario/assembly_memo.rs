@@ -16,6 +16,8 @@ use std::cell::RefCell;
 use std::path::{Path, PathBuf};
 
 use crate::base::error::ConfigError;
+use crate::model::composition::{ComposedBody, Coupling, compose};
+use crate::model::dynamics::ModelError;
 use crate::scenario::assembly::{Assembly, parse_assembly_with};
 
 /// One call's inputs and result.
@@ -25,6 +27,9 @@ struct Parsed {
     /// Each file the reader was asked for, with the text it returned, in the order asked.
     imports: Vec<(PathBuf, String)>,
     assembly: Assembly,
+    /// The composition of `assembly`'s parts, by coupling, once asked for
+    /// ([`remembered_assembly_composed`]).
+    bodies: Vec<(Coupling, ComposedBody)>,
 }
 
 thread_local! {
@@ -32,6 +37,9 @@ thread_local! {
     /// How many calls on this thread returned the remembered result (for the tests).
     #[cfg(test)]
     static HITS: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };
+    /// How many compositions were the remembered one (for the tests).
+    #[cfg(test)]
+    static BODY_HITS: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };
 }
 
 /// [`parse_assembly_with`]`(file, text, read)` with its records' units checked (a unit that
@@ -74,8 +82,37 @@ pub(crate) fn remembered_assembly(
         text: text.to_string(),
         imports: imports.into_inner(),
         assembly: assembly.clone(),
+        bodies: Vec::new(),
     }));
     Ok(assembly)
+}
+
+/// [`remembered_assembly`] and the composition of its parts with `coupling`
+/// ([`compose`]`(assembly.parts, coupling)`, a pure function of them), remembered with it: a
+/// campaign's runs that leave the parameter file alone compose the same parts every run. A
+/// composition that fails is not remembered (each call composes again and fails alike).
+pub(crate) fn remembered_assembly_composed(
+    file: &Path,
+    text: &str,
+    read: &dyn Fn(&Path) -> Result<String, ConfigError>,
+    coupling: Coupling,
+) -> Result<(Assembly, Result<ComposedBody, ModelError>), ConfigError> {
+    let assembly = remembered_assembly(file, text, read)?;
+    // the thread's last entry is now this assembly's: a hit returned it, a miss stored it
+    let body = LAST.with_borrow_mut(|last| {
+        let entry = last.as_mut().filter(|p| p.file.as_os_str() == file.as_os_str() && p.text == text);
+        if let Some(b) = entry.as_ref().and_then(|p| p.bodies.iter().find(|(c, _)| *c == coupling)) {
+            #[cfg(test)]
+            BODY_HITS.set(BODY_HITS.get() + 1);
+            return Ok(b.1.clone());
+        }
+        let body = compose(assembly.parts.clone(), coupling)?;
+        if let Some(p) = entry {
+            p.bodies.push((coupling, body.clone()));
+        }
+        Ok(body)
+    });
+    Ok((assembly, body))
 }
 
 #[cfg(test)]
@@ -137,6 +174,34 @@ mod tests {
         assert_eq!(hits(), 1, "every change of a key is a miss");
         assert_ne!(fresh(own, &changed, &read), fresh(Path::new("elsewhere/minerva.toml"), &changed, &read));
         assert_ne!(fresh(own, PARAMS, &read), fresh(own, &changed, &read));
+    }
+
+    #[test]
+    fn a_remembered_composition_equals_a_fresh_one_for_each_coupling_and_follows_the_assembly() {
+        let read = |_: &Path| Ok(PARAMS.to_string());
+        let file = Path::new("params/three-minerva-box.toml");
+        let body_hits = || BODY_HITS.get();
+        for round in 0..2 {
+            for coupling in [Coupling::Full, Coupling::Diagonal] {
+                let (a, b) = remembered_assembly_composed(file, BOX, &read, coupling).unwrap();
+                let fresh = compose(a.parts.clone(), coupling).unwrap();
+                assert_eq!(format!("{:?}", b.unwrap()), format!("{fresh:?}"), "{coupling:?}, round {round}");
+            }
+            assert_eq!(body_hits(), 2 * round, "the second round's compositions are the remembered ones");
+        }
+        // another parameter text: its own assembly and composition
+        let own = Path::new("params/minerva.toml");
+        let heavier = PARAMS.replacen("mass = { value = 460.0", "mass = { value = 470.0", 1);
+        assert_ne!(heavier, PARAMS);
+        for text in [PARAMS, heavier.as_str()] {
+            let (a, b) = remembered_assembly_composed(own, text, &read, Coupling::Full).unwrap();
+            let fresh = compose(a.parts.clone(), Coupling::Full).unwrap();
+            assert_eq!(format!("{:?}", b.unwrap()), format!("{fresh:?}"));
+        }
+        assert_eq!(body_hits(), 2, "a new text composes afresh");
+        let (_, light) = remembered_assembly_composed(own, PARAMS, &read, Coupling::Full).unwrap();
+        let (_, heavy) = remembered_assembly_composed(own, &heavier, &read, Coupling::Full).unwrap();
+        assert!(heavy.unwrap().mass_properties.mass > light.unwrap().mass_properties.mass + 9.0);
     }
 
     #[test]

@@ -10,7 +10,6 @@ use crate::base::error::ConfigError;
 use crate::base::math::Vector12;
 use crate::fleet::Fleet;
 use crate::guidance::mission::Mission;
-use crate::model::composition::compose;
 use crate::propulsion::AllocationSettings;
 use crate::scenario::body::BodyConfig;
 use crate::scenario::check::{Checker, propulsion_error, toml_error};
@@ -349,7 +348,9 @@ fn body_and_fleet(
     };
     let reader = |p: &Path| read(origin, p, Some((file.as_path(), "models_from")));
     // (its units checked when it was parsed: a slip is refused there, with the file and key)
-    let mut assembly = crate::scenario::assembly_memo::remembered_assembly(&file, &ptext, &reader)?;
+    // (the composition of its parts, a pure function of them, is remembered with it)
+    let (mut assembly, composed) =
+        crate::scenario::assembly_memo::remembered_assembly_composed(&file, &ptext, &reader, cfg.coupling)?;
     params.extend_checked(std::mem::take(&mut assembly.log));
     for w in assembly.warnings.drain(..) {
         c.warn_from(w);
@@ -363,8 +364,7 @@ fn body_and_fleet(
             }
         }
     }
-    let composed = compose(assembly.parts.clone(), cfg.coupling)
-        .map_err(|e| ConfigError::new(&file, "", format!("the composed body is refused: {e}")))?;
+    let composed = composed.map_err(|e| ConfigError::new(&file, "", format!("the composed body is refused: {e}")))?;
     let overridden = propulsion.is_some_and(|p| p.max_shaft_speed.is_some());
     let fleet = assembly.fleet(&file).map_err(|e| {
         // a limit set by the scenario's override is the scenario's error, not the parameter file's
