@@ -183,11 +183,8 @@ mod tests {
 
     #[test]
     fn the_peaks_are_bit_for_bit_the_direct_evaluations() {
-        let mut state = 0x2545_F491_4F6C_DD1D_u64;
-        let mut unit = || {
-            state = state.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
-            (state >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rng = crate::base::test_lcg::Lcg::new(0x2545_F491_4F6C_DD1D_u64);
+        let mut unit = || rng.unit();
         let ratings = [
             Rating { force: Some(1500.0), moment: Some(600.0) },
             Rating { force: Some(1500.0), moment: None },

@@ -755,11 +755,8 @@ mod tests {
     fn the_near_limit_threshold_is_the_quotients_test_and_the_peak_fraction_the_largest_quotient() {
         // limits of every scale (subnormal to huge) and none; thrusts at and next to each
         // threshold, at random, and the non-finite ones
-        let mut state = 0x2545_F491_4F6C_DD1D_u64;
-        let mut unit = || {
-            state = state.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
-            (state >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rng = crate::base::test_lcg::Lcg::new(0x2545_F491_4F6C_DD1D_u64);
+        let mut unit = || rng.unit();
         let mut limits = vec![1.0, 50.0, 508.03, 1e-310, 5e-324, 1e300, f64::MAX, f64::MIN_POSITIVE];
         limits.extend((0..200).map(|_| 10f64.powf(12.0 * unit() - 6.0)));
         let (mut near, mut tested) = (0, 0);

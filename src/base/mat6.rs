@@ -332,11 +332,8 @@ mod tests {
     #[test]
     fn is_bit_for_bit_nalgebras_product() {
         // a small counter-based generator: every entry an ordinary value or one of SPECIAL
-        let mut state = 0x9E37_79B9_7F4A_7C15_u64;
-        let mut next = || {
-            state = state.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
-            state
-        };
+        let mut rng = crate::base::test_lcg::Lcg::new(0x9E37_79B9_7F4A_7C15_u64);
+        let mut next = || rng.next_u64();
         let mut draw = |special_share: u64| {
             let r = next();
             if r % 100 < special_share {
@@ -425,11 +422,8 @@ mod tests {
 
     #[test]
     fn split_products_are_nalgebras_except_the_sign_of_a_zero_row() {
-        let mut state = 0x2545_F491_4F6C_DD1D_u64;
-        let mut next = move || {
-            state = state.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
-            state
-        };
+        let mut rng = crate::base::test_lcg::Lcg::new(0x2545_F491_4F6C_DD1D_u64);
+        let mut next = move || rng.next_u64();
         let mut draw = move || {
             let r = next();
             // zeros of both signs in a tenth of the draws (rows whose kept terms all vanish)

@@ -9,3 +9,5 @@ pub mod mat6;
 pub mod math;
 pub mod message;
 pub mod random;
+#[cfg(test)]
+pub(crate) mod test_lcg;

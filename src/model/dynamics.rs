@@ -892,11 +892,8 @@ mod tests {
         let reference = dense(body.clone());
         assert!(!reference.kernels.m_inv.is_split());
         // generic states (every velocity non-zero), thrusts and currents: bit for bit
-        let mut state = 0x9E37_79B9_7F4A_7C15_u64;
-        let mut draw = move |scale: f64| {
-            state = state.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
-            ((state >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * scale
-        };
+        let mut rng = crate::base::test_lcg::Lcg::new(0x9E37_79B9_7F4A_7C15_u64);
+        let mut draw = move |scale: f64| (rng.unit() - 0.5) * scale;
         for round in 0..2_000 {
             let x = Vector12::from_fn(|i, _| draw(if i < 6 { 2.0 } else { 1.0 }));
             let tau = Vector6::from_fn(|_, _| draw(400.0));

@@ -365,11 +365,8 @@ mod tests {
         let parts = [s, c, b];
         let hydro: Vec<_> = parts.iter().map(|p| p.hydro).collect();
         let fs = FreeSurface::new(&parts, &hydro).unwrap();
-        let mut state = 0x2545_F491_4F6C_DD1D_u64;
-        let mut unit = || {
-            state = state.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
-            (state >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rng = crate::base::test_lcg::Lcg::new(0x2545_F491_4F6C_DD1D_u64);
+        let mut unit = || rng.unit();
         for k in 0..20_000 {
             let level = k % 10 == 0;
             let z = -2.0 + 6.0 * unit();
@@ -407,11 +404,8 @@ mod tests {
             let row = Vector3::new(-sth, cth * sph, cth * cph);
             fs.parts.iter().all(|p| z + row.dot(&p.hull_center_o) > p.hull_radius)
         };
-        let mut state = 0x9E37_79B9_7F4A_7C15_u64;
-        let mut unit = || {
-            state = state.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
-            (state >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rng = crate::base::test_lcg::Lcg::new(0x9E37_79B9_7F4A_7C15_u64);
+        let mut unit = || rng.unit();
         let (mut shortcut, mut shallow_false) = (0, 0);
         for k in 0..50_000 {
             // from 1.5 m above the bound to 0.5 m below it, and the bound's neighbours exactly
