@@ -297,10 +297,7 @@ impl CampaignSpec {
 
     /// The base scenario with `c` applied, built from the held files.
     fn dispersed(&self, c: &RunChanges) -> Result<Scenario> {
-        let o = Overrides::parse(&c.overrides)?;
-        let mut s = crate::scenario::load_held(&self.scenario_path, &o, &self.held)?;
-        apply_built_changes(&mut s, c)?;
-        Ok(s)
+        with_changes(c, |o| crate::scenario::load_held(&self.scenario_path, o, &self.held))
     }
 
     /// Try every dispersion (alone, at a probe value) and every sweep value on the base scenario,
@@ -340,8 +337,16 @@ impl CampaignSpec {
 /// The scenario at `path` with `c` applied (its files read from disk now; a campaign's runs read
 /// the texts its check held, [`CampaignSpec::scenario_for`]).
 pub fn dispersed_scenario(path: &Path, c: &RunChanges) -> Result<Scenario> {
+    with_changes(c, |o| crate::scenario::load_with(path, o))
+}
+
+/// The scenario `load` builds with `c`'s overrides, with `c`'s other changes applied.
+fn with_changes(
+    c: &RunChanges,
+    load: impl FnOnce(&Overrides) -> std::result::Result<Scenario, ConfigError>,
+) -> Result<Scenario> {
     let o = Overrides::parse(&c.overrides)?;
-    let mut s = crate::scenario::load_with(path, &o)?;
+    let mut s = load(&o)?;
     apply_built_changes(&mut s, c)?;
     Ok(s)
 }
